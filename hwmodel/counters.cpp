@@ -1,0 +1,1 @@
+#include "hwmodel/counters.h"

@@ -1,0 +1,30 @@
+#pragma once
+// Named 64-bit counters with units and descriptions, grouped by unit (ramulator2/gem5 style).
+// Units own their counters as plain members and export them here; lib/io turns a group tree
+// into JSON.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace logpsm::hw {
+
+struct Counter {
+  std::string name;         // "tiles_trivially_accepted"
+  std::string unit;         // "tiles", "texels", "lookups", "bytes"
+  std::string description;  // one line: what is counted and when
+  uint64_t value = 0;
+};
+
+struct CounterGroup {
+  std::string name;  // "setup", "binner", "traversal", "exp_unit", "depth"
+  std::vector<Counter> counters;
+  std::vector<CounterGroup> children;
+
+  // Adds every counter of `other` (same shape) to this one: used to merge per-thread copies
+  // and per-partition totals.
+  void accumulate(const CounterGroup& other);
+  const Counter* find(const std::string& path) const;  // "traversal.texels_tested"
+};
+
+}  // namespace logpsm::hw
