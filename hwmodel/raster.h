@@ -5,6 +5,8 @@
 // size and the warp along t. Nothing here knows about scenes, plans or Embree (DESIGN.md sec. 3).
 #include "hwmodel/counters.h"
 
+#include <memory>
+
 #include <cstdint>
 #include <span>
 #include <string>

@@ -1,15 +1,28 @@
-# Library `logpsm`: one folder per module (core, scene, param, analysis, render, truth, io).
-# Sources are gathered per module folder so a new file needs no edit here.
-set(LOGPSM_MODULES core scene param analysis render truth io)
-set(LOGPSM_SOURCES "")
-foreach(module IN LISTS LOGPSM_MODULES)
-  file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
-  list(APPEND LOGPSM_SOURCES ${module_sources})
-endforeach()
+# Library `logpsm`: one static library per module folder, `logpsm` links them all.
+# Sources are gathered per folder, so a new file needs no edit here. Per-module targets keep
+# test builds small: test_<module> builds only that module and what it depends on.
+function(logpsm_module name)
+  cmake_parse_arguments(ARG "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(NOT sources)
+    set(sources ${CMAKE_CURRENT_SOURCE_DIR}/core/empty.cpp)
+  endif()
+  add_library(logpsm_${name} STATIC ${sources})
+  target_include_directories(logpsm_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(logpsm_${name} PUBLIC glm::glm ${ARG_PUBLIC}
+                                       PRIVATE logpsm_options ${ARG_PRIVATE})
+endfunction()
 
-add_library(logpsm STATIC ${LOGPSM_SOURCES})
-target_include_directories(logpsm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(logpsm
-  PUBLIC glm::glm logpsm_hw
-  PRIVATE logpsm_options OpenEXR::OpenEXR TinyGLTF::TinyGLTF embree TBB::tbb
-          nlohmann_json::nlohmann_json PkgConfig::STB)
+logpsm_module(core)
+logpsm_module(scene PUBLIC logpsm_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+logpsm_module(param PUBLIC logpsm_scene)
+logpsm_module(analysis PUBLIC logpsm_param)
+logpsm_module(truth PUBLIC logpsm_scene PRIVATE embree TBB::tbb)
+logpsm_module(io PUBLIC logpsm_core logpsm_hw
+              PRIVATE OpenEXR::OpenEXR PkgConfig::STB nlohmann_json::nlohmann_json)
+logpsm_module(render PUBLIC logpsm_param logpsm_truth logpsm_io logpsm_hw
+              PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
+
+add_library(logpsm INTERFACE)
+target_link_libraries(logpsm INTERFACE logpsm_core logpsm_scene logpsm_param logpsm_analysis
+                                       logpsm_truth logpsm_io logpsm_render)

@@ -1,18 +1,26 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-# One test executable per module folder: tests/<module>/*_test.cpp -> test_<module>.
+# One test executable per module folder: tests/<module>/*_test.cpp -> test_<module>, linked
+# against that module only (integration: the whole library).
 set(TEST_MODULES core scene param analysis render truth io hwmodel integration)
 foreach(module IN LISTS TEST_MODULES)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
-  if(test_sources)
-    add_executable(test_${module} ${test_sources})
-    target_link_libraries(test_${module} PRIVATE logpsm logpsm_hw logpsm_options GTest::gtest
-                                                 GTest::gtest_main TBB::tbb embree OpenEXR::OpenEXR
-                                                 nlohmann_json::nlohmann_json)
-    target_compile_definitions(test_${module} PRIVATE
-      LOGPSM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      LOGPSM_ASSIMP_MODELS="/usr/share/assimp/models")
-    gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60
-                         PROPERTIES ENVIRONMENT "LOGPSM_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
+  if(NOT test_sources)
+    continue()
   endif()
+  if(module STREQUAL "hwmodel")
+    set(under_test logpsm_hw)
+  elseif(module STREQUAL "integration")
+    set(under_test logpsm)
+  else()
+    set(under_test logpsm_${module})
+  endif()
+  add_executable(test_${module} ${test_sources})
+  target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_${module} PRIVATE ${under_test} logpsm_options GTest::gtest
+                                               GTest::gtest_main)
+  target_compile_definitions(test_${module} PRIVATE
+    LOGPSM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LOGPSM_ASSIMP_MODELS="/usr/share/assimp/models")
+  gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60)
 endforeach()
