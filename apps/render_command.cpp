@@ -1,0 +1,111 @@
+#include "commands.h"
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "render/report.h"
+#include "scene/gltf_loader.h"
+#include "scene/procedural.h"
+#include "truth/ray_caster.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace logpsm::app {
+
+namespace fs = std::filesystem;
+
+ResolvedScene resolve_scene(const SceneOptions& o) {
+  ResolvedScene r;
+  View fallback_view;
+  if (is_procedural_name(o.scene)) {
+    r.scene = make_procedural(o.scene, o.seed);
+    r.label = o.scene;
+    fallback_view = default_view(o.scene);
+  } else {
+    const fs::path file(o.scene);
+    if (!fs::exists(file))
+      throw InputError(o.scene + ": no such scene file (procedural scenes: town, plane-poles)");
+    r.scene = load_gltf(file);
+    r.label = file.filename().string();
+    fallback_view = r.scene.camera ? *r.scene.camera : fit_view_to_bounds(r.scene.bounds);
+  }
+  ViewLightSpec spec;
+  if (o.view_file) spec = parse_view_light_json(*o.view_file);
+  spec = merge(spec, o.flags);
+  validate(spec);
+  r.view = resolve_view(spec, fallback_view);
+  Light fallback_light;
+  if (r.scene.light) {
+    fallback_light = *r.scene.light;
+  } else {
+    constexpr double deg = std::numbers::pi / 180.0;
+    fallback_light.kind = LightKind::directional;
+    fallback_light.direction =
+        -to_light_from_angles(r.view, kDefaultGammaDeg * deg, kDefaultAzimuthDeg * deg);
+  }
+  r.light = resolve_light(spec, r.view, fallback_light);
+  r.view.validate();
+  r.light.validate();
+  return r;
+}
+
+namespace {
+
+void print_summary(const std::vector<std::string>& algorithms,
+                   const std::vector<AlgorithmFrame>& frames, const EyeFrame& eye) {
+  std::printf("%-10s %11s %10s %10s %9s %9s %8s %8s %8s\n", "algorithm", "texels", "S",
+              "mismatch%", "max m_d", "mean m_d", "plan s", "raster s", "lookup s");
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const AlgorithmFrame& f = frames[i];
+    uint64_t texels = 0;
+    for (const Partition& p : f.plan.partitions) texels += uint64_t(p.res_s) * uint64_t(p.res_t);
+    std::printf("%-10s %11llu %10.4g %10.3f %9.3g %9.3g %8.3f %8.3f %8.3f\n",
+                algorithms[i].c_str(), static_cast<unsigned long long>(texels),
+                f.plan.storage_factor, 100.0 * f.mismatch.fraction(), f.m_d_stats.max,
+                f.m_d_stats.mean, f.seconds.plan, f.seconds.transform + f.seconds.raster,
+                f.seconds.lookup + f.seconds.metrics);
+  }
+  std::printf("eye pass %.3f s, truth %.3f s, %llu visible pixels\n", eye.seconds.eye,
+              eye.seconds.truth, static_cast<unsigned long long>(eye.visible_pixels));
+}
+
+}  // namespace
+
+int run_render(const RenderOptions& o) {
+  if (o.out.empty()) throw InputError("render: --out DIR is required");
+  if (o.algorithms.empty()) throw InputError("render: --algo names no algorithm");
+  // Refuse unknown algorithm names before any work is done.
+  const std::vector<std::string> known = implemented_algorithms();
+  for (const std::string& a : o.algorithms)
+    if (std::find(known.begin(), known.end(), a) == known.end()) {
+      std::string names;
+      for (const auto& k : known) names += (names.empty() ? "" : ", ") + k;
+      throw InputError("unknown algorithm '" + a + "' (implemented: " + names + ")");
+    }
+  const ResolvedScene rs = resolve_scene(o.scene);
+  fs::create_directories(o.out);
+
+  const RayCaster caster(rs.scene, o.settings.raster.threads);
+  const EyeFrame eye = trace_eye_frame(caster, rs.view, rs.light, o.settings.edge_radius);
+  if (eye.visible_pixels == 0)
+    throw InputError("the view sees no geometry of " + rs.label +
+                     " (check the camera position and direction)");
+  std::vector<AlgorithmFrame> frames;
+  for (const std::string& algo : o.algorithms) {
+    frames.push_back(render_algorithm(algo, rs.scene, eye, o.settings));
+    write_algorithm_images(o.out / algo, eye, frames.back());
+  }
+  RunDescription run;
+  run.scene = rs.label;
+  run.seed = o.scene.seed;
+  run.triangles = rs.scene.triangle_count();
+  run.settings = o.settings;
+  write_text_atomically(o.out / "report.json", report_json(run, eye, o.algorithms, frames));
+  if (!o.quiet) print_summary(o.algorithms, frames, eye);
+  return 0;
+}
+
+}  // namespace logpsm::app

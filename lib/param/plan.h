@@ -1,0 +1,97 @@
+#pragma once
+// ShadowPlan: what an algorithm name turns into before any rasterization (DESIGN.md sec. 6).
+// A plan is plain data: partitions, each with the convex body of the view it covers, the light
+// matrix M_s, the warp along t, the resolution and the analytic error factors R_s, R_t, S.
+#include "core/geometry.h"
+#include "param/warp.h"
+#include "scene/scene.h"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace logpsm {
+
+enum class Parameterization { uniform, perspective, log_perspective };
+const char* to_string(Parameterization p);
+
+// Orthonormal light-space frame for a directional light: z along the direction the light
+// travels (depth grows away from the light), y along the view direction projected onto the
+// plane perpendicular to z (the axis the warps act on, pointing away from the eye), x = y cross z.
+// When the view direction is (anti)parallel to the light (gamma = 0 or 180 degrees) y is taken
+// from the camera's up vector instead; the warps are uniform there (k = 0), so the frame's
+// orientation only affects how tightly the map is fitted.
+struct LightFrame {
+  Vec3 x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
+  static LightFrame directional(const Vec3& light_direction, const View& view);
+  Vec3 to_light_space(const Vec3& p) const { return {glm::dot(p, x), glm::dot(p, y), glm::dot(p, z)}; }
+};
+
+// Position of a world point in a partition's map.
+struct MapPoint {
+  double s = 0, p = 0, t = 0, z = 0;  // z: light depth in [0,1] (depth test LESS)
+  bool in_front = false;              // w > 0: in front of the perspective centre
+};
+
+// Derivatives of (s, t, z) with respect to world position (rows), analytic.
+struct MapJacobian {
+  Vec3 ds, dt, dz;
+};
+
+struct Partition {
+  std::string label;  // "frustum" for single-map algorithms
+  Parameterization kind = Parameterization::uniform;
+  ConvexPolyhedron body;  // the region of the view this map must cover (world space)
+  LightFrame frame;
+  Mat4 light_matrix{1.0};  // M_s: world -> (sh, ph, zh, w); s, p, z = (sh, ph, zh) / w
+  LogWarp warp;            // t = W(p); identity unless kind == log_perspective
+  double eta = -1;         // warping parameter (Eq. 76/117); -1 = uniform
+  double k = 0;            // W / n' of the perspective part (0 = uniform)
+  double eye_depth_near = 0, eye_depth_far = 0;  // extent of the body along the view direction
+  // Eqs. 66-68 evaluated on this body (see critical_resolution_factors in plan.cpp).
+  double R_s = 0, R_t = 0, S = 0;
+  int res_s = 0, res_t = 0;  // Eq. 81
+
+  MapPoint map(const Vec3& world) const;
+  MapJacobian jacobian(const Vec3& world) const;
+  bool logarithmic() const { return kind == Parameterization::log_perspective && !warp.identity(); }
+};
+
+struct PlanInputs {
+  View view;
+  Light light;
+  Bounds3 scene_bounds;
+  uint64_t texels_total = 1024 * 1024;
+  double alpha = 0.5;              // Eq. 81 bias between s and t (0.5 = none)
+  bool clip_to_scene = true;       // fit to view frustum intersected with the scene bounds
+  bool include_cos_theta = false;  // Table IV leaves the 1/cos^2(theta) factor out
+  // Sec. 7.1 pseudo-near (and far) plane: eye-depth range of the visible geometry, when known.
+  std::optional<double> pseudo_near, pseudo_far;
+};
+
+struct ShadowPlan {
+  std::string algorithm;
+  std::vector<Partition> partitions;
+  double storage_factor = 0;  // sum of the partitions' S
+  bool includes_cos_theta = false;
+  double gamma = 0;  // angle between view direction and direction to the light (radians)
+  double theta = 0;  // half the field of view used by the analysis (radians)
+  double frustum_volume = 0, body_volume = 0;  // how much of the frustum the plan covers
+  uint64_t texels_total = 0;
+
+  // Index of the partition a visible world point is looked up in (eye_depth along the view).
+  int select_partition(const Vec3& world, double eye_depth) const;
+};
+
+// The algorithm names this build implements, for messages and --help.
+std::vector<std::string> implemented_algorithms();
+// Builds the plan for an algorithm name ("standard", "po", "p", "logp"); throws InputError for
+// unknown names (listing the valid ones), point lights it cannot cover, or a view that sees
+// none of the scene.
+ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs);
+
+// Eq. 81: splits the budget over partitions by S_i and within each between s and t by R_s, R_t.
+void allocate_resolution(ShadowPlan& plan, uint64_t texels_total, double alpha);
+
+}  // namespace logpsm

@@ -1,0 +1,204 @@
+#include "render/frame.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace logpsm {
+
+static_assert(kVisLit == kLit && kVisShadowed == kShadowed && kVisNoHit == kNoHit,
+              "render/mismatch.h and truth/ray_caster.h must agree on visibility values");
+
+namespace {
+
+class Stopwatch {
+ public:
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return s;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+ErrorStats error_stats(const std::vector<float>& values, const std::vector<uint8_t>& lit) {
+  std::vector<float> v;
+  v.reserve(values.size());
+  for (size_t i = 0; i < values.size(); ++i)
+    if (lit[i] != kNoHit) v.push_back(values[i]);
+  ErrorStats s;
+  if (v.empty()) return s;
+  double sum = 0;
+  for (float x : v) {
+    sum += x;
+    s.max = std::max(s.max, double(x));
+  }
+  s.mean = sum / double(v.size());
+  const size_t k = std::min(v.size() - 1, size_t(std::ceil(0.95 * double(v.size()))) - 1);
+  std::nth_element(v.begin(), v.begin() + long(k), v.end());
+  s.p95 = v[k];
+  return s;
+}
+
+}  // namespace
+
+EyeFrame trace_eye_frame(const RayCaster& caster, const View& view, const Light& light,
+                         int edge_radius) {
+  EyeFrame f;
+  f.view = view;
+  f.light = light;
+  Stopwatch clock;
+  f.hits = caster.trace_primary(view);
+  f.seconds.eye = clock.lap();
+  f.truth = caster.lit_by(f.hits, light);
+  f.near_edge = near_shadow_edge(f.truth, view.width, view.height, edge_radius);
+  f.seconds.truth = clock.lap();
+  f.visible_depth_min = std::numeric_limits<double>::infinity();
+  f.visible_depth_max = 0;
+  for (size_t i = 0; i < f.hits.pixel_count(); ++i) {
+    if (!f.hits.hit[i]) continue;
+    ++f.visible_pixels;
+    f.visible_depth_min = std::min(f.visible_depth_min, f.hits.depth[i]);
+    f.visible_depth_max = std::max(f.visible_depth_max, f.hits.depth[i]);
+  }
+  if (f.visible_pixels == 0) f.visible_depth_min = 0;
+  return f;
+}
+
+hw::MapTarget map_target(const Partition& part) {
+  hw::MapTarget t;
+  t.width = part.res_s;
+  t.height = part.res_t;
+  if (part.logarithmic()) {
+    t.warp.logarithmic = true;
+    t.warp.c0 = part.warp.c0();
+    t.warp.c1 = part.warp.c1();
+  }
+  return t;
+}
+
+std::vector<hw::ClipTriangle> transform_to_light(const Scene& scene, const Partition& part) {
+  std::vector<hw::ClipVertex> verts(scene.positions.size());
+  const Mat4& m = part.light_matrix;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, verts.size(), 4096), [&](const auto& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const Vec4 h = m * Vec4(Vec3(scene.positions[i]), 1.0);
+      verts[i] = {h.x, h.y, h.z, h.w};
+    }
+  });
+  std::vector<hw::ClipTriangle> tris(scene.triangles.size());
+  for (size_t i = 0; i < tris.size(); ++i) {
+    const glm::uvec3& t = scene.triangles[i];
+    tris[i].v[0] = verts[t.x];
+    tris[i].v[1] = verts[t.y];
+    tris[i].v[2] = verts[t.z];
+  }
+  return tris;
+}
+
+AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene,
+                                const EyeFrame& eye, const ShadowSettings& settings) {
+  AlgorithmFrame out;
+  Stopwatch clock;
+
+  PlanInputs in;
+  in.view = eye.view;
+  in.light = eye.light;
+  in.scene_bounds = scene.bounds;
+  in.texels_total = settings.texels;
+  in.alpha = settings.alpha;
+  in.clip_to_scene = settings.clip_to_scene;
+  in.include_cos_theta = settings.include_cos_theta;
+  if (settings.pseudo_near && eye.visible_pixels > 0) {
+    // A small margin keeps the nearest visible surface inside the body despite rounding.
+    in.pseudo_near = std::max(eye.view.near, eye.visible_depth_min * (1 - 1e-6));
+    in.pseudo_far = std::min(eye.view.far, eye.visible_depth_max * (1 + 1e-6));
+  }
+  out.plan = build_plan(algorithm, in);
+  out.seconds.plan = clock.lap();
+
+  // Shadow-map generation, one map per partition.
+  for (const Partition& part : out.plan.partitions) {
+    const std::vector<hw::ClipTriangle> tris = transform_to_light(scene, part);
+    out.seconds.transform += clock.lap();
+    hw::ShadowMapRasterizer raster(settings.raster, map_target(part));
+    raster.clear();
+    raster.draw(tris);
+    out.maps.push_back(raster.depth());
+    out.partition_counters.push_back(raster.counters());
+    out.raster_logarithmic.push_back(raster.rasterizes_logarithmically() ? 1 : 0);
+    out.seconds.raster += clock.lap();
+  }
+  out.counters = out.partition_counters.front();
+  for (size_t i = 1; i < out.partition_counters.size(); ++i)
+    out.counters.accumulate(out.partition_counters[i]);
+
+  // Lookup pass and per-pixel metrics.
+  const size_t n = eye.hits.pixel_count();
+  out.lit.assign(n, kNoHit);
+  out.m_a.assign(n, 0.f);
+  out.m_d.assign(n, 0.f);
+  out.persp_s.assign(n, 0.f);
+  out.persp_t.assign(n, 0.f);
+  out.projection.assign(n, 0.f);
+  out.partition.assign(n, -1.f);
+  std::vector<uint8_t> degenerate(n, 0), outside(n, 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const auto& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      if (!eye.hits.hit[i]) continue;
+      const Vec3& x = eye.hits.position[i];
+      const Vec3& nrm = eye.hits.normal[i];
+      const int pi = out.plan.select_partition(x, eye.hits.depth[i]);
+      const Partition& part = out.plan.partitions[size_t(pi)];
+      const hw::DepthMap& map = out.maps[size_t(pi)];
+      const Vec3 to_light = eye.light.to_light(x);
+      const TexelMetrics tm = texel_metrics(part, eye.view, x, nrm, to_light);
+      out.m_a[i] = float(tm.m_a);
+      out.m_d[i] = float(tm.m_d);
+      out.persp_s[i] = float(tm.persp_s);
+      out.persp_t[i] = float(tm.persp_t);
+      out.projection[i] = float(tm.projection);
+      out.partition[i] = float(pi);
+      degenerate[i] = tm.degenerate;
+      if (glm::dot(nrm, to_light) <= 0) {
+        out.lit[i] = kShadowed;  // faces away from the light: unlit whatever the map says
+        continue;
+      }
+      const MapPoint mp = part.map(x);
+      // Visible points lie inside the body, so s and t are in [0,1] up to rounding; clamp that.
+      constexpr double kEdgeSlack = 1e-9;
+      const double s = mp.s < 0 && mp.s > -kEdgeSlack ? 0.0 : std::min(mp.s, 1.0 - 1e-16);
+      const double t = mp.t < 0 && mp.t > -kEdgeSlack ? 0.0 : std::min(mp.t, 1.0 - 1e-16);
+      const long ti = mp.s > 1 + kEdgeSlack ? map.width : long(std::floor(s * map.width));
+      const long tj = mp.t > 1 + kEdgeSlack ? map.height : long(std::floor(t * map.height));
+      if (!mp.in_front || ti < 0 || tj < 0 || ti >= map.width || tj >= map.height) {
+        outside[i] = 1;
+        out.lit[i] = kLit;  // no map covers it: nothing can shadow it in this model
+        continue;
+      }
+      const double stored = double(map.at(int(ti), int(tj))) / double(map.max_value());
+      const double bias = settings.bias_constant / double(map.max_value()) +
+                          std::min(settings.bias_slope * tm.depth_slope, settings.bias_slope_max);
+      out.lit[i] = (std::clamp(mp.z, 0.0, 1.0) - bias <= stored) ? kLit : kShadowed;
+    }
+  });
+  for (size_t i = 0; i < n; ++i) {
+    out.degenerate_pixels += degenerate[i];
+    out.outside_map_pixels += outside[i];
+  }
+  out.seconds.lookup = clock.lap();
+
+  out.mismatch = classify_mismatch(eye.truth, out.lit, eye.near_edge, &out.mismatch_class);
+  out.m_a_stats = error_stats(out.m_a, out.lit);
+  out.m_d_stats = error_stats(out.m_d, out.lit);
+  out.seconds.metrics = clock.lap();
+  return out;
+}
+
+}  // namespace logpsm

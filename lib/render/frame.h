@@ -1,0 +1,82 @@
+#pragma once
+// One frame: the eye pass and the ray-traced truth (once per view and light), then for each
+// algorithm the plan, shadow-map generation in the hardware model, the lookup pass, per-pixel
+// metrics and the comparison with truth (DESIGN.md sec. 2).
+#include "hwmodel/raster.h"
+#include "param/plan.h"
+#include "render/metrics.h"
+#include "render/mismatch.h"
+#include "scene/scene.h"
+#include "truth/ray_caster.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace logpsm {
+
+struct ShadowSettings {
+  uint64_t texels = 1024 * 1024;  // total budget over all partitions
+  double alpha = 0.5;             // Eq. 81 bias
+  bool clip_to_scene = true;
+  bool pseudo_near = false;       // Sec. 7.1: fit the body to the visible depth range
+  bool include_cos_theta = false;
+  // Depth bias in the lookup: z - bias <= stored means lit, with
+  //   bias = bias_constant * 2^-depth_bits + min(bias_slope * depth_slope, bias_slope_max)
+  // where depth_slope is the light-depth change across one texel on the pixel's surface
+  // (render/metrics.h). Nearest-texel lookups are off by at most half that, so 1.0 has margin.
+  double bias_constant = 4.0;
+  double bias_slope = 1.0;
+  double bias_slope_max = 0.002;
+  int edge_radius = 2;  // "near a true shadow edge": within this many pixels
+  hw::RasterConfig raster;
+};
+
+struct Timings {
+  double eye = 0, truth = 0, plan = 0, transform = 0, raster = 0, lookup = 0, metrics = 0;
+};
+
+// Computed once per view and light; shared by every algorithm.
+struct EyeFrame {
+  View view;
+  Light light;
+  EyeHits hits;
+  std::vector<uint8_t> truth;      // kLit / kShadowed / kNoHit per pixel
+  std::vector<uint8_t> near_edge;  // 1 within edge_radius of a true shadow edge
+  double visible_depth_min = 0, visible_depth_max = 0;  // over pixels that see geometry
+  uint64_t visible_pixels = 0;
+  Timings seconds;
+};
+
+EyeFrame trace_eye_frame(const RayCaster& caster, const View& view, const Light& light,
+                         int edge_radius);
+
+struct ErrorStats {
+  double max = 0, mean = 0, p95 = 0;
+};
+
+struct AlgorithmFrame {
+  ShadowPlan plan;
+  std::vector<hw::DepthMap> maps;                 // one per partition
+  std::vector<hw::CounterGroup> partition_counters;
+  hw::CounterGroup counters;                      // summed over partitions
+  std::vector<uint8_t> raster_logarithmic;        // per partition: the unit rasterized in log mode
+  // Per pixel (row-major, row 0 at the top).
+  std::vector<uint8_t> lit;  // shadow-map answer: kLit / kShadowed / kNoHit
+  std::vector<float> m_a, m_d, persp_s, persp_t, projection, partition;
+  std::vector<MismatchClass> mismatch_class;
+  MismatchStats mismatch;
+  ErrorStats m_a_stats, m_d_stats;
+  uint64_t degenerate_pixels = 0;   // metric capped (surface edge-on to the light)
+  uint64_t outside_map_pixels = 0;  // looked up outside every map (should stay 0)
+  Timings seconds;
+};
+
+AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene,
+                                const EyeFrame& eye, const ShadowSettings& settings);
+
+// Triangles of the scene after a partition's M_s (input to the rasterizer).
+std::vector<hw::ClipTriangle> transform_to_light(const Scene& scene, const Partition& part);
+hw::MapTarget map_target(const Partition& part);
+
+}  // namespace logpsm

@@ -1,0 +1,112 @@
+#include "render/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace logpsm {
+
+ImageJacobian image_jacobian(const View& view, const Vec3& world) {
+  const Mat4 m = view.projection_matrix() * view.view_matrix();
+  const Vec4 c = m * Vec4(world, 1.0);
+  auto row = [&](int r) { return Vec3(m[0][r], m[1][r], m[2][r]); };
+  // ndc = clip.xy / clip.w; i = (ndc_x + 1) / 2 * width, j = (1 - ndc_y) / 2 * height.
+  const Vec3 dndc_x = (row(0) - (c.x / c.w) * row(3)) / c.w;
+  const Vec3 dndc_y = (row(1) - (c.y / c.w) * row(3)) / c.w;
+  return {0.5 * view.width * dndc_x, -0.5 * view.height * dndc_y};
+}
+
+namespace {
+
+struct Mat2 {
+  double a, b, c, d;  // [a b; c d]
+  double det() const { return a * d - b * c; }
+};
+
+// Columns ds, dt of M_a = d(i,j)/d(s,t) diag(1/r_s, 1/r_t) on the plane spanned by t1, t2.
+struct TexelSteps {
+  glm::dvec2 ds, dt;
+  bool ok = false;
+};
+
+TexelSteps texel_steps(const MapJacobian& mj, const ImageJacobian& ij, const Vec3& t1,
+                       const Vec3& t2, int res_s, int res_t) {
+  // A = d(s,t)/d(plane coords), B = d(i,j)/d(plane coords); d(i,j)/d(s,t) = B A^-1.
+  const Mat2 A{glm::dot(mj.ds, t1), glm::dot(mj.ds, t2), glm::dot(mj.dt, t1), glm::dot(mj.dt, t2)};
+  const Mat2 B{glm::dot(ij.di, t1), glm::dot(ij.di, t2), glm::dot(ij.dj, t1), glm::dot(ij.dj, t2)};
+  const double det = A.det();
+  TexelSteps out;
+  const double scale = std::abs(A.a) + std::abs(A.b) + std::abs(A.c) + std::abs(A.d);
+  if (!(std::abs(det) > 1e-300) || !(std::abs(det) > 1e-14 * scale * scale)) return out;
+  const Mat2 inv{A.d / det, -A.b / det, -A.c / det, A.a / det};
+  const Mat2 M{B.a * inv.a + B.b * inv.c, B.a * inv.b + B.b * inv.d, B.c * inv.a + B.d * inv.c,
+               B.c * inv.b + B.d * inv.d};
+  out.ds = glm::dvec2(M.a, M.c) / double(res_s);
+  out.dt = glm::dvec2(M.b, M.d) / double(res_t);
+  out.ok = std::isfinite(out.ds.x) && std::isfinite(out.ds.y) && std::isfinite(out.dt.x) &&
+           std::isfinite(out.dt.y);
+  return out;
+}
+
+void tangent_basis(const Vec3& n, Vec3& t1, Vec3& t2) {
+  const Vec3 a = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+  t1 = glm::normalize(glm::cross(n, a));
+  t2 = glm::cross(n, t1);
+}
+
+double capped(double v) {
+  return std::isfinite(v) ? std::min(std::abs(v), kMaxTexelMetric) : kMaxTexelMetric;
+}
+
+}  // namespace
+
+TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
+                           const Vec3& normal, const Vec3& to_light) {
+  TexelMetrics out;
+  const MapJacobian mj = part.jacobian(world);
+  const ImageJacobian ij = image_jacobian(view, world);
+  const Vec3 to_eye = glm::normalize(view.eye - world);
+
+  Vec3 t1, t2;
+  tangent_basis(normal, t1, t2);
+  const TexelSteps steps = texel_steps(mj, ij, t1, t2, part.res_s, part.res_t);
+  if (steps.ok) {
+    out.m_a = capped(steps.ds.x * steps.dt.y - steps.ds.y * steps.dt.x);
+    out.m_d = capped(std::max(glm::length(steps.ds + steps.dt), glm::length(steps.ds - steps.dt)));
+  } else {
+    out.m_a = out.m_d = kMaxTexelMetric;
+    out.degenerate = true;
+  }
+
+  // Perspective error: the same on a surface facing the half-vector (projection factor 1).
+  const Vec3 h = to_eye + to_light;
+  if (glm::length(h) > 1e-12) {
+    Vec3 h1, h2;
+    tangent_basis(glm::normalize(h), h1, h2);
+    const TexelSteps ps = texel_steps(mj, ij, h1, h2, part.res_s, part.res_t);
+    out.persp_s = ps.ok ? capped(glm::length(ps.ds)) : kMaxTexelMetric;
+    out.persp_t = ps.ok ? capped(glm::length(ps.dt)) : kMaxTexelMetric;
+  } else {
+    out.persp_s = out.persp_t = kMaxTexelMetric;  // eye looking straight into the light
+  }
+
+  const double cos_e = std::abs(glm::dot(normal, to_eye));
+  const double cos_l = std::abs(glm::dot(normal, to_light));
+  out.projection = cos_l > 0 ? capped(cos_e / cos_l) : kMaxTexelMetric;
+
+  // Depth slope per texel on the surface plane: grad_(s,t) z = (dz on plane) A^-1.
+  const double a = glm::dot(mj.ds, t1), b = glm::dot(mj.ds, t2), c = glm::dot(mj.dt, t1),
+               d = glm::dot(mj.dt, t2);
+  const double det = a * d - b * c;
+  const double z1 = glm::dot(mj.dz, t1), z2 = glm::dot(mj.dz, t2);
+  if (std::abs(det) > 1e-300) {
+    const double dz_ds = (z1 * d - z2 * c) / det;
+    const double dz_dt = (-z1 * b + z2 * a) / det;
+    out.depth_slope = capped(std::abs(dz_ds) / part.res_s + std::abs(dz_dt) / part.res_t);
+  } else {
+    out.depth_slope = kMaxTexelMetric;
+  }
+  out.degenerate = out.degenerate || out.m_a >= kMaxTexelMetric;
+  return out;
+}
+
+}  // namespace logpsm

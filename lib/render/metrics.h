@@ -1,0 +1,36 @@
+#pragma once
+// Per-pixel aliasing metrics from the analytic Jacobian of the map from shadow-map coordinates
+// to image coordinates through the pixel's surface plane (DESIGN.md sec. 7). No finite
+// differences, so values are defined right up to partition boundaries.
+#include "core/geometry.h"
+#include "param/plan.h"
+#include "scene/scene.h"
+
+namespace logpsm {
+
+// Derivatives of the pixel coordinates (i right, j down, in pixels) with respect to world
+// position, for a point in front of the camera.
+struct ImageJacobian {
+  Vec3 di, dj;
+};
+ImageJacobian image_jacobian(const View& view, const Vec3& world);
+
+struct TexelMetrics {
+  double m_a = 0;         // Eq. 83: area of a projected texel in pixels
+  double m_d = 0;         // Eq. 85: longer diagonal of a projected texel in pixels
+  double persp_s = 0;     // Eq. 29 per direction: |ds|, |dt| on the surface whose normal is the
+  double persp_t = 0;     //   half-vector of eye and light directions (projection factor 1)
+  double projection = 0;  // cos(psi_e) / cos(psi_l)
+  // Light depth change across one texel on this surface: |dz/ds| / r_s + |dz/dt| / r_t.
+  double depth_slope = 0;
+  bool degenerate = false;  // surface edge-on to the light or the eye; values capped
+};
+
+// Values above this are reported as this (a surface edge-on to the light has unbounded error;
+// outputs must stay finite).
+inline constexpr double kMaxTexelMetric = 1e9;
+
+TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
+                           const Vec3& normal, const Vec3& to_light);
+
+}  // namespace logpsm

@@ -1,0 +1,41 @@
+#pragma once
+// Shadow-map answer against ray-traced truth, per pixel (DESIGN.md sec. 7).
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace logpsm {
+
+// Per-pixel visibility: kLit, kShadowed, or kNoHit (the pixel sees no geometry).
+inline constexpr uint8_t kVisShadowed = 0;
+inline constexpr uint8_t kVisLit = 1;
+inline constexpr uint8_t kVisNoHit = 255;
+
+enum class MismatchClass : uint8_t {
+  none = 0,
+  false_lit_near_edge = 1,
+  false_lit_away = 2,
+  false_shadow_near_edge = 3,
+  false_shadow_away = 4,
+};
+
+struct MismatchStats {
+  uint64_t pixels = 0;  // pixels that see geometry
+  uint64_t false_lit = 0, false_shadow = 0;
+  uint64_t near_edge = 0, away_from_edge = 0;  // of all mismatches
+  uint64_t false_lit_away = 0, false_shadow_away = 0;
+  double fraction() const {
+    return pixels ? double(false_lit + false_shadow) / double(pixels) : 0.0;
+  }
+};
+
+// Pixels within `radius` pixels (Chebyshev distance) of a true shadow edge: a pixel with geometry
+// whose truth differs from one of its 8 neighbours' (both with geometry).
+std::vector<uint8_t> near_shadow_edge(std::span<const uint8_t> truth, int width, int height,
+                                      int radius);
+
+MismatchStats classify_mismatch(std::span<const uint8_t> truth, std::span<const uint8_t> shadow_map,
+                                std::span<const uint8_t> near_edge,
+                                std::vector<MismatchClass>* per_pixel);
+
+}  // namespace logpsm

@@ -1,0 +1,185 @@
+#include "render/report.h"
+
+#include "io/atomic_file.h"
+#include "io/colour_map.h"
+#include "io/exr.h"
+#include "io/png.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <numbers>
+
+namespace logpsm {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Every number that reaches a report is finite (Standards: no NaN or Inf in an output).
+double finite(double v) { return std::isfinite(v) ? v : (v > 0 ? 1e300 : (v < 0 ? -1e300 : 0.0)); }
+
+json to_json(const hw::CounterGroup& g) {
+  json j = json::object();
+  for (const hw::Counter& c : g.counters)
+    j[c.name] = {{"value", c.value}, {"unit", c.unit}, {"description", c.description}};
+  for (const hw::CounterGroup& child : g.children) j[child.name] = to_json(child);
+  return j;
+}
+
+json matrix_json(const Mat4& m) {
+  json rows = json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({finite(m[0][r]), finite(m[1][r]), finite(m[2][r]), finite(m[3][r])});
+  return rows;
+}
+
+json vec_json(const Vec3& v) { return {finite(v.x), finite(v.y), finite(v.z)}; }
+
+json stats_json(const ErrorStats& s) {
+  return {{"max", finite(s.max)}, {"mean", finite(s.mean)}, {"p95", finite(s.p95)}};
+}
+
+float visibility_value(uint8_t v) { return v == kNoHit ? -1.f : float(v); }
+
+}  // namespace
+
+std::vector<std::string> exr_channel_names() {
+  return {"lit.sm", "lit.truth", "mismatch", "m_a", "m_d", "persp.s", "persp.t",
+          "projection", "partition", "depth.eye"};
+}
+
+void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const AlgorithmFrame& f) {
+  const int w = eye.view.width, h = eye.view.height;
+  const size_t n = size_t(w) * size_t(h);
+  fs::create_directories(dir);
+  std::vector<ExrChannel> ch;
+  auto add = [&](const std::string& name, std::vector<float> data) {
+    ch.push_back({name, std::move(data)});
+  };
+  std::vector<float> lit_sm(n), lit_truth(n), mismatch(n), depth(n);
+  for (size_t i = 0; i < n; ++i) {
+    lit_sm[i] = visibility_value(f.lit[i]);
+    lit_truth[i] = visibility_value(eye.truth[i]);
+    mismatch[i] = eye.truth[i] == kNoHit ? -1.f : float(int(f.mismatch_class[i]));
+    depth[i] = eye.hits.hit[i] ? float(eye.hits.depth[i]) : 0.f;
+  }
+  add("lit.sm", lit_sm);
+  add("lit.truth", lit_truth);
+  add("mismatch", mismatch);
+  add("m_a", f.m_a);
+  add("m_d", f.m_d);
+  add("persp.s", f.persp_s);
+  add("persp.t", f.persp_t);
+  add("projection", f.projection);
+  add("partition", f.partition);
+  add("depth.eye", depth);
+  write_exr(dir / "frame.exr", w, h, ch);
+
+  std::vector<uint8_t> md(n * 3), shadow(n * 3), mis(n * 3), truth(n * 3);
+  auto put = [](std::vector<uint8_t>& img, size_t i, Rgb8 c) {
+    img[3 * i] = c.r, img[3 * i + 1] = c.g, img[3 * i + 2] = c.b;
+  };
+  for (size_t i = 0; i < n; ++i) {
+    put(md, i, f.lit[i] == kNoHit ? mask_colour(kMaskNoHit) : error_colour(f.m_d[i]));
+    put(shadow, i, mask_colour(f.lit[i]));
+    put(truth, i, mask_colour(eye.truth[i]));
+    put(mis, i, mismatch_colour(eye.truth[i], f.lit[i], eye.near_edge[i] != 0));
+  }
+  write_png_rgb(dir / "md.png", w, h, md);
+  write_png_rgb(dir / "shadow.png", w, h, shadow);
+  write_png_rgb(dir / "truth.png", w, h, truth);
+  write_png_rgb(dir / "mismatch.png", w, h, mis);
+}
+
+std::string report_json(const RunDescription& run, const EyeFrame& eye,
+                        const std::vector<std::string>& algorithms,
+                        const std::vector<AlgorithmFrame>& frames) {
+  const double deg = 180.0 / std::numbers::pi;
+  const View& v = eye.view;
+  json j;
+  j["tool"] = "logpsm";
+  j["inputs"] = {
+      {"scene", run.scene},
+      {"seed", run.seed},
+      {"triangles", run.triangles},
+      {"view",
+       {{"eye", vec_json(v.eye)}, {"forward", vec_json(v.forward)}, {"up", vec_json(v.up)},
+        {"fov_deg", finite(v.fov_y * deg)}, {"near", finite(v.near)}, {"far", finite(v.far)},
+        {"fn", finite(v.far / v.near)}, {"image", {v.width, v.height}}}},
+      {"light",
+       {{"kind", eye.light.kind == LightKind::directional ? "directional" : "point"},
+        {"direction", vec_json(eye.light.direction)}, {"position", vec_json(eye.light.position)}}},
+      {"texels_total", run.settings.texels},
+      {"alpha", run.settings.alpha},
+      {"clip_to_scene", run.settings.clip_to_scene},
+      {"pseudo_near", run.settings.pseudo_near},
+      {"bias", {{"constant_lsb", run.settings.bias_constant}, {"slope", run.settings.bias_slope},
+                {"slope_max", run.settings.bias_slope_max}}},
+      {"edge_radius_px", run.settings.edge_radius},
+      {"raster", {{"tile_size", run.settings.raster.tile_size},
+                  {"subtexel_bits", run.settings.raster.subtexel_bits},
+                  {"depth_bits", run.settings.raster.depth_bits},
+                  {"exp_entries", run.settings.raster.exp.entries},
+                  {"exp_output_bits", run.settings.raster.exp.output_bits},
+                  {"exp_mode", run.settings.raster.exp.mode == hw::ExpMode::exact ? "exact"
+                               : run.settings.raster.exp.mode == hw::ExpMode::table ? "table"
+                                                                                   : "table_lerp"}}}};
+  j["eye"] = {{"visible_pixels", eye.visible_pixels},
+              {"visible_depth", {finite(eye.visible_depth_min), finite(eye.visible_depth_max)}},
+              {"timings_s", {{"eye", eye.seconds.eye}, {"truth", eye.seconds.truth}}}};
+  json algos = json::array();
+  for (size_t a = 0; a < frames.size(); ++a) {
+    const AlgorithmFrame& f = frames[a];
+    const ShadowPlan& plan = f.plan;
+    json parts = json::array();
+    for (size_t i = 0; i < plan.partitions.size(); ++i) {
+      const Partition& p = plan.partitions[i];
+      parts.push_back({
+          {"label", p.label},
+          {"parameterization", to_string(p.kind)},
+          {"matrix", matrix_json(p.light_matrix)},
+          {"warp", {{"logarithmic", p.logarithmic()}, {"k", finite(p.k)},
+                    {"c0", p.logarithmic() ? finite(p.warp.c0()) : 0.0},
+                    {"c1", finite(p.warp.c1())}, {"eta", finite(p.eta)}}},
+          {"rasterized_logarithmically", f.raster_logarithmic[i] != 0},
+          {"resolution", {p.res_s, p.res_t}},
+          {"R_s", finite(p.R_s)},
+          {"R_t", finite(p.R_t)},
+          {"S", finite(p.S)},
+          {"eye_depth_range", {finite(p.eye_depth_near), finite(p.eye_depth_far)}},
+          {"counters", to_json(f.partition_counters[i])},
+      });
+    }
+    const MismatchStats& m = f.mismatch;
+    algos.push_back({
+        {"algorithm", algorithms[a]},
+        {"texels_total", plan.texels_total},
+        {"storage_factor", finite(plan.storage_factor)},
+        {"storage_factor_includes_cos_theta", plan.includes_cos_theta},
+        {"gamma_deg", finite(plan.gamma * deg)},
+        {"theta_deg", finite(plan.theta * deg)},
+        {"body", {{"frustum_volume", finite(plan.frustum_volume)},
+                  {"body_volume", finite(plan.body_volume)},
+                  {"fraction_of_frustum",
+                   plan.frustum_volume > 0 ? finite(plan.body_volume / plan.frustum_volume) : 0.0}}},
+        {"partitions", parts},
+        {"mismatch", {{"fraction", finite(m.fraction())}, {"pixels", m.pixels},
+                      {"false_lit", m.false_lit}, {"false_shadow", m.false_shadow},
+                      {"near_edge", m.near_edge}, {"away_from_edge", m.away_from_edge},
+                      {"false_lit_away", m.false_lit_away},
+                      {"false_shadow_away", m.false_shadow_away}}},
+        {"error", {{"m_a", stats_json(f.m_a_stats)}, {"m_d", stats_json(f.m_d_stats)},
+                   {"degenerate_pixels", f.degenerate_pixels},
+                   {"outside_map_pixels", f.outside_map_pixels}}},
+        {"timings_s", {{"plan", f.seconds.plan}, {"transform", f.seconds.transform},
+                       {"raster", f.seconds.raster}, {"lookup", f.seconds.lookup},
+                       {"metrics", f.seconds.metrics}}},
+        {"counters", to_json(f.counters)},
+    });
+  }
+  j["algorithms"] = algos;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace logpsm

@@ -1,0 +1,195 @@
+#include "param/plan.h"
+
+#include "core/error.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace logpsm {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+View paper_view(double fn = 1000.0) {
+  View v;
+  v.eye = {0, 0, 0};
+  v.forward = {0, 0, -1};
+  v.up = {0, 1, 0};
+  v.fov_y = 60 * kDeg;
+  v.near = 1.0;
+  v.far = fn;
+  v.width = v.height = 512;
+  return v;
+}
+
+// A directional light at angle gamma to the view direction, in the view's vertical plane.
+Light light_at_gamma(const View& v, double gamma) {
+  Light l;
+  const Vec3 to_light = std::cos(gamma) * v.forward + std::sin(gamma) * v.up;
+  l.direction = -to_light;
+  return l;
+}
+
+PlanInputs analytic_inputs(double gamma, double fn = 1000.0) {
+  PlanInputs in;
+  in.view = paper_view(fn);
+  in.light = light_at_gamma(in.view, gamma);
+  in.clip_to_scene = false;  // the whole frustum, as in the paper's analysis
+  return in;
+}
+
+// Overhead light (gamma = 90): the closed forms of the Appendix without the cos(theta) factors,
+// as Table IV counts them (theta = 30 deg, f/n = 1000, so 2 tan(theta) = 1.1547):
+//   uniform:  R_s = f/n (Eq. 93), R_t = (f/n - 1) / (2 tan theta) (Eq. 94)  -> S = 8.65e5
+//   P:        S = (f/n - 1) / (2 tan theta) (Eq. 100)                        -> 865
+//   LogP:     R_s = 1 (Eq. 98 with a = 0), R_t = log(f/n) / (2 tan theta) (Eq. 88) -> 5.98
+TEST(ShadowPlan, OverheadStorageFactorsMatchAppendixClosedForms) {
+  const double fn = 1000.0, two_tan = 2 * std::tan(30 * kDeg);
+  const PlanInputs in = analytic_inputs(90 * kDeg, fn);
+
+  const ShadowPlan standard = build_plan("standard", in);
+  ASSERT_EQ(standard.partitions.size(), 1u);
+  EXPECT_NEAR(standard.partitions[0].R_s, fn, 1e-9 * fn);
+  EXPECT_NEAR(standard.partitions[0].R_t, (fn - 1) / two_tan, 1e-9 * fn);
+  EXPECT_NEAR(standard.storage_factor, fn * (fn - 1) / two_tan, 1e-6 * fn * fn);
+
+  const ShadowPlan p = build_plan("p", in);
+  EXPECT_NEAR(p.storage_factor, (fn - 1) / two_tan, 1e-6 * fn);
+  EXPECT_NEAR(p.partitions[0].eta, 0.0, 1e-12);  // Eq. 76 with eta_c = 0 above gamma_c
+
+  const ShadowPlan logp = build_plan("logp", in);
+  EXPECT_NEAR(logp.partitions[0].R_s, 1.0, 1e-9);
+  EXPECT_NEAR(logp.partitions[0].R_t, std::log(fn) / two_tan, 1e-9);
+  EXPECT_NEAR(logp.storage_factor, std::log(fn) / two_tan, 1e-9);
+  EXPECT_TRUE(logp.partitions[0].logarithmic());
+
+  // Po at gamma = 90 is LiSPSM's n' = n + sqrt(n f), i.e. eta = 0 of Eq. 117: same as P.
+  EXPECT_NEAR(build_plan("po", in).storage_factor, p.storage_factor, 1e-6 * p.storage_factor);
+}
+
+TEST(ShadowPlan, CosThetaFactorIsOptional) {
+  PlanInputs in = analytic_inputs(90 * kDeg);
+  const double without = build_plan("logp", in).storage_factor;
+  in.include_cos_theta = true;
+  const ShadowPlan with = build_plan("logp", in);
+  EXPECT_TRUE(with.includes_cos_theta);
+  const double c = std::cos(30 * kDeg);
+  EXPECT_NEAR(with.storage_factor, without / (c * c), 1e-9 * without);
+}
+
+// Every body vertex maps into the unit square in (s, t) and depth [0, 1]; the body's near side
+// (towards the eye) maps to t = 0.
+TEST(ShadowPlan, BodyMapsIntoUnitSquare) {
+  for (const char* algo : {"standard", "po", "p", "logp"}) {
+    for (double gamma : {5.0, 25.0, 45.0, 90.0, 135.0, 170.0}) {
+      const ShadowPlan plan = build_plan(algo, analytic_inputs(gamma * kDeg));
+      const Partition& part = plan.partitions[0];
+      double t_min = 1, t_max = 0, s_min = 1, s_max = 0;
+      for (const Vec3& v : part.body.vertices()) {
+        const MapPoint m = part.map(v);
+        ASSERT_TRUE(m.in_front);
+        EXPECT_GE(m.s, -1e-9);
+        EXPECT_LE(m.s, 1 + 1e-9);
+        EXPECT_GE(m.t, -1e-9);
+        EXPECT_LE(m.t, 1 + 1e-9);
+        EXPECT_GE(m.z, -1e-9);
+        EXPECT_LE(m.z, 1 + 1e-9);
+        t_min = std::min(t_min, m.t), t_max = std::max(t_max, m.t);
+        s_min = std::min(s_min, m.s), s_max = std::max(s_max, m.s);
+      }
+      // Tight fit: the extremes are reached.
+      EXPECT_NEAR(t_min, 0, 1e-9) << algo << " " << gamma;
+      EXPECT_NEAR(t_max, 1, 1e-9) << algo << " " << gamma;
+      EXPECT_NEAR(s_min, 0, 1e-9) << algo << " " << gamma;
+      EXPECT_NEAR(s_max, 1, 1e-9) << algo << " " << gamma;
+      EXPECT_NEAR(part.map(plan.partitions[0].body.vertices()[0]).t,
+                  part.warp.t_of_p(part.map(plan.partitions[0].body.vertices()[0]).p), 1e-15);
+    }
+  }
+}
+
+TEST(ShadowPlan, JacobianMatchesFiniteDifferences) {
+  const ShadowPlan plan = build_plan("logp", analytic_inputs(70 * kDeg));
+  const Partition& part = plan.partitions[0];
+  const Vec3 x(3.0, -2.0, -40.0);
+  const MapJacobian j = part.jacobian(x);
+  const double h = 1e-4;
+  for (int axis = 0; axis < 3; ++axis) {
+    Vec3 e(0.0);
+    e[axis] = h;
+    const MapPoint a = part.map(x + e), b = part.map(x - e);
+    EXPECT_NEAR(j.ds[axis], (a.s - b.s) / (2 * h), 1e-7);
+    EXPECT_NEAR(j.dt[axis], (a.t - b.t) / (2 * h), 1e-7);
+    EXPECT_NEAR(j.dz[axis], (a.z - b.z) / (2 * h), 1e-7);
+  }
+}
+
+// As gamma goes to 0 (light in front) or 180 (behind), every warp degenerates continuously to
+// the uniform map: Eq. 76 reaches eta = -1 at gamma_a (k = 0 exactly); Po's 1/sin(gamma)
+// falloff reaches k = 0 only in the limit.
+TEST(ShadowPlan, DegeneratesToUniformAsGammaGoesToZeroAnd180) {
+  const double standard_S = build_plan("standard", analytic_inputs(1e-6 * kDeg)).storage_factor;
+  for (double gamma : {0.0, 1e-6, 5.0, 175.0, 180.0 - 1e-6, 180.0}) {
+    for (const char* algo : {"p", "logp"}) {
+      const ShadowPlan plan = build_plan(algo, analytic_inputs(gamma * kDeg));
+      EXPECT_EQ(plan.partitions[0].k, 0.0) << algo << " gamma " << gamma;
+      EXPECT_FALSE(plan.partitions[0].logarithmic());
+      EXPECT_TRUE(std::isfinite(plan.storage_factor));
+    }
+  }
+  const ShadowPlan po = build_plan("po", analytic_inputs(1e-6 * kDeg));
+  EXPECT_LT(po.partitions[0].k, 1e-6);
+  EXPECT_NEAR(po.storage_factor, standard_S, 1e-4 * standard_S);
+}
+
+TEST(ShadowPlan, ResolutionAllocationFollowsEquation81) {
+  PlanInputs in = analytic_inputs(60 * kDeg);
+  in.texels_total = 1024 * 1024;
+  const ShadowPlan plan = build_plan("p", in);
+  const Partition& part = plan.partitions[0];
+  const double texels = double(part.res_s) * part.res_t;
+  EXPECT_NEAR(texels, 1024.0 * 1024.0, 2.0 * std::max(part.res_s, part.res_t));
+  // alpha = 0.5: r_s / r_t = R_s / R_t (to rounding).
+  EXPECT_NEAR(double(part.res_s) / part.res_t, part.R_s / part.R_t,
+              0.01 * part.R_s / part.R_t + 2.0 / part.res_t);
+  in.alpha = 0.8;  // biased towards t
+  const ShadowPlan biased = build_plan("p", in);
+  EXPECT_GT(biased.partitions[0].res_t, part.res_t);
+}
+
+TEST(ShadowPlan, RejectsUnknownAlgorithmsAndPointLights) {
+  PlanInputs in = analytic_inputs(60 * kDeg);
+  try {
+    build_plan("lgop", in);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lgop"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("logp"), std::string::npos);  // lists valid names
+  }
+  in.light.kind = LightKind::point;
+  in.light.position = {0, 10, -5};
+  EXPECT_THROW(build_plan("logp", in), InputError);
+}
+
+TEST(ShadowPlan, ClipsBodyToSceneBounds) {
+  PlanInputs in = analytic_inputs(90 * kDeg);
+  in.clip_to_scene = true;
+  in.scene_bounds.extend({-50, -2, -200});
+  in.scene_bounds.extend({50, 0.5, 0});
+  const ShadowPlan plan = build_plan("standard", in);
+  EXPECT_LT(plan.body_volume, plan.frustum_volume);
+  EXPECT_GT(plan.body_volume, 0.0);
+  for (const Vec3& v : plan.partitions[0].body.vertices()) {
+    EXPECT_GE(v.z, -200 - 1e-3);
+    EXPECT_LE(v.y, 0.5 + 1e-3);
+  }
+  in.scene_bounds = Bounds3{};
+  in.scene_bounds.extend({1000, 1000, 1000});
+  in.scene_bounds.extend({1001, 1001, 1001});
+  EXPECT_THROW(build_plan("standard", in), InputError);  // nothing in view
+}
+
+}  // namespace
+}  // namespace logpsm
