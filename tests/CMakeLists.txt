@@ -18,7 +18,7 @@ foreach(module IN LISTS TEST_MODULES)
   add_executable(test_${module} ${test_sources})
   target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_${module} PRIVATE ${under_test} logpsm_options GTest::gtest
-                                               GTest::gtest_main)
+                                               GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(test_${module} PRIVATE
     LOGPSM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     LOGPSM_ASSIMP_MODELS="/usr/share/assimp/models")
