@@ -3,6 +3,66 @@
 //
 // Input is plain data: triangles after the light matrix M_s in homogeneous coordinates, the map
 // size and the warp along t. Nothing here knows about scenes, plans or Embree (DESIGN.md sec. 3).
+//
+// ---------------------------------------------------------------------------------------------
+// The hardware model in one page (to be folded into docs/hardware-model.md)
+//
+// Pipeline per draw(): clipper -> setup -> binner -> traversal (+ depth unit); the exp unit runs
+// once per map (clear()) and produces the row table. Files: clipper.h, setup.h, exp_unit.h,
+// binner.h, traversal.h, raster.cpp (orchestration), reference.cpp (the Fig. 8 oracle).
+//
+// Clipping (clipper.cpp). In homogeneous space against five planes, d(v) >= 0 inside:
+//   near  w - clip_w_epsilon >= 0     (the light's near plane: nothing behind it is projected)
+//   guard sh + w >= 0, 2w - sh >= 0   (s in [-1, 2] map units: the map plus one map each side)
+//         ph + w >= 0, 2w - ph >= 0   (p in [-1, 2])
+// No z clipping: depth is clamped to [0,1] per texel (casters between the light and the near
+// plane of the light frustum clamp to 0, Sec. 6.1). Sutherland-Hodgman; every edge is cut with
+// its endpoints in a canonical (lexicographic) order, so two triangles sharing an edge produce
+// bit-identical cut points; the input triangle is itself rotated/reflected to a canonical order,
+// so the output does not depend on vertex order or winding. The clipped polygon (<= 8 vertices)
+// is fan-triangulated from its first vertex. Non-finite input is dropped and counted.
+//
+// Fixed point (setup.cpp). sb = subtexel_bits.
+//   S = round(s * width * 2^sb)                 (texel units, sb fraction bits)
+//   linear maps: P = round(p * height * 2^sb),  row centres P_j = (j + 0.5) 2^sb
+//   log maps:    P = round(p * 2^pb),           row centres P_j = round(W^-1(t_j) 2^pb),
+//                t_j = (j + 0.5) / height, W^-1 from the exp unit (Eq. 82), once per map.
+//   Derived pb (p_fraction_bits = 0): the smallest row spacing is
+//     dp_min = min_j (p_{j+1} - p_j) >= (1/height) min_t dp/dt = exp(1/c0) / (height c0 c1)
+//   (dp/dt = exp(t/c0) / (c0 c1) is decreasing in t), and we need dp_min 2^pb >= 2^sb:
+//     pb = ceil(sb + log2(1 / dp_min)),  capped at pb_max below.
+//   Bit budget: with Sw = width 2^sb and Pw = 2^pb (log) or height 2^sb (linear), the guard band
+//   bounds S in [-Sw, 2Sw], P in [-Pw, 2Pw]. For an edge (dS, dP) and the form
+//   E = A S + B P + C, A = -dP, B = dS, C = dP S0 - dS P0: |A|, |dP| <= 3Pw, |B| <= 3Sw,
+//   |C| <= 12 Sw Pw, every partial sum of A S + B P + C <= 24 Sw Pw < 2^5 Sw Pw. So int64 holds
+//   whenever ceil(log2 width) + sb + log2(Pw) + 5 <= 63, i.e. pb_max = 58 - ceil(log2 width) - sb
+//   (2048 wide, sb = 8: pb <= 39; k = 999 at 2048 rows needs pb = 27). Checked at construction.
+//
+// Edge functions and the top-left rule (setup.cpp, traversal.cpp). After snapping, a triangle
+// with zero area is dropped; otherwise it is oriented counter-clockwise in (s, p) (s to the right,
+// p up; both windings are accepted, there is no culling), so E_k(S, P) = dS (P - P_k) - dP (S -
+// S_k) is positive inside. A texel centre with E_k = 0 belongs to the triangle iff edge k is
+//   "left":  dP < 0, the interior lies at larger s, or
+//   "top":   dP = 0 and dS > 0, a horizontal edge with the interior at larger p (the edge at the
+//            triangle's smallest p, i.e. its smallest row index; row 0 is the "top" row).
+// The triangle across a shared edge sees it reversed (right or bottom), so exactly one owns it.
+// Implemented as a bias: C' = C - 1 for edges not owned, then "inside" is E' >= 0 for all three.
+//
+// Traversal. Tiles of T x T texels; a triangle is binned into every tile its texel box touches
+// (columns from the S box, rows by binary search of the row table for the P box: the box in t is
+// the warp of the box in p since the warp is monotonic). Per tile the texel rectangle is tile
+// intersected with the box; E is linear in S along a row and affine, hence monotonic, in P across
+// rows (P_j is increasing in j), so its extremes over the rectangle are at the corner texel
+// centres: exact trivial reject (some edge < 0 at all corners) and trivial accept (all edges
+// >= 0 at all corners) in both linear and log mode. Partial rectangles are tested texel by
+// texel: per row E is recomputed from P_j (two products), then stepped by A per column.
+// Tiles are processed in parallel (TBB); a tile's list keeps submission order, so the result
+// and the counters are bit-identical for any thread count.
+//
+// Depth. z = z0 + a (S - S0) + b (P - P0), solved in double from the snapped vertices, evaluated
+// at (S_i, P_j) in a fixed operation order shared with the reference (setup.h, DepthPlane),
+// clamped to [0,1], quantized by DepthMap::quantize, test LESS, write.
+// ---------------------------------------------------------------------------------------------
 #include "hwmodel/counters.h"
 
 #include <memory>
@@ -42,20 +102,22 @@ enum class ExpMode { exact, table, table_lerp };
 
 struct ExpUnitConfig {
   ExpMode mode = ExpMode::table_lerp;
-  int entries = 64;     // N: table entries for 2^frac(x)
-  int output_bits = 24; // F: fraction bits of the table output
+  int entries = 64;      // N: table entries for 2^frac(x)
+  int output_bits = 24;  // F: fraction bits of the table output
 };
 
 struct RasterConfig {
-  int tile_size = 8;       // T x T texel tiles (4..64)
-  int subtexel_bits = 8;   // fixed-point fraction bits of s (texel units) and of linear p
-  int p_fraction_bits = 0; // log rows: fraction bits of p in [0,1] units; 0 = derive from warp
+  int tile_size = 8;        // T x T texel tiles (4..64)
+  int subtexel_bits = 8;    // fixed-point fraction bits of s (texel units) and of linear p
+  int p_fraction_bits = 0;  // log rows: fraction bits of p in [0,1] units; 0 = derive from warp
   ExpUnitConfig exp;
-  int depth_bits = 24;     // 24 or 32
+  int depth_bits = 24;  // 24 or 32
   // Below this |c1| a log warp is indistinguishable from linear (t = p to within |c1|/2) and the
   // log formulas cancel: the unit rasterizes linearly instead (DESIGN.md sec. 5).
   double linear_fallback_c1 = 1e-7;
-  int threads = 0;         // 0 = all available (TBB default)
+  int threads = 0;  // 0 = all available (TBB default)
+  // Added: the near clip plane is w >= clip_w_epsilon (w in the units of M_s's last row).
+  double clip_w_epsilon = 1e-6;
 };
 
 // Depth stored as unsigned fixed point with depth_bits bits; cleared to the maximum value.
@@ -67,11 +129,13 @@ struct DepthMap {
 
   uint32_t max_value() const { return depth_bits >= 32 ? 0xFFFFFFFFu : ((1u << depth_bits) - 1u); }
   uint32_t at(int i, int j) const { return texels[size_t(j) * size_t(width) + size_t(i)]; }
-  // Converts a depth in [0,1] (clamped) to the stored fixed-point value.
+  // Converts a depth in [0,1] (clamped) to the stored fixed-point value:
+  // floor(clamp(z, 0, 1) * max_value() + 0.5); NaN maps to max_value() (never passes LESS).
   uint32_t quantize(double z) const;
 };
 
 // Configure once, draw any number of triangle batches, read the map and the counters.
+// Invalid configuration throws std::invalid_argument naming the parameter.
 class ShadowMapRasterizer {
  public:
   ShadowMapRasterizer(const RasterConfig& config, const MapTarget& target);
@@ -79,14 +143,31 @@ class ShadowMapRasterizer {
   ShadowMapRasterizer(ShadowMapRasterizer&&) noexcept;
   ShadowMapRasterizer& operator=(ShadowMapRasterizer&&) noexcept;
 
+  // Starts a frame: depth to max_value(), coverage counts to 0, counters to 0, and the exp unit
+  // rebuilds the row table (counted as `height` row lookups).
   void clear();
   void draw(std::span<const ClipTriangle> triangles);
 
   const DepthMap& depth() const;
-  // p of each row centre as the exp unit produced it (linear maps: (j + 0.5) / height).
+  // p of each row centre as the rasterizer tests it: the exp unit's output after quantization to
+  // the P grid, P_j / p_scale() (linear maps: exactly (j + 0.5) / height).
   std::vector<double> row_p() const;
   bool rasterizes_logarithmically() const;  // false for linear maps and the c1 fallback
   CounterGroup counters() const;
+
+  // Added: the fixed-point grid, for tests and tools that build exactly representable geometry.
+  // S = round(s * s_scale()), P = round(p * p_scale()); row_positions()[j] = P_j.
+  double s_scale() const;
+  double p_scale() const;
+  int p_fraction_bits() const;  // pb for log maps; subtexel_bits for linear maps
+  const std::vector<int64_t>& row_positions() const;
+
+  // Added (debug/test hook): when enabled, every covered texel of every triangle increments a
+  // per-texel counter (independent of the depth test), read back row-major by coverage_counts().
+  // Used for watertightness tests and overdraw heatmaps. Off by default; the hot loop is
+  // instantiated twice, so the disabled path costs nothing.
+  void set_coverage_counting(bool enabled);
+  const std::vector<uint32_t>& coverage_counts() const;
 
  private:
   struct Impl;
@@ -97,6 +178,9 @@ class ShadowMapRasterizer {
 // triangle's edge functions in double precision; no tiles, no incremental stepping.
 // `snapped` = true tests the vertices after the same fixed-point snapping and row quantisation
 // as ShadowMapRasterizer in ExpMode::exact, so the two must agree texel for texel.
+// (snapped = true evaluates the edge products in long double, whose 64-bit significand holds
+// them exactly under the bit budget above; snapped = false works in double on the clipped,
+// unsnapped vertices and exact rows p_j = expm1(t_j / c0) / c1.)
 DepthMap rasterize_reference(const RasterConfig& config, const MapTarget& target,
                              std::span<const ClipTriangle> triangles, bool snapped);
 

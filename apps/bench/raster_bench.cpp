@@ -1,0 +1,78 @@
+// Micro-benchmark of the hardware model's rasterizer (hwmodel/raster.h): random triangles of a
+// few sizes into a 2048 x 2048 map, linear and logarithmic (k = 999, i.e. f/n = 1000, Eq. 75),
+// one thread and the TBB default. items/s = triangles per second.
+//   logpsm_bench --benchmark_filter=Raster
+#include "hwmodel/exp_unit.h"
+#include "hwmodel/raster.h"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace {
+
+using namespace logpsm::hw;
+
+constexpr int kMapSize = 2048;
+constexpr int kTriangles = 20000;
+
+Warp warp_for(bool logarithmic) {
+  if (!logarithmic) return Warp{};
+  const double k = 999.0;  // f/n = 1000: c1 = -k/(1+k), c0 = -1/log1p(k)
+  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
+}
+
+// Triangles of edge ~`size_texels` texels in (s, t), mapped to p through the inverse warp so the
+// linear and log maps rasterize the same number of texels per triangle.
+std::vector<ClipTriangle> make_triangles(const Warp& warp, double size_texels) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> centre(0.0, 1.0), offset(-0.5, 0.5), depth(0.0, 1.0);
+  const double size = size_texels / kMapSize;
+  std::vector<ClipTriangle> triangles(kTriangles);
+  for (ClipTriangle& tri : triangles) {
+    const double cs = centre(rng), ct = centre(rng);
+    for (ClipVertex& v : tri.v) {
+      const double s = cs + size * offset(rng);
+      const double t = std::fmin(std::fmax(ct + size * offset(rng), 0.0), 1.0);
+      const double p = warp.logarithmic ? exact_inverse_warp(warp, t) : t;
+      v = {s, p, depth(rng), 1.0};
+    }
+  }
+  return triangles;
+}
+
+// Args: triangle size in texels, logarithmic (0/1), threads (0 = TBB default).
+void BM_RasterDraw(benchmark::State& state) {
+  const double size = double(state.range(0));
+  const bool logarithmic = state.range(1) != 0;
+  RasterConfig config;
+  config.threads = int(state.range(2));
+  const MapTarget target{kMapSize, kMapSize, warp_for(logarithmic)};
+  const std::vector<ClipTriangle> triangles = make_triangles(target.warp, size);
+  ShadowMapRasterizer raster(config, target);
+  for (auto _ : state) {
+    state.PauseTiming();
+    raster.clear();
+    state.ResumeTiming();
+    raster.draw(triangles);
+    benchmark::DoNotOptimize(raster.depth().texels.data());
+  }
+  state.SetItemsProcessed(int64_t(state.iterations()) * kTriangles);
+  const CounterGroup counters = raster.counters();
+  state.counters["texels/tri"] =
+      double(counters.find("traversal.texels_covered")->value) / double(kTriangles);
+  state.SetLabel(logarithmic ? "log k=999" : "linear");
+}
+BENCHMARK(BM_RasterDraw)
+    ->ArgNames({"size", "log", "threads"})
+    ->ArgsProduct({{2, 8, 32}, {0, 1}, {1, 0}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+// apps/CMakeLists.txt links benchmark::benchmark (not benchmark_main), so the suite's single main
+// lives here; other apps/bench/*.cpp files must not define another.
+BENCHMARK_MAIN();

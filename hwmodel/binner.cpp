@@ -1,0 +1,109 @@
+#include "hwmodel/binner.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace logpsm::hw {
+namespace {
+
+// floor(x / 2^bits) and ceil(x / 2^bits); >> on a negative int64 is floor division in C++20.
+inline int64_t floor_shift(int64_t x, int bits) {
+  return x >> bits;
+}
+inline int64_t ceil_shift(int64_t x, int bits) {
+  return -((-x) >> bits);
+}
+
+// First index in [0, n) with rows[index] >= value (n if none): branch-free binary search (the
+// comparison feeds a conditional move), ~log2(n) dependent loads from an L1-resident table.
+inline int64_t first_row_at_or_above(const int64_t* rows, int64_t n, int64_t value) {
+  const int64_t* base = rows;
+  int64_t length = n;
+  while (length > 1) {
+    const int64_t half = length / 2;
+    base = base[half - 1] < value ? base + half : base;
+    length -= half;
+  }
+  return (base - rows) + (length == 1 && *base < value);
+}
+
+// First index >= start with rows[index] > value: galloping from start, since a small triangle's
+// last row is a few rows after its first.
+inline int64_t first_row_above(const int64_t* rows, int64_t n, int64_t start, int64_t value) {
+  int64_t step = 1, low = start;
+  while (low + step <= n && rows[low + step - 1] <= value) {
+    low += step;
+    step *= 2;
+  }
+  const int64_t high = std::min(n, low + step);
+  return low + first_row_at_or_above(rows + low, high - low, value + 1);
+}
+
+}  // namespace
+
+bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, SetupTriangle& tri) {
+  const int sb = layout.subtexel_bits;
+  // Columns: S_i = i 2^sb + half in [S_min, S_max].
+  const int64_t col0 = std::max<int64_t>(ceil_shift(tri.S_min - layout.s_half, sb), 0);
+  const int64_t col1 =
+      std::min<int64_t>(floor_shift(tri.S_max - layout.s_half, sb), layout.width - 1);
+  int64_t row0, row1;
+  if (layout.logarithmic) {
+    // Rows: P_j in [P_min, P_max] by searching the (non-decreasing) row table.
+    // The first row comes from the warp of P_min (Eq. 75, t = c0 log1p(c1 p)), which lands
+    // within a row or two of the answer, corrected exactly against the row table; the table's
+    // rows are the truth, the warp only saves the search (a far-off guess just walks further).
+    const int64_t n = int64_t(rows.size());
+    const double p = double(tri.P_min) / layout.p_scale;
+    const double t = p <= 0.0 ? 0.0 : p >= 1.0 ? 1.0 : layout.c0 * std::log1p(layout.c1 * p);
+    row0 = std::clamp<int64_t>(int64_t(t * double(layout.height)), 0, n);
+    if (row0 > 0 && rows[size_t(row0) - 1] >= tri.P_min) {
+      row0 = first_row_at_or_above(rows.data(), row0, tri.P_min);
+    } else {
+      row0 = first_row_above(rows.data(), n, row0, tri.P_min - 1);
+    }
+    row1 = first_row_above(rows.data(), n, row0, tri.P_max) - 1;
+  } else {
+    row0 = std::max<int64_t>(ceil_shift(tri.P_min - layout.s_half, sb), 0);
+    row1 = std::min<int64_t>(floor_shift(tri.P_max - layout.s_half, sb), layout.height - 1);
+  }
+  if (col0 > col1 || row0 > row1) return false;
+  tri.col0 = int(col0);
+  tri.col1 = int(col1);
+  tri.row0 = int(row0);
+  tri.row1 = int(row1);
+  return true;
+}
+
+void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> triangles,
+                   TileBins& bins, BinnerCounts& counts) {
+  const int T = layout.tile_size;
+  bins.tiles_x = (layout.width + T - 1) / T;
+  bins.tiles_y = (layout.height + T - 1) / T;
+  const size_t tile_count = size_t(bins.tiles_x) * size_t(bins.tiles_y);
+  bins.offsets.assign(tile_count + 1, 0);
+  // Pass 1: count entries per tile (shifted by one for the prefix sum).
+  for (const SetupTriangle& tri : triangles) {
+    const int tx0 = tri.col0 / T, tx1 = tri.col1 / T, ty0 = tri.row0 / T, ty1 = tri.row1 / T;
+    for (int ty = ty0; ty <= ty1; ++ty) {
+      uint32_t* row = &bins.offsets[size_t(ty) * size_t(bins.tiles_x) + 1];
+      for (int tx = tx0; tx <= tx1; ++tx) ++row[tx];
+    }
+  }
+  for (size_t t = 0; t < tile_count; ++t) bins.offsets[t + 1] += bins.offsets[t];
+  bins.entries.resize(bins.offsets[tile_count]);
+  // Pass 2: fill in submission order (cursor starts at each tile's offset).
+  std::vector<uint32_t> cursor(bins.offsets.begin(), bins.offsets.end() - 1);
+  for (size_t index = 0; index < triangles.size(); ++index) {
+    const SetupTriangle& tri = triangles[index];
+    const int tx0 = tri.col0 / T, tx1 = tri.col1 / T, ty0 = tri.row0 / T, ty1 = tri.row1 / T;
+    for (int ty = ty0; ty <= ty1; ++ty) {
+      uint32_t* row = &cursor[size_t(ty) * size_t(bins.tiles_x)];
+      for (int tx = tx0; tx <= tx1; ++tx) bins.entries[row[tx]++] = uint32_t(index);
+    }
+  }
+  counts.triangles_binned += triangles.size();
+  counts.tile_entries += bins.offsets[tile_count];
+}
+
+}  // namespace logpsm::hw

@@ -1,0 +1,36 @@
+#pragma once
+// The binner: texel boxes of set-up triangles and per-tile triangle lists (llvmpipe-style: setup
+// bins, traversal only reads the bins).
+#include "hwmodel/setup.h"
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace logpsm::hw {
+
+// Computes tri.col0..col1 (centres S_i = i 2^sb + 2^(sb-1) in [S_min, S_max]) and row0..row1
+// (P_j in [P_min, P_max]; rows is the non-decreasing row table, so the t box is the warp of the
+// p box), clamped to the map. Returns false when no texel centre lies in the box.
+bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, SetupTriangle& tri);
+
+struct BinnerCounts {
+  uint64_t triangles_binned = 0;
+  uint64_t triangles_without_texels = 0;  // no texel centre in the box (e.g. off the map)
+  uint64_t tile_entries = 0;
+};
+
+// Per-tile lists in submission order: the triangles of tile t are
+// entries[offsets[t] .. offsets[t+1]), tiles numbered row-major (t = ty tiles_x + tx).
+struct TileBins {
+  int tiles_x = 0;
+  int tiles_y = 0;
+  std::vector<uint32_t> offsets;
+  std::vector<uint32_t> entries;
+};
+
+// Counting sort of the triangles' tile rectangles into bins (reuses bins' storage).
+void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> triangles,
+                   TileBins& bins, BinnerCounts& counts);
+
+}  // namespace logpsm::hw

@@ -1,0 +1,40 @@
+#pragma once
+// The clipper: homogeneous clipping against the near plane w >= epsilon and the guard band
+// s, p in [-1, 2], then the perspective divide (raster.h, "Clipping").
+#include "hwmodel/raster.h"
+#include "hwmodel/setup.h"
+
+#include <cstdint>
+
+namespace logpsm::hw {
+
+// A convex triangle gains at most one vertex per clip plane (3 + 5 = 8). Rounding can make a
+// nearly degenerate polygon slightly non-convex, and Sutherland-Hodgman can then emit up to
+// twice its input per plane, so the buffers are sized for the worst case 3 * 2^5 = 96 rather
+// than trusting convexity.
+inline constexpr int kMaxClippedVertices = 96;
+
+struct ClipperCounts {
+  uint64_t triangles_in = 0;
+  uint64_t triangles_clipped = 0;     // needed at least one cut
+  uint64_t culled_behind_near = 0;    // all three vertices behind the near plane
+  uint64_t culled_outside_guard = 0;  // nothing left inside the guard band
+  uint64_t rejected_non_finite = 0;   // a NaN or infinite coordinate
+  uint64_t triangles_out = 0;         // fan triangles handed to setup
+  void add(const ClipperCounts& o) {
+    triangles_in += o.triangles_in;
+    triangles_clipped += o.triangles_clipped;
+    culled_behind_near += o.culled_behind_near;
+    culled_outside_guard += o.culled_outside_guard;
+    rejected_non_finite += o.rejected_non_finite;
+    triangles_out += o.triangles_out;
+  }
+};
+
+// Clips one triangle and divides by w. Returns the polygon's vertex count (0 when culled, else
+// 3..96, normally <= 8); the caller fans it as (out[0], out[i], out[i+1]) and adds count - 2 to
+// triangles_out. The output depends only on the set of vertices, not on their order or winding.
+int clip_triangle(const ClipTriangle& triangle, double w_epsilon,
+                  ScreenVertex out[kMaxClippedVertices], ClipperCounts& counts);
+
+}  // namespace logpsm::hw

@@ -1,0 +1,361 @@
+// ShadowMapRasterizer: orchestrates clipper -> setup -> binner -> traversal; the exp unit builds
+// the row table once per frame (clear()). See raster.h for the model.
+#include "hwmodel/raster.h"
+
+#include "hwmodel/binner.h"
+#include "hwmodel/clipper.h"
+#include "hwmodel/exp_unit.h"
+#include "hwmodel/setup.h"
+#include "hwmodel/traversal.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <utility>
+
+namespace logpsm::hw {
+namespace {
+
+// Input triangles per setup task: fixed, so the concatenated setup output (and hence every bin)
+// is the same for any thread count.
+constexpr size_t kSetupChunk = 4096;
+// Tile entries per binning pass; a batch that would exceed it is flushed in submission order
+// (depth results are unchanged; memory stays bounded and offsets fit in 32 bits).
+constexpr uint64_t kMaxTileEntriesPerPass = uint64_t{1} << 24;
+
+struct SetupCounts {
+  uint64_t triangles_in = 0;
+  uint64_t zero_area_dropped = 0;
+  uint64_t triangles_set_up = 0;
+  void add(const SetupCounts& o) {
+    triangles_in += o.triangles_in;
+    zero_area_dropped += o.zero_area_dropped;
+    triangles_set_up += o.triangles_set_up;
+  }
+};
+
+struct ExpCounts {
+  uint64_t row_lookups = 0;
+  uint64_t tables_exact = 0, tables_table = 0, tables_table_lerp = 0;
+  uint64_t linear_fallbacks = 0;
+};
+
+struct SetupChunk {
+  std::vector<SetupTriangle> triangles;
+  ClipperCounts clip;
+  SetupCounts setup;
+  BinnerCounts bin;  // only triangles_without_texels
+};
+
+Counter counter(const char* name, const char* unit, const char* description, uint64_t value) {
+  return Counter{name, unit, description, value};
+}
+
+}  // namespace
+
+uint32_t DepthMap::quantize(double z) const {
+  return quantize_depth(z, double(max_value()));
+}
+
+struct ShadowMapRasterizer::Impl {
+  RasterConfig config;
+  MapTarget target;
+  MapLayout layout;
+  std::unique_ptr<ExpUnit> exp_unit;  // log maps only
+  std::vector<int64_t> rows;          // P_j
+  DepthMap depth;
+  bool count_coverage = false;
+  std::vector<uint32_t> coverage;
+  std::unique_ptr<tbb::task_arena> arena;  // config.threads > 0
+
+  ClipperCounts clip_counts;
+  SetupCounts setup_counts;
+  BinnerCounts bin_counts;
+  TraversalCounts traversal_counts;
+  ExpCounts exp_counts;
+
+  std::vector<SetupChunk> chunks;  // scratch, reused between draws
+  std::vector<SetupTriangle> pass_triangles;
+  TileBins bins;
+
+  template <class F>
+  void run(F&& f) {
+    if (arena) {
+      arena->execute(std::forward<F>(f));
+    } else {
+      f();
+    }
+  }
+
+  void build_rows() {
+    rows.resize(size_t(layout.height));
+    if (layout.logarithmic) {
+      rows = build_log_row_positions(*exp_unit, target.warp, layout.height, layout.p_fraction_bits);
+      exp_counts.row_lookups += uint64_t(layout.height);
+      switch (exp_unit->mode()) {
+        case ExpMode::exact:
+          ++exp_counts.tables_exact;
+          break;
+        case ExpMode::table:
+          ++exp_counts.tables_table;
+          break;
+        case ExpMode::table_lerp:
+          ++exp_counts.tables_table_lerp;
+          break;
+      }
+    } else {
+      for (int j = 0; j < layout.height; ++j) {
+        rows[size_t(j)] = (int64_t(j) << layout.subtexel_bits) + layout.s_half;  // (j + 0.5) 2^sb
+      }
+      if (target.warp.logarithmic) ++exp_counts.linear_fallbacks;
+    }
+  }
+
+  // Clip, fan, snap, set up and box the triangles of one chunk.
+  void setup_chunk(std::span<const ClipTriangle> input, SetupChunk& chunk) const {
+    chunk.triangles.clear();
+    ScreenVertex polygon[kMaxClippedVertices];
+    for (const ClipTriangle& triangle : input) {
+      const int count = clip_triangle(triangle, config.clip_w_epsilon, polygon, chunk.clip);
+      if (count == 0) continue;
+      const SnappedVertex first = snap_vertex(layout, polygon[0]);
+      SnappedVertex previous = snap_vertex(layout, polygon[1]);
+      for (int k = 2; k < count; ++k) {
+        const SnappedVertex current = snap_vertex(layout, polygon[k]);
+        SnappedVertex v[3] = {first, previous, current};
+        previous = current;
+        ++chunk.setup.triangles_in;
+        if (!orient_counter_clockwise(v)) {
+          ++chunk.setup.zero_area_dropped;
+          continue;
+        }
+        ++chunk.setup.triangles_set_up;
+        SetupTriangle tri = setup_triangle(layout, v);
+        if (!compute_texel_box(layout, rows, tri)) {
+          ++chunk.bin.triangles_without_texels;
+          continue;
+        }
+        chunk.triangles.push_back(tri);
+      }
+    }
+  }
+
+  void bin_and_traverse(std::span<const SetupTriangle> triangles) {
+    if (triangles.empty()) return;
+    bin_triangles(layout, triangles, bins, bin_counts);
+    TraversalTarget traversal_target;
+    traversal_target.depth = depth.texels.data();
+    traversal_target.coverage = count_coverage ? coverage.data() : nullptr;
+    traversal_target.depth_max = double(depth.max_value());
+    const int tile_count = bins.tiles_x * bins.tiles_y;
+    tbb::combinable<TraversalCounts> per_thread;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, tile_count), [&](const tbb::blocked_range<int>& r) {
+          TraversalCounts local;
+          for (int t = r.begin(); t != r.end(); ++t) {
+            const uint32_t begin = bins.offsets[size_t(t)], end = bins.offsets[size_t(t) + 1];
+            if (begin == end) continue;
+            traverse_tile(layout, rows.data(), triangles,
+                          std::span<const uint32_t>(bins.entries.data() + begin, end - begin),
+                          t % bins.tiles_x, t / bins.tiles_x, traversal_target, local);
+          }
+          per_thread.local().add(local);
+        });
+    per_thread.combine_each([&](const TraversalCounts& c) { traversal_counts.add(c); });
+  }
+
+  void draw(std::span<const ClipTriangle> input) {
+    if (input.empty()) return;
+    const size_t chunk_count = (input.size() + kSetupChunk - 1) / kSetupChunk;
+    if (chunks.size() < chunk_count) chunks.resize(chunk_count);
+    run([&] {
+      tbb::parallel_for(size_t{0}, chunk_count, [&](size_t c) {
+        SetupChunk& chunk = chunks[c];
+        chunk.clip = {};
+        chunk.setup = {};
+        chunk.bin = {};
+        const size_t begin = c * kSetupChunk, end = std::min(input.size(), begin + kSetupChunk);
+        setup_chunk(input.subspan(begin, end - begin), chunk);
+      });
+      // Merge in chunk order and flush whenever the pass's tile entries would exceed the cap.
+      const int T = layout.tile_size;
+      pass_triangles.clear();
+      uint64_t pass_entries = 0;
+      for (size_t c = 0; c < chunk_count; ++c) {
+        SetupChunk& chunk = chunks[c];
+        clip_counts.add(chunk.clip);
+        setup_counts.add(chunk.setup);
+        bin_counts.triangles_without_texels += chunk.bin.triangles_without_texels;
+        for (const SetupTriangle& tri : chunk.triangles) {
+          const uint64_t entries =
+              uint64_t(tri.col1 / T - tri.col0 / T + 1) * uint64_t(tri.row1 / T - tri.row0 / T + 1);
+          if (pass_entries + entries > kMaxTileEntriesPerPass && !pass_triangles.empty()) {
+            bin_and_traverse(pass_triangles);
+            pass_triangles.clear();
+            pass_entries = 0;
+          }
+          pass_triangles.push_back(tri);
+          pass_entries += entries;
+        }
+      }
+      bin_and_traverse(pass_triangles);
+    });
+  }
+
+  CounterGroup counters() const {
+    CounterGroup root;
+    root.name = "raster";
+    CounterGroup clipper{"clipper", {}, {}};
+    clipper.counters = {
+        counter("triangles_in", "triangles", "triangles submitted to draw()",
+                clip_counts.triangles_in),
+        counter("triangles_clipped", "triangles",
+                "triangles with a vertex outside the near plane or the guard band (cut)",
+                clip_counts.triangles_clipped),
+        counter("culled_behind_near", "triangles",
+                "triangles entirely behind the near plane w = clip_w_epsilon",
+                clip_counts.culled_behind_near),
+        counter("culled_outside_guard_band", "triangles",
+                "triangles entirely outside the guard band s, p in [-1, 2]",
+                clip_counts.culled_outside_guard),
+        counter("rejected_non_finite", "triangles", "triangles with a NaN or infinite coordinate",
+                clip_counts.rejected_non_finite),
+        counter("triangles_out", "triangles", "fan triangles of the clipped polygons",
+                clip_counts.triangles_out)};
+    CounterGroup setup{"setup", {}, {}};
+    setup.counters = {
+        counter("triangles_in", "triangles", "triangles received from the clipper",
+                setup_counts.triangles_in),
+        counter("zero_area_dropped", "triangles", "triangles with zero area after snapping",
+                setup_counts.zero_area_dropped),
+        counter("triangles_set_up", "triangles", "triangles with edge functions set up",
+                setup_counts.triangles_set_up)};
+    CounterGroup binner{"binner", {}, {}};
+    binner.counters = {
+        counter("triangles_without_texels", "triangles",
+                "set-up triangles whose box contains no texel centre of the map",
+                bin_counts.triangles_without_texels),
+        counter("triangles_binned", "triangles", "triangles written to tile lists",
+                bin_counts.triangles_binned),
+        counter("tile_entries", "entries", "(triangle, tile) entries in the tile lists",
+                bin_counts.tile_entries)};
+    CounterGroup traversal{"traversal", {}, {}};
+    traversal.counters = {
+        counter("tiles_trivially_rejected", "tiles",
+                "tile entries with some edge negative at all corner texel centres",
+                traversal_counts.tiles_trivially_rejected),
+        counter("tiles_trivially_accepted", "tiles",
+                "tile entries with all edges non-negative at all corner texel centres",
+                traversal_counts.tiles_trivially_accepted),
+        counter("tiles_partial", "tiles", "tile entries tested texel by texel",
+                traversal_counts.tiles_partial),
+        counter("texels_tested", "texels", "texel centres edge-tested in partial tiles",
+                traversal_counts.texels_tested),
+        counter("texels_covered", "texels", "texel centres covered (trivial accepts included)",
+                traversal_counts.texels_covered)};
+    CounterGroup exp{"exp_unit", {}, {}};
+    exp.counters = {
+        counter("row_lookups", "lookups", "row-table evaluations of W^-1 (one per row per map)",
+                exp_counts.row_lookups),
+        counter("row_tables_exact", "maps", "row tables built in ExpMode::exact",
+                exp_counts.tables_exact),
+        counter("row_tables_table", "maps", "row tables built in ExpMode::table",
+                exp_counts.tables_table),
+        counter("row_tables_table_lerp", "maps", "row tables built in ExpMode::table_lerp",
+                exp_counts.tables_table_lerp),
+        counter("linear_fallbacks", "maps",
+                "log maps rasterized linearly because |c1| < linear_fallback_c1",
+                exp_counts.linear_fallbacks)};
+    CounterGroup depth_group{"depth", {}, {}};
+    depth_group.counters = {
+        counter("tests", "texels", "depth tests (one per covered texel)",
+                traversal_counts.texels_covered),
+        counter("passed", "texels", "depth tests passed (LESS)", traversal_counts.depth_passed),
+        counter("writes", "texels", "depth writes (every pass writes)",
+                traversal_counts.depth_passed)};
+    root.children = {std::move(clipper),   std::move(setup), std::move(binner),
+                     std::move(traversal), std::move(exp),   std::move(depth_group)};
+    return root;
+  }
+};
+
+ShadowMapRasterizer::ShadowMapRasterizer(const RasterConfig& config, const MapTarget& target)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->config = config;
+  impl_->target = target;
+  impl_->layout = make_map_layout(config, target);
+  if (impl_->layout.logarithmic) impl_->exp_unit = make_exp_unit(config.exp);
+  if (config.threads > 0) impl_->arena = std::make_unique<tbb::task_arena>(config.threads);
+  impl_->depth.width = target.width;
+  impl_->depth.height = target.height;
+  impl_->depth.depth_bits = config.depth_bits;
+  clear();
+}
+
+ShadowMapRasterizer::~ShadowMapRasterizer() = default;
+ShadowMapRasterizer::ShadowMapRasterizer(ShadowMapRasterizer&&) noexcept = default;
+ShadowMapRasterizer& ShadowMapRasterizer::operator=(ShadowMapRasterizer&&) noexcept = default;
+
+void ShadowMapRasterizer::clear() {
+  Impl& impl = *impl_;
+  const size_t texel_count = size_t(impl.layout.width) * size_t(impl.layout.height);
+  impl.depth.texels.assign(texel_count, impl.depth.max_value());
+  if (impl.count_coverage) impl.coverage.assign(texel_count, 0);
+  impl.clip_counts = {};
+  impl.setup_counts = {};
+  impl.bin_counts = {};
+  impl.traversal_counts = {};
+  impl.exp_counts = {};
+  impl.build_rows();
+}
+
+void ShadowMapRasterizer::draw(std::span<const ClipTriangle> triangles) {
+  impl_->draw(triangles);
+}
+
+const DepthMap& ShadowMapRasterizer::depth() const {
+  return impl_->depth;
+}
+
+std::vector<double> ShadowMapRasterizer::row_p() const {
+  std::vector<double> p(impl_->rows.size());
+  for (size_t j = 0; j < p.size(); ++j) p[j] = double(impl_->rows[j]) / impl_->layout.p_scale;
+  return p;
+}
+
+bool ShadowMapRasterizer::rasterizes_logarithmically() const {
+  return impl_->layout.logarithmic;
+}
+CounterGroup ShadowMapRasterizer::counters() const {
+  return impl_->counters();
+}
+double ShadowMapRasterizer::s_scale() const {
+  return impl_->layout.s_scale;
+}
+double ShadowMapRasterizer::p_scale() const {
+  return impl_->layout.p_scale;
+}
+int ShadowMapRasterizer::p_fraction_bits() const {
+  return impl_->layout.p_fraction_bits;
+}
+const std::vector<int64_t>& ShadowMapRasterizer::row_positions() const {
+  return impl_->rows;
+}
+
+void ShadowMapRasterizer::set_coverage_counting(bool enabled) {
+  impl_->count_coverage = enabled;
+  if (enabled) {
+    impl_->coverage.assign(impl_->depth.texels.size(), 0);
+  } else {
+    impl_->coverage.clear();
+  }
+}
+
+const std::vector<uint32_t>& ShadowMapRasterizer::coverage_counts() const {
+  return impl_->coverage;
+}
+
+}  // namespace logpsm::hw

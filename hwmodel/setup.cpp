@@ -1,0 +1,169 @@
+#include "hwmodel/setup.h"
+
+#include <algorithm>
+#include <bit>
+#include <cassert>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace logpsm::hw {
+namespace {
+
+[[noreturn]] void invalid(const std::string& unit, const std::string& what) {
+  throw std::invalid_argument(unit + ": " + what);
+}
+
+int ceil_log2(int value) {
+  return int(std::bit_width(unsigned(value - 1)));
+}
+
+}  // namespace
+
+bool uses_log_rows(const RasterConfig& config, const MapTarget& target) {
+  return target.warp.logarithmic && std::fabs(target.warp.c1) >= config.linear_fallback_c1;
+}
+
+int max_p_fraction_bits(int width, int subtexel_bits) {
+  return 63 - 5 - ceil_log2(width) - subtexel_bits;
+}
+
+int derive_p_fraction_bits(int subtexel_bits, int height, const Warp& warp) {
+  // dp/dt = exp(t / c0) / (c0 c1) (derivative of Eq. 82) is smallest at t = 1, and by the mean
+  // value theorem p_{j+1} - p_j >= (1 / height) min_t dp/dt.
+  const double min_spacing = std::exp(1.0 / warp.c0) / (warp.c0 * warp.c1 * double(height));
+  return int(std::ceil(double(subtexel_bits) + std::log2(1.0 / min_spacing)));
+}
+
+MapLayout make_map_layout(const RasterConfig& config, const MapTarget& target) {
+  constexpr int kMaxSize = 1 << 15;
+  if (target.width < 1 || target.width > kMaxSize) {
+    invalid("raster",
+            "MapTarget.width = " + std::to_string(target.width) + " must be in [1, 32768]");
+  }
+  if (target.height < 1 || target.height > kMaxSize) {
+    invalid("raster",
+            "MapTarget.height = " + std::to_string(target.height) + " must be in [1, 32768]");
+  }
+  if (config.tile_size < 4 || config.tile_size > 64) {
+    invalid("binner",
+            "RasterConfig.tile_size = " + std::to_string(config.tile_size) + " must be in [4, 64]");
+  }
+  if (config.subtexel_bits < 1 || config.subtexel_bits > 16) {
+    invalid("setup", "RasterConfig.subtexel_bits = " + std::to_string(config.subtexel_bits) +
+                         " must be in [1, 16]");
+  }
+  if (config.depth_bits < 8 || config.depth_bits > 32) {
+    invalid("depth", "RasterConfig.depth_bits = " + std::to_string(config.depth_bits) +
+                         " must be in [8, 32]");
+  }
+  if (config.threads < 0) {
+    invalid("raster", "RasterConfig.threads = " + std::to_string(config.threads) +
+                          " must be >= 0 (0 = TBB default)");
+  }
+  if (!(config.clip_w_epsilon > 0.0) || !std::isfinite(config.clip_w_epsilon)) {
+    invalid("clipper", "RasterConfig.clip_w_epsilon must be finite and > 0");
+  }
+  if (!(config.linear_fallback_c1 >= 0.0)) {
+    invalid("exp_unit", "RasterConfig.linear_fallback_c1 must be >= 0");
+  }
+  if (config.p_fraction_bits < 0) {
+    invalid("setup", "RasterConfig.p_fraction_bits = " + std::to_string(config.p_fraction_bits) +
+                         " must be >= 0 (0 = derive from the warp)");
+  }
+  const Warp& warp = target.warp;
+  if (warp.logarithmic) {
+    if (!(warp.c1 > -1.0 && warp.c1 < 0.0) || !(warp.c0 < 0.0) || !std::isfinite(warp.c0)) {
+      invalid("exp_unit",
+              "Warp: a logarithmic warp needs c0 < 0 and c1 in (-1, 0) (Eq. 75), got c0 = " +
+                  std::to_string(warp.c0) + ", c1 = " + std::to_string(warp.c1));
+    }
+  }
+
+  MapLayout layout;
+  layout.width = target.width;
+  layout.height = target.height;
+  layout.tile_size = config.tile_size;
+  layout.subtexel_bits = config.subtexel_bits;
+  layout.s_one = int64_t{1} << config.subtexel_bits;
+  layout.s_half = layout.s_one / 2;
+  layout.s_scale = double(target.width) * double(layout.s_one);
+  layout.depth_bits = config.depth_bits;
+  layout.logarithmic = uses_log_rows(config, target);
+  const int pb_max = max_p_fraction_bits(target.width, config.subtexel_bits);
+  if (layout.logarithmic) {
+    int pb = config.p_fraction_bits;
+    if (pb == 0) {
+      pb = std::min(derive_p_fraction_bits(config.subtexel_bits, target.height, warp), pb_max);
+    } else if (pb > pb_max) {
+      invalid("setup", "RasterConfig.p_fraction_bits = " + std::to_string(pb) +
+                           " exceeds the int64 edge budget " + std::to_string(pb_max) +
+                           " (58 - ceil(log2 width) - subtexel_bits)");
+    }
+    layout.p_fraction_bits = pb;
+    layout.p_scale = std::ldexp(1.0, pb);
+    layout.c0 = warp.c0;
+    layout.c1 = warp.c1;
+  } else {
+    layout.p_fraction_bits = config.subtexel_bits;
+    layout.p_scale = double(target.height) * double(layout.s_one);
+  }
+  // Bit budget (raster.h): log2(Sw) + log2(Pw) + 5 <= 63.
+  const int p_bits =
+      layout.logarithmic ? layout.p_fraction_bits : ceil_log2(target.height) + config.subtexel_bits;
+  if (ceil_log2(target.width) + config.subtexel_bits + p_bits + 5 > 63) {
+    invalid("setup", "map size and subtexel_bits exceed the int64 edge-function budget");
+  }
+  return layout;
+}
+
+SnappedVertex snap_vertex(const MapLayout& layout, const ScreenVertex& v) {
+  const double s = std::clamp(v.s, kGuardBandMin, kGuardBandMax);
+  const double p = std::clamp(v.p, kGuardBandMin, kGuardBandMax);
+  return {std::llround(s * layout.s_scale), std::llround(p * layout.p_scale), v.z};
+}
+
+bool orient_counter_clockwise(SnappedVertex v[3]) {
+  const int64_t area = doubled_area(v[0], v[1], v[2]);
+  if (area == 0) return false;
+  if (area < 0) std::swap(v[1], v[2]);
+  return true;
+}
+
+DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]) {
+  // Solve [dS1 dP1; dS2 dP2] [a; b] = [dz1; dz2] by Cramer's rule; det = twice the area.
+  const double dS1 = double(v[1].S - v[0].S), dP1 = double(v[1].P - v[0].P);
+  const double dS2 = double(v[2].S - v[0].S), dP2 = double(v[2].P - v[0].P);
+  const double dz1 = v[1].z - v[0].z, dz2 = v[2].z - v[0].z;
+  const double det = double(doubled_area(v[0], v[1], v[2]));
+  const double a = (dz1 * dP2 - dz2 * dP1) / det;
+  const double b = (dS1 * dz2 - dS2 * dz1) / det;
+  DepthPlane plane;
+  plane.z_col0 = v[0].z + a * double(layout.s_half - v[0].S);
+  plane.dz_dP = b;
+  plane.dz_di = a * double(layout.s_one);
+  plane.P0 = v[0].P;
+  return plane;
+}
+
+SetupTriangle setup_triangle(const MapLayout& layout, const SnappedVertex v[3]) {
+  SetupTriangle tri;
+  for (int k = 0; k < 3; ++k) {
+    const SnappedVertex& from = v[k];
+    const SnappedVertex& to = v[(k + 1) % 3];
+    const int64_t dS = to.S - from.S;
+    const int64_t dP = to.P - from.P;
+    // E_k = dS (P - P_k) - dP (S - S_k) = A S + B P + C; bias -1 for edges not owned.
+    tri.A[k] = -dP;
+    tri.B[k] = dS;
+    tri.C[k] = dP * from.S - dS * from.P - (owns_edge(dS, dP) ? 0 : 1);
+  }
+  tri.S_min = std::min({v[0].S, v[1].S, v[2].S});
+  tri.S_max = std::max({v[0].S, v[1].S, v[2].S});
+  tri.P_min = std::min({v[0].P, v[1].P, v[2].P});
+  tri.P_max = std::max({v[0].P, v[1].P, v[2].P});
+  tri.depth = make_depth_plane(layout, v);
+  return tri;
+}
+
+}  // namespace logpsm::hw

@@ -1,0 +1,46 @@
+#pragma once
+// Atomic file output: a file is either absent, or complete. Writers produce a temporary file in
+// the destination folder and rename it into place (rename(2) is atomic within one file system),
+// so a reader never sees a half-written EXR, PNG or report, and a failed run leaves nothing behind
+// (DESIGN.md section 9, "nothing half-written").
+#include <filesystem>
+#include <string_view>
+
+namespace logpsm {
+
+// Owns a temporary file next to `path`, named ".<filename>.tmp-<pid>-<random>". The constructor
+// creates it (empty, exclusively, so two writers never share one); write to temp() by any means,
+// then commit(). If commit() is never reached (an exception, an early return), the destructor
+// removes the temporary file and `path` is left untouched.
+//
+// commit() does not fsync: the guarantee is against readers and failed runs, not power loss.
+class AtomicOutput {
+ public:
+  // Throws InputError naming `path` if the folder does not exist or is not writable.
+  explicit AtomicOutput(std::filesystem::path path);
+  ~AtomicOutput();
+  AtomicOutput(const AtomicOutput&) = delete;
+  AtomicOutput& operator=(const AtomicOutput&) = delete;
+  AtomicOutput(AtomicOutput&& other) noexcept;
+  AtomicOutput& operator=(AtomicOutput&& other) noexcept;
+
+  const std::filesystem::path& path() const { return path_; }
+  const std::filesystem::path& temp() const { return temp_; }
+  bool committed() const { return committed_; }
+
+  // Renames temp() to path(), replacing any existing file. Throws InputError naming path() if the
+  // rename fails (the temporary file is then removed by the destructor), std::logic_error if
+  // called twice.
+  void commit();
+
+ private:
+  std::filesystem::path path_;
+  std::filesystem::path temp_;
+  bool committed_ = false;
+  void discard() noexcept;
+};
+
+// Writes `text` to `path` through an AtomicOutput. Throws InputError naming the path on failure.
+void write_text_atomically(const std::filesystem::path& path, std::string_view text);
+
+}  // namespace logpsm

@@ -1,0 +1,552 @@
+// ShadowMapRasterizer against the brute-force reference (the paper's Fig. 8), the top-left rule,
+// order invariance, clipping, thread-count independence and the linear fallback of the warp.
+#include "hwmodel/raster.h"
+#include "hwmodel/exp_unit.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace logpsm::hw {
+namespace {
+
+// Eq. 75 for the single-map LogP with k = f/n - 1: c1 = -k/(1+k), c0 = -1/log1p(k).
+Warp log_warp(double far_over_near) {
+  const double k = far_over_near - 1.0;
+  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
+}
+
+// Random triangles in (s, t): a centre anywhere in [-0.2, 1.2]^2, vertices within `size` map
+// units, mapped to p through the exact inverse warp (so log and linear cover similar texels);
+// a quarter get a random homogeneous scale w in [0.5, 2].
+// Depths in [z_min, z_max]; the default range exercises the depth clamp at both ends.
+std::vector<ClipTriangle> random_soup(const Warp& warp, int count, double size, uint32_t seed,
+                                      double z_min = -0.1, double z_max = 1.1) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> centre(-0.2, 1.2), offset(-1.0, 1.0), depth(z_min, z_max),
+      scale(0.5, 2.0);
+  std::vector<ClipTriangle> soup;
+  for (int n = 0; n < count; ++n) {
+    const double cs = centre(rng), ct = centre(rng);
+    const bool homogeneous = n % 4 == 0;
+    ClipTriangle tri;
+    for (ClipVertex& v : tri.v) {
+      const double s = cs + size * offset(rng);
+      const double t = ct + size * offset(rng);
+      const double p = warp.logarithmic ? exact_inverse_warp(warp, std::clamp(t, -0.5, 1.5)) : t;
+      const double w = homogeneous ? scale(rng) : 1.0;
+      v = {s * w, p * w, depth(rng) * w, w};
+    }
+    soup.push_back(tri);
+  }
+  return soup;
+}
+
+std::vector<bool> covered(const DepthMap& map) {
+  std::vector<bool> out(map.texels.size());
+  for (size_t k = 0; k < out.size(); ++k) out[k] = map.texels[k] != map.max_value();
+  return out;
+}
+
+int64_t count_differences(const DepthMap& a, const DepthMap& b) {
+  int64_t differences = 0;
+  for (size_t k = 0; k < a.texels.size(); ++k) differences += a.texels[k] != b.texels[k];
+  return differences;
+}
+
+int64_t count_covered(const DepthMap& map) {
+  int64_t n = 0;
+  for (uint32_t texel : map.texels) n += texel != map.max_value();
+  return n;
+}
+
+struct NamedWarp {
+  const char* name;
+  Warp warp;
+};
+const NamedWarp kWarps[] = {{"linear", Warp{}},
+                            {"log f/n=10", log_warp(10)},
+                            {"log f/n=1e3", log_warp(1e3)},
+                            {"log f/n=1e5", log_warp(1e5)}};
+
+// Exact mode equals rasterize_reference(snapped = true) texel for texel, depth included.
+TEST(RasterReference, ExactModeEqualsSnappedReferenceOnSoups) {
+  RasterConfig config;
+  config.exp.mode = ExpMode::exact;
+  for (const NamedWarp& named : kWarps) {
+    for (int width : {96, 75}) {  // 75 x 61: no power of two, tiles cut at the border
+      const MapTarget target{width, width == 96 ? 80 : 61, named.warp};
+      for (double size : {0.02, 0.15, 0.6}) {
+        const auto soup = random_soup(named.warp, 120, size, 7u + uint32_t(width));
+        ShadowMapRasterizer raster(config, target);
+        raster.draw(soup);
+        const DepthMap reference = rasterize_reference(config, target, soup, true);
+        EXPECT_EQ(count_differences(raster.depth(), reference), 0)
+            << named.name << " " << width << " size " << size;
+        EXPECT_GT(count_covered(reference), size < 0.1 ? 10 : target.width * target.height / 5);
+        // Per triangle, so that coverage hidden by the depth test is compared too.
+        for (size_t n = 0; n < 30; ++n) {
+          raster.clear();
+          raster.draw(std::span(&soup[n], 1));
+          const DepthMap alone = rasterize_reference(config, target, std::span(&soup[n], 1), true);
+          ASSERT_EQ(count_differences(raster.depth(), alone), 0) << named.name << " triangle " << n;
+        }
+      }
+    }
+  }
+}
+
+// Against the unsnapped double reference, coverage differs only for texel centres within
+// 2 fixed-point units (0.5 per snapped vertex coordinate, 0.5 for the row quantisation, rounded
+// up) of the true triangle's boundary, measured in (S, P) units.
+TEST(RasterReference, SnappingErrorStaysAtEdges) {
+  RasterConfig config;
+  config.exp.mode = ExpMode::exact;
+  for (const NamedWarp& named : kWarps) {
+    const MapTarget target{64, 64, named.warp};
+    ShadowMapRasterizer raster(config, target);
+    const double s_scale = raster.s_scale(), p_scale = raster.p_scale();
+    const auto soup = random_soup(named.warp, 60, 0.2, 99u, 0.2, 0.8);  // depth never hides
+    std::vector<double> rows_p(64);
+    for (int j = 0; j < 64; ++j) {
+      const double t = (j + 0.5) / 64;
+      rows_p[size_t(j)] = named.warp.logarithmic ? exact_inverse_warp(named.warp, t) : t;
+    }
+    int64_t mismatches = 0, far_mismatches = 0;
+    for (const ClipTriangle& tri : soup) {
+      if (tri.v[0].w != 1.0 || tri.v[1].w != 1.0 || tri.v[2].w != 1.0) continue;
+      raster.clear();
+      raster.draw(std::span(&tri, 1));
+      const auto model = covered(raster.depth());
+      const auto truth = covered(rasterize_reference(config, target, std::span(&tri, 1), false));
+      for (int j = 0; j < 64; ++j) {
+        for (int i = 0; i < 64; ++i) {
+          if (model[size_t(j) * 64 + size_t(i)] == truth[size_t(j) * 64 + size_t(i)]) continue;
+          ++mismatches;
+          // Distance in (S, P) units from the centre to the nearest edge segment.
+          const double u = (i + 0.5) / 64 * s_scale, v = rows_p[size_t(j)] * p_scale;
+          double nearest = 1e300;
+          for (int e = 0; e < 3; ++e) {
+            const ClipVertex& a = tri.v[e];
+            const ClipVertex& b = tri.v[(e + 1) % 3];
+            const double au = a.sh * s_scale, av = a.ph * p_scale;
+            const double du = b.sh * s_scale - au, dv = b.ph * p_scale - av;
+            const double h =
+                std::clamp(((u - au) * du + (v - av) * dv) / (du * du + dv * dv), 0.0, 1.0);
+            nearest = std::min(nearest, std::hypot(u - au - h * du, v - av - h * dv));
+          }
+          far_mismatches += nearest > 2.0;
+        }
+      }
+    }
+    EXPECT_EQ(far_mismatches, 0) << named.name << " (" << mismatches << " mismatches near edges)";
+  }
+}
+
+// Table modes: a texel's coverage can differ from exact mode only if the row centre's move from
+// P_j(exact) to P_j(table) crosses an edge of the (snapped) triangle, i.e. the centre lies within
+// |P_j(table) - P_j(exact)| <= (exp_unit_p_error_bound + 2^-pb) p_scale of an edge along its
+// column. Triangles are built on the fixed-point grid so the snapped edges are known exactly.
+TEST(RasterReference, TableCoverageDiffersOnlyNearEdges) {
+  const Warp warp = log_warp(1e3);
+  const MapTarget target{128, 128, warp};
+  for (const ExpUnitConfig exp :
+       {ExpUnitConfig{ExpMode::table, 16, 16}, ExpUnitConfig{ExpMode::table_lerp, 8, 20}}) {
+    RasterConfig exact_config, table_config;
+    exact_config.exp.mode = ExpMode::exact;
+    table_config.exp = exp;
+    ShadowMapRasterizer exact(exact_config, target), table(table_config, target);
+    ASSERT_EQ(exact.p_scale(), table.p_scale());
+    const auto& rows_exact = exact.row_positions();
+    const auto& rows_table = table.row_positions();
+    int64_t max_row_error = 0;
+    for (size_t j = 0; j < rows_exact.size(); ++j) {
+      max_row_error = std::max<int64_t>(max_row_error, std::llabs(rows_table[j] - rows_exact[j]));
+    }
+    const double bound =
+        (exp_unit_p_error_bound(exp, warp) + 1.0 / exact.p_scale()) * exact.p_scale();
+    EXPECT_LE(double(max_row_error), bound);
+    EXPECT_GT(max_row_error, 0);  // the table really is coarser than exact
+
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<int64_t> S_dist(-int64_t(exact.s_scale() / 8),
+                                                  int64_t(exact.s_scale() * 9 / 8));
+    std::uniform_int_distribution<int64_t> P_dist(0, int64_t(exact.p_scale()));
+    int64_t mismatches = 0, unexplained = 0;
+    for (int n = 0; n < 80; ++n) {
+      int64_t S[3], P[3];
+      ClipTriangle tri;
+      for (int k = 0; k < 3; ++k) {
+        S[k] = S_dist(rng);
+        P[k] = P_dist(rng);
+        tri.v[k] = {double(S[k]) / exact.s_scale(), double(P[k]) / exact.p_scale(), 0.5, 1.0};
+      }
+      exact.clear();
+      table.clear();
+      exact.draw(std::span(&tri, 1));
+      table.draw(std::span(&tri, 1));
+      const auto a = covered(exact.depth()), b = covered(table.depth());
+      const int64_t one = int64_t(exact.s_scale()) / target.width;
+      for (int j = 0; j < target.height; ++j) {
+        for (int i = 0; i < target.width; ++i) {
+          if (a[size_t(j) * 128 + size_t(i)] == b[size_t(j) * 128 + size_t(i)]) continue;
+          ++mismatches;
+          const int64_t Si = one * i + one / 2;
+          const int64_t moved = std::llabs(rows_table[size_t(j)] - rows_exact[size_t(j)]);
+          bool explained = false;
+          for (int e = 0; e < 3; ++e) {
+            const int64_t S0 = S[e], P0 = P[e], S1 = S[(e + 1) % 3], P1 = P[(e + 1) % 3];
+            if (S0 == S1 || Si < std::min(S0, S1) || Si > std::max(S0, S1)) continue;
+            // P of the edge at column S_i, then the vertical distance to the exact row centre.
+            const double P_edge = double(P0) + double(P1 - P0) * double(Si - S0) / double(S1 - S0);
+            explained |= std::fabs(P_edge - double(rows_exact[size_t(j)])) <= double(moved) + 1.0;
+          }
+          unexplained += !explained;
+        }
+      }
+    }
+    EXPECT_EQ(unexplained, 0) << "of " << mismatches << " mismatches";
+  }
+}
+
+// Top-left rule (raster.h): a 2 x 2 block of squares with every corner on a texel centre, each
+// square split by the diagonal through the shared centre vertex (8 triangles meet there).
+// The texels of the half-open block [i0, i1) x [j0, j1) are covered once; the shared horizontal
+// row j_m belongs to the upper squares (larger p: the top edge is owned), the shared column
+// i_m to the right squares (larger s: the left edge is owned); the centre texel to exactly one
+// triangle, in the upper-right square.
+TEST(RasterTopLeft, SharedEdgesAndVertexOnTexelCentres) {
+  for (const NamedWarp& named : kWarps) {
+    RasterConfig config;
+    const MapTarget target{40, 40, named.warp};
+    ShadowMapRasterizer raster(config, target);
+    raster.set_coverage_counting(true);
+    const auto& rows = raster.row_positions();
+    const int64_t one = int64_t(raster.s_scale()) / 40;
+    auto centre = [&](int i, int j) {
+      return ClipVertex{double(one * i + one / 2) / raster.s_scale(),
+                        double(rows[size_t(j)]) / raster.p_scale(), 0.5, 1.0};
+    };
+    const int i0 = 5, im = 17, i1 = 31, j0 = 4, jm = 21, j1 = 33;
+    const int cols[3] = {i0, im, i1}, row_index[3] = {j0, jm, j1};
+    std::vector<ClipTriangle> upper_right, others, all;
+    for (int qy = 0; qy < 2; ++qy) {
+      for (int qx = 0; qx < 2; ++qx) {
+        // Square corners, with the block centre (im, jm) as the fan point.
+        const ClipVertex c = centre(im, jm);
+        const int xa = cols[qx], xb = cols[qx + 1], ya = row_index[qy], yb = row_index[qy + 1];
+        const ClipVertex far = centre(qx == 0 ? xa : xb, qy == 0 ? ya : yb);
+        const ClipVertex side_a = centre(qx == 0 ? xa : xb, qy == 0 ? yb : ya);
+        const ClipVertex side_b = centre(qx == 0 ? xb : xa, qy == 0 ? ya : yb);
+        const ClipTriangle t1{{c, side_a, far}}, t2{{c, far, side_b}};
+        (qx == 1 && qy == 1 ? upper_right : others).push_back(t1);
+        (qx == 1 && qy == 1 ? upper_right : others).push_back(t2);
+      }
+    }
+    all = others;
+    all.insert(all.end(), upper_right.begin(), upper_right.end());
+    raster.clear();
+    raster.draw(all);
+    int64_t wrong = 0;
+    for (int j = 0; j < 40; ++j) {
+      for (int i = 0; i < 40; ++i) {
+        const bool in = i >= i0 && i < i1 && j >= j0 && j < j1;
+        wrong += raster.coverage_counts()[size_t(j) * 40 + size_t(i)] != (in ? 1u : 0u);
+      }
+    }
+    EXPECT_EQ(wrong, 0) << named.name;
+    // Shared row and column ownership: draw the lower-left square only.
+    raster.clear();
+    raster.draw(std::span(others.data(), 2));  // qx = 0, qy = 0
+    const auto& counts = raster.coverage_counts();
+    EXPECT_EQ(counts[size_t(jm) * 40 + 10], 0u) << named.name << ": row j_m is not the lower's";
+    EXPECT_EQ(counts[size_t(jm - 1) * 40 + 10], 1u) << named.name;
+    EXPECT_EQ(counts[size_t(10) * 40 + im], 0u) << named.name << ": column i_m is not the left's";
+    EXPECT_EQ(counts[size_t(10) * 40 + im - 1], 1u) << named.name;
+    EXPECT_EQ(counts[size_t(j0) * 40 + i0], 1u) << named.name << ": the block's own corner";
+    // The centre texel: exactly one of the 8 triangles, and it is in the upper-right square.
+    int owners = 0, owner_upper_right = 0;
+    for (size_t n = 0; n < all.size(); ++n) {
+      raster.clear();
+      raster.draw(std::span(&all[n], 1));
+      const bool covers = raster.coverage_counts()[size_t(jm) * 40 + im] == 1u;
+      owners += covers;
+      owner_upper_right += covers && n >= others.size();
+    }
+    EXPECT_EQ(owners, 1) << named.name;
+    EXPECT_EQ(owner_upper_right, 1) << named.name;
+  }
+}
+
+// Rotating or reversing a triangle's vertices (clipped ones included) changes nothing.
+TEST(RasterOrder, RotationAndReversalGiveIdenticalOutput) {
+  for (const NamedWarp& named : kWarps) {
+    RasterConfig config;
+    const MapTarget target{96, 96, named.warp};
+    auto soup = random_soup(named.warp, 200, 0.5, 3u);
+    soup.push_back({{{0.5, 0.5, 0.5, 1}, {3.0, -0.5, 0.2, 1}, {0.1, 0.9, 0.8, -0.5}}});  // clipped
+    ShadowMapRasterizer raster(config, target);
+    raster.set_coverage_counting(true);
+    raster.draw(soup);
+    const DepthMap first = raster.depth();
+    const std::vector<uint32_t> first_counts = raster.coverage_counts();
+    EXPECT_GT(count_covered(first), 0);
+    const std::array<std::array<int, 3>, 5> orders = {
+        {{1, 2, 0}, {2, 0, 1}, {0, 2, 1}, {2, 1, 0}, {1, 0, 2}}};
+    for (const auto& order : orders) {
+      std::vector<ClipTriangle> permuted = soup;
+      for (size_t n = 0; n < soup.size(); ++n) {
+        for (int k = 0; k < 3; ++k) permuted[n].v[k] = soup[n].v[order[size_t(k)]];
+      }
+      raster.clear();
+      raster.draw(permuted);
+      EXPECT_EQ(count_differences(raster.depth(), first), 0) << named.name;
+      EXPECT_TRUE(raster.coverage_counts() == first_counts) << named.name;
+    }
+  }
+}
+
+// True coverage of a homogeneous triangle (before any near plane): the centre (s, p) is covered
+// iff (s, p, 1) = sum mu_k (sh_k, ph_k, w_k) with all mu_k >= 0 (then X = (s,p,1) / sum mu has
+// w = 1 / sum mu > 0). Returns that w, or -1 when outside.
+double true_coverage_w(const ClipTriangle& tri, double s, double p) {
+  const double m[3][3] = {{tri.v[0].sh, tri.v[1].sh, tri.v[2].sh},
+                          {tri.v[0].ph, tri.v[1].ph, tri.v[2].ph},
+                          {tri.v[0].w, tri.v[1].w, tri.v[2].w}};
+  const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                     m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                     m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  const double b[3] = {s, p, 1.0};
+  double mu[3];
+  for (int c = 0; c < 3; ++c) {  // Cramer's rule
+    double n[3][3];
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) n[r][k] = k == c ? b[r] : m[r][k];
+    }
+    mu[c] = (n[0][0] * (n[1][1] * n[2][2] - n[1][2] * n[2][1]) -
+             n[0][1] * (n[1][0] * n[2][2] - n[1][2] * n[2][0]) +
+             n[0][2] * (n[1][0] * n[2][1] - n[1][1] * n[2][0])) /
+            det;
+  }
+  if (mu[0] < 0 || mu[1] < 0 || mu[2] < 0) return -1;
+  return 1.0 / (mu[0] + mu[1] + mu[2]);
+}
+
+// Every covered texel lies in the true coverage up to one texel (its 3 x 3 neighbourhood of
+// centres touches it), and every texel whose whole neighbourhood is well inside it (w > 1e-3,
+// far from the near plane) is covered. Returns the number of covered texels.
+int64_t expect_true_coverage(const ClipTriangle& tri, const Warp& warp, const std::string& label) {
+  RasterConfig config;
+  const MapTarget target{64, 64, warp};
+  ShadowMapRasterizer raster(config, target);
+  raster.set_coverage_counting(true);  // depth may clamp to max_value and look uncovered
+  raster.draw(std::span(&tri, 1));
+  std::vector<bool> model(raster.coverage_counts().size());
+  for (size_t k = 0; k < model.size(); ++k) model[k] = raster.coverage_counts()[k] > 0;
+  const std::vector<double> rows = raster.row_p();
+  int64_t garbage = 0, missing = 0, count = 0;
+  for (int j = 0; j < 64; ++j) {
+    for (int i = 0; i < 64; ++i) {
+      bool any = false, all = true;
+      for (int dj = -1; dj <= 1; ++dj) {
+        for (int di = -1; di <= 1; ++di) {
+          const int jj = std::clamp(j + dj, 0, 63);
+          const double w = true_coverage_w(tri, (i + di + 0.5) / 64, rows[size_t(jj)]);
+          any |= w > 0;
+          all &= w > 1e-3;
+        }
+      }
+      const bool is_covered = model[size_t(j) * 64 + size_t(i)];
+      count += is_covered;
+      garbage += is_covered && !any;
+      missing += !is_covered && all;
+    }
+  }
+  EXPECT_EQ(garbage, 0) << label;
+  EXPECT_EQ(missing, 0) << label;
+  return count;
+}
+
+TEST(RasterClipping, CrossingTheLightPlaneAndHugeCoordinates) {
+  for (const NamedWarp& named : {kWarps[0], kWarps[2]}) {
+    // One vertex behind the light (w < 0): the projected region is unbounded and wraps.
+    EXPECT_GT(
+        expect_true_coverage({{{0.5, 0.5, 0.5, 1}, {0.7, 0.2, -0.5, -1}, {0.2, 0.8, 0.5, 0.5}}},
+                             named.warp, std::string(named.name) + " one behind"),
+        0);
+    EXPECT_GT(
+        expect_true_coverage({{{0.3, 0.4, 0.5, 1}, {0.6, -0.2, -0.5, -0.3}, {-0.4, 0.3, 0.5, -2}}},
+                             named.warp, std::string(named.name) + " two behind"),
+        0);
+    // Huge coordinates: cut by the guard band, no overflow of the fixed-point edge functions.
+    EXPECT_GT(expect_true_coverage({{{1e7, 0.5, 0.5, 1}, {-1e7, 0.3, 0.5, 1}, {0.5, 1e7, 0.5, 1}}},
+                                   named.warp, std::string(named.name) + " huge"),
+              0);
+    EXPECT_GT(expect_true_coverage({{{1e7, -1e7, 0.5, 1}, {-3e7, 2e7, 0.5, 1}, {0.4, 0.6, 0.5, 1}}},
+                                   named.warp, std::string(named.name) + " huge sliver"),
+              0);
+  }
+}
+
+TEST(RasterClipping, EntirelyBehindAndNonFiniteDrawNothing) {
+  RasterConfig config;
+  ShadowMapRasterizer raster(config, MapTarget{32, 32, log_warp(1e3)});
+  const ClipTriangle behind{{{0.5, 0.5, 0.5, -1}, {0.7, 0.2, 0.5, -1}, {0.2, 0.8, 0.5, -0.1}}};
+  const ClipTriangle nan{{{0.5, 0.5, 0.5, 1}, {std::nan(""), 0.2, 0.5, 1}, {0.2, 0.8, 0.5, 1}}};
+  const ClipTriangle outside{{{3.5, 0.5, 0.5, 1}, {3.7, 0.2, 0.5, 1}, {3.2, 0.8, 0.5, 1}}};
+  const ClipTriangle list[] = {behind, nan, outside};
+  raster.draw(list);
+  EXPECT_EQ(count_covered(raster.depth()), 0);
+  const CounterGroup c = raster.counters();
+  EXPECT_EQ(c.find("clipper.triangles_in")->value, 3u);
+  EXPECT_EQ(c.find("clipper.culled_behind_near")->value, 1u);
+  EXPECT_EQ(c.find("clipper.rejected_non_finite")->value, 1u);
+  EXPECT_EQ(c.find("clipper.culled_outside_guard_band")->value, 1u);
+  EXPECT_EQ(c.find("clipper.triangles_out")->value, 0u);
+}
+
+// Depth clamp: casters in front of the near plane of the light frustum (z < 0) clamp to 0, those
+// beyond z = 1 to max_value().
+TEST(RasterDepth, ClampsAndQuantizes) {
+  RasterConfig config;
+  config.depth_bits = 24;
+  ShadowMapRasterizer raster(config, MapTarget{16, 16, Warp{}});
+  const ClipTriangle in_front{{{-0.5, -0.5, -0.3, 1}, {2, -0.5, -0.3, 1}, {-0.5, 2, -0.3, 1}}};
+  raster.draw(std::span(&in_front, 1));
+  EXPECT_EQ(raster.depth().at(3, 3), 0u);
+  EXPECT_EQ(raster.depth().quantize(0.5), uint32_t(std::floor(0.5 * 16777215.0 + 0.5)));
+  EXPECT_EQ(raster.depth().quantize(7.0), 16777215u);
+  EXPECT_EQ(raster.depth().quantize(std::nan("")), 16777215u);
+}
+
+TEST(RasterSetup, ZeroAreaTrianglesAreDroppedAndCounted) {
+  RasterConfig config;
+  ShadowMapRasterizer raster(config, MapTarget{32, 32, Warp{}});
+  const double tiny = 0.1 / (32 * 256);  // far below one fixed-point unit
+  const ClipTriangle collinear{{{0.1, 0.1, 0.5, 1}, {0.5, 0.5, 0.5, 1}, {0.9, 0.9, 0.5, 1}}};
+  const ClipTriangle snaps_flat{
+      {{0.5, 0.5, 0.5, 1}, {0.5 + tiny, 0.5, 0.5, 1}, {0.5, 0.5 + tiny, 0.5, 1}}};
+  const ClipTriangle list[] = {collinear, snaps_flat};
+  raster.draw(list);
+  EXPECT_EQ(count_covered(raster.depth()), 0);
+  EXPECT_EQ(raster.counters().find("setup.zero_area_dropped")->value, 2u);
+  EXPECT_EQ(raster.counters().find("setup.triangles_set_up")->value, 0u);
+}
+
+TEST(RasterThreads, OneAndTwoThreadsAreBitIdentical) {
+  const MapTarget target{512, 384, log_warp(1e3)};
+  const auto soup = random_soup(target.warp, 3000, 0.03, 11u);
+  auto run = [&](int threads) {
+    RasterConfig config;
+    config.threads = threads;
+    ShadowMapRasterizer raster(config, target);
+    raster.draw(soup);
+    raster.draw(std::span(soup.data(), 500));  // a second batch on top
+    return std::make_pair(raster.depth(), raster.counters());
+  };
+  const auto [depth1, counters1] = run(1);
+  const auto [depth2, counters2] = run(2);
+  EXPECT_EQ(count_differences(depth1, depth2), 0);
+  EXPECT_GT(count_covered(depth1), 512 * 384 / 4);
+  for (const char* path :
+       {"traversal.tiles_trivially_accepted", "traversal.tiles_partial", "traversal.texels_tested",
+        "traversal.texels_covered", "depth.passed", "binner.tile_entries"}) {
+    EXPECT_EQ(counters1.find(path)->value, counters2.find(path)->value) << path;
+  }
+  EXPECT_GT(counters1.find("traversal.tiles_trivially_accepted")->value, 0u);
+  EXPECT_GT(counters1.find("traversal.tiles_trivially_rejected")->value, 0u);
+}
+
+// Counters agree with each other: covered texels = depth tests; accept + reject + partial =
+// tile entries.
+TEST(RasterCounters, UnitsAreConsistent) {
+  RasterConfig config;
+  const MapTarget target{128, 128, log_warp(1e2)};
+  ShadowMapRasterizer raster(config, target);
+  raster.set_coverage_counting(true);
+  raster.draw(random_soup(target.warp, 400, 0.1, 17u));
+  const CounterGroup c = raster.counters();
+  uint64_t coverage_sum = 0;
+  for (uint32_t n : raster.coverage_counts()) coverage_sum += n;
+  EXPECT_EQ(c.find("traversal.texels_covered")->value, coverage_sum);
+  EXPECT_EQ(c.find("depth.tests")->value, coverage_sum);
+  EXPECT_EQ(c.find("traversal.tiles_trivially_rejected")->value +
+                c.find("traversal.tiles_trivially_accepted")->value +
+                c.find("traversal.tiles_partial")->value,
+            c.find("binner.tile_entries")->value);
+  EXPECT_EQ(c.find("clipper.triangles_in")->value, 400u);
+  EXPECT_LE(c.find("depth.passed")->value, c.find("depth.tests")->value);
+}
+
+// |c1| just above linear_fallback_c1 rasterizes logarithmically, just below linearly; both
+// agree with the reference, and the log rows are within |c1| of the linear ones (t = p to
+// within |c1|/2 for this warp).
+TEST(RasterWarp, LinearFallbackThreshold) {
+  RasterConfig config;
+  config.exp.mode = ExpMode::exact;
+  config.linear_fallback_c1 = 1e-5;
+  for (double c1 : {-1.01e-5, -0.99e-5}) {
+    const Warp warp{true, 1.0 / std::log1p(c1), c1};  // W(1) = 1
+    const MapTarget target{64, 64, warp};
+    ShadowMapRasterizer raster(config, target);
+    const bool log = std::fabs(c1) >= config.linear_fallback_c1;
+    EXPECT_EQ(raster.rasterizes_logarithmically(), log) << c1;
+    EXPECT_EQ(raster.counters().find("exp_unit.linear_fallbacks")->value, log ? 0u : 1u);
+    const std::vector<double> rows = raster.row_p();
+    for (int j = 0; j < 64; ++j) {
+      const double t = (j + 0.5) / 64;
+      if (log) {
+        EXPECT_NEAR(rows[size_t(j)], t, std::fabs(c1) + 1.0 / raster.p_scale()) << j;
+      } else {
+        EXPECT_EQ(rows[size_t(j)], t) << j;
+      }
+    }
+    const auto soup = random_soup(Warp{}, 100, 0.2, 23u);
+    raster.draw(soup);
+    EXPECT_EQ(count_differences(raster.depth(), rasterize_reference(config, target, soup, true)),
+              0);
+  }
+}
+
+TEST(RasterValidation, InvalidParametersAreNamed) {
+  RasterConfig config;
+  config.tile_size = 3;
+  try {
+    ShadowMapRasterizer raster(config, MapTarget{32, 32, Warp{}});
+    FAIL() << "tile_size 3 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("tile_size"), std::string::npos);
+  }
+  EXPECT_THROW(ShadowMapRasterizer(RasterConfig{}, MapTarget{0, 32, Warp{}}),
+               std::invalid_argument);
+  EXPECT_THROW(ShadowMapRasterizer(RasterConfig{}, MapTarget{32, 32, Warp{true, -1.0, 0.5}}),
+               std::invalid_argument);
+  RasterConfig too_many_bits;
+  too_many_bits.p_fraction_bits = 60;
+  EXPECT_THROW(ShadowMapRasterizer(too_many_bits, MapTarget{32, 32, log_warp(1e3)}),
+               std::invalid_argument);
+}
+
+// The derived p fraction bits give every pair of adjacent rows at least 2^sb units apart.
+TEST(RasterSetup, DerivedRowBitsSeparateRowsBySubtexelUnits) {
+  for (double fn : {10.0, 1e3, 1e5}) {
+    RasterConfig config;
+    config.exp.mode = ExpMode::exact;
+    ShadowMapRasterizer raster(config, MapTarget{256, 512, log_warp(fn)});
+    const auto& rows = raster.row_positions();
+    int64_t min_gap = INT64_MAX;
+    for (size_t j = 1; j < rows.size(); ++j) min_gap = std::min(min_gap, rows[j] - rows[j - 1]);
+    EXPECT_GE(min_gap, int64_t{1} << config.subtexel_bits) << fn;
+    EXPECT_LT(min_gap, int64_t{4} << config.subtexel_bits) << fn << ": pb is not minimal";
+  }
+}
+
+}  // namespace
+}  // namespace logpsm::hw
