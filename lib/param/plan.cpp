@@ -52,8 +52,8 @@ MapJacobian Partition::jacobian(const Vec3& world) const {
   auto quotient = [&](int r, double hr) { return (row(r) - (hr / h.w) * rw) / h.w; };
   MapJacobian j;
   j.ds = quotient(0, h.x);
-  const Vec3 dp = quotient(1, h.y);
-  j.dt = warp.dt_dp(h.y / h.w) * dp;
+  j.dp = quotient(1, h.y);
+  j.dt = warp.dt_dp(h.y / h.w) * j.dp;
   j.dz = quotient(2, h.z);
   return j;
 }

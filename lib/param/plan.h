@@ -34,9 +34,10 @@ struct MapPoint {
   bool in_front = false;              // w > 0: in front of the perspective centre
 };
 
-// Derivatives of (s, t, z) with respect to world position (rows), analytic.
+// Derivatives of (s, p, t, z) with respect to world position (rows), analytic. p is the
+// pre-warp coordinate (t = W(p)); depth z is planar in (s, p) for a planar surface.
 struct MapJacobian {
-  Vec3 ds, dt, dz;
+  Vec3 ds, dp, dt, dz;
 };
 
 struct Partition {

@@ -58,6 +58,7 @@ EyeFrame trace_eye_frame(const RayCaster& caster, const View& view, const Light&
   f.seconds.eye = clock.lap();
   f.truth = caster.lit_by(f.hits, light);
   f.near_edge = near_shadow_edge(f.truth, view.width, view.height, edge_radius);
+  f.edge_distance = shadow_edge_distance(f.truth, view.width, view.height);
   f.seconds.truth = clock.lap();
   f.visible_depth_min = std::numeric_limits<double>::infinity();
   f.visible_depth_max = 0;
@@ -131,6 +132,7 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
     raster.clear();
     raster.draw(tris);
     out.maps.push_back(raster.depth());
+    out.row_p.push_back(raster.row_p());
     out.partition_counters.push_back(raster.counters());
     out.raster_logarithmic.push_back(raster.rasterizes_logarithmically() ? 1 : 0);
     out.seconds.raster += clock.lap();
@@ -185,7 +187,12 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
       const double stored = double(map.at(int(ti), int(tj))) / double(map.max_value());
       const double bias = settings.bias_constant / double(map.max_value()) +
                           std::min(settings.bias_slope * tm.depth_slope, settings.bias_slope_max);
-      out.lit[i] = (std::clamp(mp.z, 0.0, 1.0) - bias <= stored) ? kLit : kShadowed;
+      const ReceiverPlane rp = receiver_plane(part, x, nrm);
+      const double s_c = (double(ti) + 0.5) / map.width;
+      const double p_c = out.row_p[size_t(pi)][size_t(tj)];
+      // Edge-on receivers have no usable plane: compare the point's own depth instead.
+      const double z_receiver = rp.valid ? rp.at(s_c, p_c) : mp.z;
+      out.lit[i] = (std::clamp(z_receiver, 0.0, 1.0) - bias <= stored) ? kLit : kShadowed;
     }
   });
   for (size_t i = 0; i < n; ++i) {
@@ -194,7 +201,8 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   }
   out.seconds.lookup = clock.lap();
 
-  out.mismatch = classify_mismatch(eye.truth, out.lit, eye.near_edge, &out.mismatch_class);
+  out.mismatch = classify_mismatch(eye.truth, out.lit, eye.near_edge, &out.mismatch_class,
+                                   eye.edge_distance, out.m_d);
   out.m_a_stats = error_stats(out.m_a, out.lit);
   out.m_d_stats = error_stats(out.m_d, out.lit);
   out.seconds.metrics = clock.lap();

@@ -21,13 +21,16 @@ struct ShadowSettings {
   bool clip_to_scene = true;
   bool pseudo_near = false;       // Sec. 7.1: fit the body to the visible depth range
   bool include_cos_theta = false;
-  // Depth bias in the lookup: z - bias <= stored means lit, with
-  //   bias = bias_constant * 2^-depth_bits + min(bias_slope * depth_slope, bias_slope_max)
-  // where depth_slope is the light-depth change across one texel on the pixel's surface
-  // (render/metrics.h). Nearest-texel lookups are off by at most half that, so 1.0 has margin.
+  // Depth test in the lookup: the receiver's plane is evaluated at the centre of the texel the
+  // point falls in (the same row position p_j the rasterizer used, from its exp unit), and
+  //   z_receiver(texel centre) - bias <= stored  means lit, with
+  //   bias = bias_constant * 2^-depth_bits + min(bias_slope * depth_slope, bias_slope_max),
+  // depth_slope the light-depth change across one texel on the surface (render/metrics.h).
+  // The receiver plane removes the sampling offset itself, so the slope term only covers
+  // vertex snapping (2^-subtexel_bits texel) and depth rounding: a few percent suffice.
   double bias_constant = 4.0;
-  double bias_slope = 1.0;
-  double bias_slope_max = 0.002;
+  double bias_slope = 0.05;
+  double bias_slope_max = 0.001;
   int edge_radius = 2;  // "near a true shadow edge": within this many pixels
   hw::RasterConfig raster;
 };
@@ -43,6 +46,7 @@ struct EyeFrame {
   EyeHits hits;
   std::vector<uint8_t> truth;      // kLit / kShadowed / kNoHit per pixel
   std::vector<uint8_t> near_edge;  // 1 within edge_radius of a true shadow edge
+  std::vector<float> edge_distance;  // pixels to the nearest true shadow edge
   double visible_depth_min = 0, visible_depth_max = 0;  // over pixels that see geometry
   uint64_t visible_pixels = 0;
   Timings seconds;
@@ -58,6 +62,7 @@ struct ErrorStats {
 struct AlgorithmFrame {
   ShadowPlan plan;
   std::vector<hw::DepthMap> maps;                 // one per partition
+  std::vector<std::vector<double>> row_p;         // per partition: p of each row centre
   std::vector<hw::CounterGroup> partition_counters;
   hw::CounterGroup counters;                      // summed over partitions
   std::vector<uint8_t> raster_logarithmic;        // per partition: the unit rasterized in log mode

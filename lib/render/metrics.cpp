@@ -59,6 +59,27 @@ double capped(double v) {
 
 }  // namespace
 
+ReceiverPlane receiver_plane(const Partition& part, const Vec3& world, const Vec3& normal) {
+  ReceiverPlane rp;
+  const MapPoint m = part.map(world);
+  rp.s0 = m.s;
+  rp.p0 = m.p;
+  rp.z0 = m.z;
+  const MapJacobian j = part.jacobian(world);
+  Vec3 t1, t2;
+  tangent_basis(normal, t1, t2);
+  const double a = glm::dot(j.ds, t1), b = glm::dot(j.ds, t2), c = glm::dot(j.dp, t1),
+               d = glm::dot(j.dp, t2);
+  const double det = a * d - b * c;
+  const double scale = std::abs(a) + std::abs(b) + std::abs(c) + std::abs(d);
+  if (!(std::abs(det) > 1e-12 * scale * scale) || !std::isfinite(det)) return rp;
+  const double z1 = glm::dot(j.dz, t1), z2 = glm::dot(j.dz, t2);
+  rp.dz_ds = (z1 * d - z2 * c) / det;
+  rp.dz_dp = (-z1 * b + z2 * a) / det;
+  rp.valid = std::isfinite(rp.dz_ds) && std::isfinite(rp.dz_dp);
+  return rp;
+}
+
 TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
                            const Vec3& normal, const Vec3& to_light) {
   TexelMetrics out;

@@ -30,6 +30,20 @@ struct TexelMetrics {
 // outputs must stay finite).
 inline constexpr double kMaxTexelMetric = 1e9;
 
+// The receiver plane's light depth as a function of map coordinates around a visible point:
+// z(s, p) = z0 + dz_ds (s - s0) + dz_dp (p - p0) (exact for a planar surface, because depth is
+// planar in (s, p)). The lookup compares the stored depth with this plane evaluated at the texel
+// centre the map was sampled at ("receiver plane depth bias", Isidoro, GDC 2006), so the
+// comparison does not suffer from the depth change across the texel, which after a strong
+// perspective warp (z/w) can exceed the distance between occluder and receiver.
+struct ReceiverPlane {
+  double s0 = 0, p0 = 0, z0 = 0;
+  double dz_ds = 0, dz_dp = 0;
+  bool valid = false;  // false when the surface is edge-on to the light
+  double at(double s, double p) const { return z0 + dz_ds * (s - s0) + dz_dp * (p - p0); }
+};
+ReceiverPlane receiver_plane(const Partition& part, const Vec3& world, const Vec3& normal);
+
 TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
                            const Vec3& normal, const Vec3& to_light);
 

@@ -1,14 +1,16 @@
 #include "render/mismatch.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace logpsm {
 
-std::vector<uint8_t> near_shadow_edge(std::span<const uint8_t> truth, int width, int height,
-                                      int radius) {
+namespace {
+
+std::vector<uint8_t> edge_pixels(std::span<const uint8_t> truth, int width, int height) {
   if (truth.size() != size_t(width) * size_t(height))
-    throw std::invalid_argument("near_shadow_edge: buffer size does not match the image");
+    throw std::invalid_argument("shadow edge: buffer size does not match the image");
   auto at = [&](int x, int y) { return truth[size_t(y) * width + x]; };
   std::vector<uint8_t> edge(truth.size(), 0);
   for (int y = 0; y < height; ++y)
@@ -26,6 +28,74 @@ std::vector<uint8_t> near_shadow_edge(std::span<const uint8_t> truth, int width,
           }
         }
     }
+  return edge;
+}
+
+// 1D squared distance transform of f (Felzenszwalb & Huttenlocher 2012, "Distance Transforms
+// of Sampled Functions", Theory of Computing 8).
+void distance_1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int>& v,
+                 std::vector<double>& z) {
+  const int n = int(f.size());
+  int k = 0;
+  v[0] = 0;
+  z[0] = -1e300;
+  z[1] = 1e300;
+  for (int q = 1; q < n; ++q) {
+    double s;
+    while (true) {
+      s = ((f[q] + double(q) * q) - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * q - 2.0 * v[k]);
+      if (s > z[k] || k == 0) break;
+      --k;
+    }
+    if (s <= z[k]) {  // k == 0 and the new parabola dominates everywhere
+      v[0] = q;
+      z[0] = -1e300;
+      z[1] = 1e300;
+      continue;
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = 1e300;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) ++k;
+    d[q] = (q - v[k]) * double(q - v[k]) + f[v[k]];
+  }
+}
+
+}  // namespace
+
+std::vector<float> shadow_edge_distance(std::span<const uint8_t> truth, int width, int height) {
+  const std::vector<uint8_t> edge = edge_pixels(truth, width, height);
+  const double big = double(width + height) * double(width + height);
+  std::vector<double> grid(edge.size());
+  for (size_t i = 0; i < edge.size(); ++i) grid[i] = edge[i] ? 0.0 : big;
+  const int n = std::max(width, height);
+  std::vector<double> f(n), d(n), z(n + 1);
+  std::vector<int> v(n);
+  for (int x = 0; x < width; ++x) {  // columns
+    f.resize(height), d.resize(height);
+    for (int y = 0; y < height; ++y) f[y] = grid[size_t(y) * width + x];
+    distance_1d(f, d, v, z);
+    for (int y = 0; y < height; ++y) grid[size_t(y) * width + x] = d[y];
+  }
+  for (int y = 0; y < height; ++y) {  // rows
+    f.resize(width), d.resize(width);
+    for (int x = 0; x < width; ++x) f[x] = grid[size_t(y) * width + x];
+    distance_1d(f, d, v, z);
+    for (int x = 0; x < width; ++x) grid[size_t(y) * width + x] = d[x];
+  }
+  std::vector<float> out(edge.size());
+  const double cap = double(width + height);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = float(std::min(std::sqrt(grid[i]), cap));
+  return out;
+}
+
+std::vector<uint8_t> near_shadow_edge(std::span<const uint8_t> truth, int width, int height,
+                                      int radius) {
+  const std::vector<uint8_t> edge = edge_pixels(truth, width, height);
   // Dilate by `radius` (separable max filter: a square of side 2 radius + 1).
   std::vector<uint8_t> tmp(edge.size(), 0), out(edge.size(), 0);
   for (int y = 0; y < height; ++y)
@@ -47,8 +117,12 @@ std::vector<uint8_t> near_shadow_edge(std::span<const uint8_t> truth, int width,
 
 MismatchStats classify_mismatch(std::span<const uint8_t> truth, std::span<const uint8_t> shadow_map,
                                 std::span<const uint8_t> near_edge,
-                                std::vector<MismatchClass>* per_pixel) {
+                                std::vector<MismatchClass>* per_pixel,
+                                std::span<const float> edge_distance, std::span<const float> m_d) {
   if (truth.size() != shadow_map.size() || truth.size() != near_edge.size())
+    throw std::invalid_argument("classify_mismatch: buffer sizes differ");
+  const bool texel_test = !edge_distance.empty() && !m_d.empty();
+  if (texel_test && (edge_distance.size() != truth.size() || m_d.size() != truth.size()))
     throw std::invalid_argument("classify_mismatch: buffer sizes differ");
   MismatchStats s;
   if (per_pixel) per_pixel->assign(truth.size(), MismatchClass::none);
@@ -61,6 +135,7 @@ MismatchStats classify_mismatch(std::span<const uint8_t> truth, std::span<const 
     (false_lit ? s.false_lit : s.false_shadow)++;
     (near ? s.near_edge : s.away_from_edge)++;
     if (!near) (false_lit ? s.false_lit_away : s.false_shadow_away)++;
+    if (texel_test && edge_distance[i] > std::max(1.0f, m_d[i]) + 1.0f) ++s.beyond_one_texel;
     if (per_pixel)
       (*per_pixel)[i] = false_lit ? (near ? MismatchClass::false_lit_near_edge
                                           : MismatchClass::false_lit_away)

@@ -22,8 +22,12 @@ enum class MismatchClass : uint8_t {
 struct MismatchStats {
   uint64_t pixels = 0;  // pixels that see geometry
   uint64_t false_lit = 0, false_shadow = 0;
-  uint64_t near_edge = 0, away_from_edge = 0;  // of all mismatches
+  uint64_t near_edge = 0, away_from_edge = 0;  // of all mismatches (edge radius, e.g. 2 px)
   uint64_t false_lit_away = 0, false_shadow_away = 0;
+  // Mismatches farther from every true shadow edge than one projected texel (the pixel's m_d,
+  // plus one pixel for rounding): aliasing cannot reach that far, so these are bias errors
+  // (acne, light leaks) or bugs. Only counted when per-pixel m_d is given.
+  uint64_t beyond_one_texel = 0;
   double fraction() const {
     return pixels ? double(false_lit + false_shadow) / double(pixels) : 0.0;
   }
@@ -34,8 +38,16 @@ struct MismatchStats {
 std::vector<uint8_t> near_shadow_edge(std::span<const uint8_t> truth, int width, int height,
                                       int radius);
 
+// Euclidean distance in pixels from each pixel to the nearest true-shadow-edge pixel (as defined
+// above; +inf-free: capped at width + height when there is no edge). Exact (Felzenszwalb and
+// Huttenlocher's two-pass squared distance transform).
+std::vector<float> shadow_edge_distance(std::span<const uint8_t> truth, int width, int height);
+
+// edge_distance and m_d may be empty (then beyond_one_texel stays 0).
 MismatchStats classify_mismatch(std::span<const uint8_t> truth, std::span<const uint8_t> shadow_map,
                                 std::span<const uint8_t> near_edge,
-                                std::vector<MismatchClass>* per_pixel);
+                                std::vector<MismatchClass>* per_pixel,
+                                std::span<const float> edge_distance = {},
+                                std::span<const float> m_d = {});
 
 }  // namespace logpsm

@@ -46,7 +46,7 @@ float visibility_value(uint8_t v) { return v == kNoHit ? -1.f : float(v); }
 
 std::vector<std::string> exr_channel_names() {
   return {"lit.sm", "lit.truth", "mismatch", "m_a", "m_d", "persp.s", "persp.t",
-          "projection", "partition", "depth.eye"};
+          "projection", "partition", "depth.eye", "edge.distance"};
 }
 
 void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const AlgorithmFrame& f) {
@@ -74,6 +74,7 @@ void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const Algo
   add("projection", f.projection);
   add("partition", f.partition);
   add("depth.eye", depth);
+  add("edge.distance", eye.edge_distance);
   write_exr(dir / "frame.exr", w, h, ch);
 
   std::vector<uint8_t> md(n * 3), shadow(n * 3), mis(n * 3), truth(n * 3);
@@ -168,7 +169,8 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
                       {"false_lit", m.false_lit}, {"false_shadow", m.false_shadow},
                       {"near_edge", m.near_edge}, {"away_from_edge", m.away_from_edge},
                       {"false_lit_away", m.false_lit_away},
-                      {"false_shadow_away", m.false_shadow_away}}},
+                      {"false_shadow_away", m.false_shadow_away},
+                      {"beyond_one_texel", m.beyond_one_texel}}},
         {"error", {{"m_a", stats_json(f.m_a_stats)}, {"m_d", stats_json(f.m_d_stats)},
                    {"degenerate_pixels", f.degenerate_pixels},
                    {"outside_map_pixels", f.outside_map_pixels}}},
