@@ -89,14 +89,14 @@ int run_render(const RenderOptions& o) {
   fs::create_directories(o.out);
 
   const RayCaster caster(rs.scene, o.settings.raster.threads);
-  const EyeFrame eye = trace_eye_frame(caster, rs.view, rs.light, o.settings.edge_radius);
+  const EyeFrame eye = trace_eye_frame(caster, rs.view, rs.light);
   if (eye.visible_pixels == 0)
     throw InputError("the view sees no geometry of " + rs.label +
                      " (check the camera position and direction)");
   std::vector<AlgorithmFrame> frames;
   for (const std::string& algo : o.algorithms) {
     frames.push_back(render_algorithm(algo, rs.scene, eye, o.settings));
-    write_algorithm_images(o.out / algo, eye, frames.back());
+    write_algorithm_images(o.out / algo, eye, frames.back(), o.settings.edge_radius);
   }
   RunDescription run;
   run.scene = rs.label;

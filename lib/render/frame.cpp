@@ -46,18 +46,110 @@ ErrorStats error_stats(const std::vector<float>& values, const std::vector<uint8
   return s;
 }
 
+// Refines the comparison with truth for mismatching pixels (see ShadowSettings):
+//  1. image space: a pixel farther than edge_radius from a pixel-level edge gets primary rays on
+//     a 1/4-pixel grid within edge_radius; its edge distance drops to the nearest sample whose
+//     truth differs (shadows thinner than a pixel fall between pixel centres);
+//  2. shadow-map space: shadow rays from points on the pixel's surface plane whose map position
+//     is within one texel of the pixel's; if any differs from the pixel's truth, the mismatch is
+//     within one texel of a true visibility change (aliasing), even where that change is hidden
+//     from the eye (behind the occluder).
+void refine_mismatches(const EyeFrame& eye, const ShadowSettings& settings, AlgorithmFrame& out) {
+  constexpr size_t kProbes = 26;  // texel centre + 5x5 grid
+  out.within_texel.assign(eye.truth.size(), 1);
+  if (!eye.caster) return;
+  const int w = eye.view.width;
+  const double radius = settings.edge_radius;
+  struct ImagePixel {
+    size_t pixel, first, count;
+  };
+  std::vector<ImagePixel> image_pixels;
+  std::vector<size_t> texel_pixels;
+  std::vector<glm::dvec2> points;
+  std::vector<double> offsets;
+  std::vector<Vec3> origins, directions;
+  std::vector<double> tfar;
+  for (size_t i = 0; i < eye.truth.size(); ++i) {
+    if (eye.truth[i] == kNoHit || eye.truth[i] == out.lit[i]) continue;
+    if (points.size() + origins.size() + 512 > settings.refine_ray_budget) {
+      out.refinement_complete = false;
+      break;
+    }
+    ++out.refined_pixels;
+    if (out.edge_distance[i] > radius) {
+      const size_t first = points.size();
+      const double cx = double(i % size_t(w)) + 0.5, cy = double(i / size_t(w)) + 0.5;
+      const int n = int(std::floor(radius * 4));
+      for (int dy = -n; dy <= n; ++dy)
+        for (int dx = -n; dx <= n; ++dx) {
+          const double r = std::hypot(dx * 0.25, dy * 0.25);
+          if (r > radius || r == 0) continue;
+          points.push_back({cx + dx * 0.25, cy + dy * 0.25});
+          offsets.push_back(r);
+        }
+      image_pixels.push_back({i, first, points.size() - first});
+    }
+    // Probe points for the texel test: the receiver-plane point at the centre of the texel the
+    // map was sampled at (the map's answer is the visibility of that point's light ray, up to
+    // vertex snapping), then a 5x5 grid over -1..1 texel in s and t around the pixel's point.
+    const Vec3& x = eye.hits.position[i];
+    const Vec3& nrm = eye.hits.normal[i];
+    const Partition& part = out.plan.partitions[size_t(out.partition[i])];
+    const MapPoint mp = part.map(x);
+    const double s_c = (std::floor(mp.s * part.res_s) + 0.5) / part.res_s;
+    const double t_c = (std::floor(mp.t * part.res_t) + 0.5) / part.res_t;
+    texel_pixels.push_back(i);
+    auto add_probe = [&](double ds, double dt) {
+      Vec3 step(0.0);
+      if (!plane_step_for_map_step(part, x, nrm, ds, dt, step)) step = Vec3(0.0);
+      const Vec3 p = x + step;
+      origins.push_back(p + eye.caster->shadow_ray_offset(p) * nrm);
+      directions.push_back(eye.light.to_light(p));
+      tfar.push_back(eye.light.kind == LightKind::directional
+                         ? std::numeric_limits<double>::infinity()
+                         : glm::length(eye.light.position - p) * (1 - 1.0 / 131072));
+    };
+    add_probe(s_c - mp.s, t_c - mp.t);
+    for (int a = -2; a <= 2; ++a)
+      for (int b = -2; b <= 2; ++b) add_probe(0.5 * a / part.res_s, 0.5 * b / part.res_t);
+  }
+  if (!points.empty()) {
+    const EyeHits hits = eye.caster->trace_image_points(eye.view, points);
+    const std::vector<uint8_t> truth = eye.caster->lit_by(hits, eye.light);
+    for (const ImagePixel& ip : image_pixels) {
+      double best = out.edge_distance[ip.pixel];
+      for (size_t k = ip.first; k < ip.first + ip.count; ++k)
+        if (truth[k] != kNoHit && truth[k] != eye.truth[ip.pixel]) best = std::min(best, offsets[k]);
+      out.edge_distance[ip.pixel] = float(best);
+    }
+  }
+  if (!origins.empty()) {
+    const std::vector<uint8_t> occluded = eye.caster->occluded(origins, directions, tfar);
+    for (size_t n = 0; n < texel_pixels.size(); ++n) {
+      const size_t i = texel_pixels[n];
+      const uint8_t own = eye.truth[i];
+      bool change = false;
+      for (size_t k = kProbes * n; k < kProbes * (n + 1) && !change; ++k) {
+        const uint8_t probe = occluded[k] ? kShadowed : kLit;
+        change = probe != own;
+      }
+      out.within_texel[i] = change ? 1 : 0;
+    }
+  }
+  out.refinement_rays = points.size() + origins.size();
+}
+
 }  // namespace
 
-EyeFrame trace_eye_frame(const RayCaster& caster, const View& view, const Light& light,
-                         int edge_radius) {
+EyeFrame trace_eye_frame(const RayCaster& caster, const View& view, const Light& light) {
   EyeFrame f;
+  f.caster = &caster;
   f.view = view;
   f.light = light;
   Stopwatch clock;
   f.hits = caster.trace_primary(view);
   f.seconds.eye = clock.lap();
   f.truth = caster.lit_by(f.hits, light);
-  f.near_edge = near_shadow_edge(f.truth, view.width, view.height, edge_radius);
   f.edge_distance = shadow_edge_distance(f.truth, view.width, view.height);
   f.seconds.truth = clock.lap();
   f.visible_depth_min = std::numeric_limits<double>::infinity();
@@ -201,8 +293,10 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   }
   out.seconds.lookup = clock.lap();
 
-  out.mismatch = classify_mismatch(eye.truth, out.lit, eye.near_edge, &out.mismatch_class,
-                                   eye.edge_distance, out.m_d);
+  out.edge_distance = eye.edge_distance;
+  refine_mismatches(eye, settings, out);
+  out.mismatch = classify_mismatch(eye.truth, out.lit, out.edge_distance, settings.edge_radius,
+                                   out.within_texel, &out.mismatch_class);
   out.m_a_stats = error_stats(out.m_a, out.lit);
   out.m_d_stats = error_stats(out.m_d, out.lit);
   out.seconds.metrics = clock.lap();

@@ -32,6 +32,11 @@ struct ShadowSettings {
   double bias_slope = 0.05;
   double bias_slope_max = 0.001;
   int edge_radius = 2;  // "near a true shadow edge": within this many pixels
+  // Checking mismatches against the truth more finely: pixels not near a pixel-level edge get
+  // primary rays every 1/4 pixel within edge_radius; every mismatching pixel gets shadow rays
+  // from a 5x5 grid of points on its surface plane spanning one texel either way in s and t.
+  // At most refine_ray_budget rays per frame (then the report says the check is incomplete).
+  uint64_t refine_ray_budget = 8u << 20;
   hw::RasterConfig raster;
 };
 
@@ -45,15 +50,15 @@ struct EyeFrame {
   Light light;
   EyeHits hits;
   std::vector<uint8_t> truth;      // kLit / kShadowed / kNoHit per pixel
-  std::vector<uint8_t> near_edge;  // 1 within edge_radius of a true shadow edge
-  std::vector<float> edge_distance;  // pixels to the nearest true shadow edge
+  // Pixels to the nearest pixel whose truth differs from a neighbour's (render/mismatch.h).
+  std::vector<float> edge_distance;
+  const RayCaster* caster = nullptr;  // for supersampling the truth around mismatches
   double visible_depth_min = 0, visible_depth_max = 0;  // over pixels that see geometry
   uint64_t visible_pixels = 0;
   Timings seconds;
 };
 
-EyeFrame trace_eye_frame(const RayCaster& caster, const View& view, const Light& light,
-                         int edge_radius);
+EyeFrame trace_eye_frame(const RayCaster& caster, const View& view, const Light& light);
 
 struct ErrorStats {
   double max = 0, mean = 0, p95 = 0;
@@ -70,6 +75,14 @@ struct AlgorithmFrame {
   std::vector<uint8_t> lit;  // shadow-map answer: kLit / kShadowed / kNoHit
   std::vector<float> m_a, m_d, persp_s, persp_t, projection, partition;
   std::vector<MismatchClass> mismatch_class;
+  // The eye frame's edge distance, refined by supersampling the truth around mismatching
+  // pixels (a shadow thinner than a pixel can fall between pixel centres).
+  std::vector<float> edge_distance;
+  // Per mismatching pixel: 1 if true visibility changes within one texel of the point in the
+  // shadow map (probed on its surface plane), so aliasing explains the mismatch.
+  std::vector<uint8_t> within_texel;
+  uint64_t refined_pixels = 0, refinement_rays = 0;
+  bool refinement_complete = true;  // false if the ray budget ran out
   MismatchStats mismatch;
   ErrorStats m_a_stats, m_d_stats;
   uint64_t degenerate_pixels = 0;   // metric capped (surface edge-on to the light)

@@ -80,6 +80,21 @@ ReceiverPlane receiver_plane(const Partition& part, const Vec3& world, const Vec
   return rp;
 }
 
+bool plane_step_for_map_step(const Partition& part, const Vec3& world, const Vec3& normal,
+                             double delta_s, double delta_t, Vec3& step) {
+  const MapJacobian j = part.jacobian(world);
+  Vec3 t1, t2;
+  tangent_basis(normal, t1, t2);
+  const double a = glm::dot(j.ds, t1), b = glm::dot(j.ds, t2), c = glm::dot(j.dt, t1),
+               d = glm::dot(j.dt, t2);
+  const double det = a * d - b * c;
+  const double scale = std::abs(a) + std::abs(b) + std::abs(c) + std::abs(d);
+  if (!(std::abs(det) > 1e-12 * scale * scale) || !std::isfinite(det)) return false;
+  const double u = (d * delta_s - b * delta_t) / det, v = (-c * delta_s + a * delta_t) / det;
+  step = u * t1 + v * t2;
+  return std::isfinite(step.x) && std::isfinite(step.y) && std::isfinite(step.z);
+}
+
 TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
                            const Vec3& normal, const Vec3& to_light) {
   TexelMetrics out;

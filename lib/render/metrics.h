@@ -44,6 +44,11 @@ struct ReceiverPlane {
 };
 ReceiverPlane receiver_plane(const Partition& part, const Vec3& world, const Vec3& normal);
 
+// The world-space step on the plane through `world` with `normal` that moves its map position by
+// (delta_s, delta_t); false when the plane is edge-on to the light.
+bool plane_step_for_map_step(const Partition& part, const Vec3& world, const Vec3& normal,
+                             double delta_s, double delta_t, Vec3& step);
+
 TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
                            const Vec3& normal, const Vec3& to_light);
 

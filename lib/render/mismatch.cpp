@@ -93,36 +93,12 @@ std::vector<float> shadow_edge_distance(std::span<const uint8_t> truth, int widt
   return out;
 }
 
-std::vector<uint8_t> near_shadow_edge(std::span<const uint8_t> truth, int width, int height,
-                                      int radius) {
-  const std::vector<uint8_t> edge = edge_pixels(truth, width, height);
-  // Dilate by `radius` (separable max filter: a square of side 2 radius + 1).
-  std::vector<uint8_t> tmp(edge.size(), 0), out(edge.size(), 0);
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) {
-      uint8_t m = 0;
-      for (int d = std::max(0, x - radius); d <= std::min(width - 1, x + radius) && !m; ++d)
-        m = edge[size_t(y) * width + d];
-      tmp[size_t(y) * width + x] = m;
-    }
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) {
-      uint8_t m = 0;
-      for (int d = std::max(0, y - radius); d <= std::min(height - 1, y + radius) && !m; ++d)
-        m = tmp[size_t(d) * width + x];
-      out[size_t(y) * width + x] = m;
-    }
-  return out;
-}
-
 MismatchStats classify_mismatch(std::span<const uint8_t> truth, std::span<const uint8_t> shadow_map,
-                                std::span<const uint8_t> near_edge,
-                                std::vector<MismatchClass>* per_pixel,
-                                std::span<const float> edge_distance, std::span<const float> m_d) {
-  if (truth.size() != shadow_map.size() || truth.size() != near_edge.size())
-    throw std::invalid_argument("classify_mismatch: buffer sizes differ");
-  const bool texel_test = !edge_distance.empty() && !m_d.empty();
-  if (texel_test && (edge_distance.size() != truth.size() || m_d.size() != truth.size()))
+                                std::span<const float> edge_distance, double edge_radius,
+                                std::span<const uint8_t> within_texel,
+                                std::vector<MismatchClass>* per_pixel) {
+  if (truth.size() != shadow_map.size() || truth.size() != edge_distance.size() ||
+      (!within_texel.empty() && within_texel.size() != truth.size()))
     throw std::invalid_argument("classify_mismatch: buffer sizes differ");
   MismatchStats s;
   if (per_pixel) per_pixel->assign(truth.size(), MismatchClass::none);
@@ -130,12 +106,12 @@ MismatchStats classify_mismatch(std::span<const uint8_t> truth, std::span<const 
     if (truth[i] == kVisNoHit) continue;
     ++s.pixels;
     if (truth[i] == shadow_map[i]) continue;
-    const bool near = near_edge[i] != 0;
+    const bool near = edge_distance[i] <= edge_radius;
     const bool false_lit = shadow_map[i] == kVisLit;
     (false_lit ? s.false_lit : s.false_shadow)++;
     (near ? s.near_edge : s.away_from_edge)++;
     if (!near) (false_lit ? s.false_lit_away : s.false_shadow_away)++;
-    if (texel_test && edge_distance[i] > std::max(1.0f, m_d[i]) + 1.0f) ++s.beyond_one_texel;
+    if (!within_texel.empty() && !within_texel[i]) ++s.beyond_one_texel;
     if (per_pixel)
       (*per_pixel)[i] = false_lit ? (near ? MismatchClass::false_lit_near_edge
                                           : MismatchClass::false_lit_away)

@@ -24,30 +24,27 @@ struct MismatchStats {
   uint64_t false_lit = 0, false_shadow = 0;
   uint64_t near_edge = 0, away_from_edge = 0;  // of all mismatches (edge radius, e.g. 2 px)
   uint64_t false_lit_away = 0, false_shadow_away = 0;
-  // Mismatches farther from every true shadow edge than one projected texel (the pixel's m_d,
-  // plus one pixel for rounding): aliasing cannot reach that far, so these are bias errors
-  // (acne, light leaks) or bugs. Only counted when per-pixel m_d is given.
+  // Mismatches with no change of true visibility within one texel of the point in the shadow
+  // map (probed on the receiver's plane, frame.cpp): aliasing cannot explain them, so they are
+  // bias errors (acne, light leaks) or bugs. Only counted when the probe ran.
   uint64_t beyond_one_texel = 0;
   double fraction() const {
     return pixels ? double(false_lit + false_shadow) / double(pixels) : 0.0;
   }
 };
 
-// Pixels within `radius` pixels (Chebyshev distance) of a true shadow edge: a pixel with geometry
-// whose truth differs from one of its 8 neighbours' (both with geometry).
-std::vector<uint8_t> near_shadow_edge(std::span<const uint8_t> truth, int width, int height,
-                                      int radius);
-
-// Euclidean distance in pixels from each pixel to the nearest true-shadow-edge pixel (as defined
-// above; +inf-free: capped at width + height when there is no edge). Exact (Felzenszwalb and
-// Huttenlocher's two-pass squared distance transform).
+// Euclidean distance in pixels from each pixel to the nearest true-shadow-edge pixel: a pixel
+// with geometry whose truth differs from one of its 8 neighbours' (both with geometry). Capped at
+// width + height when there is no edge. Exact (Felzenszwalb and Huttenlocher's two-pass squared
+// distance transform). Shadows thinner than a pixel can fall between pixel centres, so this is an
+// upper bound on the distance to the continuous edge; frame.cpp refines it by supersampling.
 std::vector<float> shadow_edge_distance(std::span<const uint8_t> truth, int width, int height);
 
-// edge_distance and m_d may be empty (then beyond_one_texel stays 0).
+// Mismatches against truth: near an edge when edge_distance <= edge_radius; beyond one texel when
+// within_texel[i] == 0 (within_texel may be empty: then nothing is beyond).
 MismatchStats classify_mismatch(std::span<const uint8_t> truth, std::span<const uint8_t> shadow_map,
-                                std::span<const uint8_t> near_edge,
-                                std::vector<MismatchClass>* per_pixel,
-                                std::span<const float> edge_distance = {},
-                                std::span<const float> m_d = {});
+                                std::span<const float> edge_distance, double edge_radius,
+                                std::span<const uint8_t> within_texel,
+                                std::vector<MismatchClass>* per_pixel);
 
 }  // namespace logpsm

@@ -46,10 +46,11 @@ float visibility_value(uint8_t v) { return v == kNoHit ? -1.f : float(v); }
 
 std::vector<std::string> exr_channel_names() {
   return {"lit.sm", "lit.truth", "mismatch", "m_a", "m_d", "persp.s", "persp.t",
-          "projection", "partition", "depth.eye", "edge.distance"};
+          "projection", "partition", "depth.eye", "edge.distance", "mismatch.beyond_texel"};
 }
 
-void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const AlgorithmFrame& f) {
+void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const AlgorithmFrame& f,
+                            int eye_radius) {
   const int w = eye.view.width, h = eye.view.height;
   const size_t n = size_t(w) * size_t(h);
   fs::create_directories(dir);
@@ -74,7 +75,11 @@ void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const Algo
   add("projection", f.projection);
   add("partition", f.partition);
   add("depth.eye", depth);
-  add("edge.distance", eye.edge_distance);
+  add("edge.distance", f.edge_distance);
+  std::vector<float> beyond(n, 0.f);
+  for (size_t i = 0; i < n; ++i)
+    beyond[i] = (f.mismatch_class[i] != MismatchClass::none && !f.within_texel[i]) ? 1.f : 0.f;
+  add("mismatch.beyond_texel", beyond);
   write_exr(dir / "frame.exr", w, h, ch);
 
   std::vector<uint8_t> md(n * 3), shadow(n * 3), mis(n * 3), truth(n * 3);
@@ -85,7 +90,8 @@ void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const Algo
     put(md, i, f.lit[i] == kNoHit ? mask_colour(kMaskNoHit) : error_colour(f.m_d[i]));
     put(shadow, i, mask_colour(f.lit[i]));
     put(truth, i, mask_colour(eye.truth[i]));
-    put(mis, i, mismatch_colour(eye.truth[i], f.lit[i], eye.near_edge[i] != 0));
+    put(mis, i, mismatch_colour(eye.truth[i], f.lit[i],
+                                 f.edge_distance[i] <= float(eye_radius)));
   }
   write_png_rgb(dir / "md.png", w, h, md);
   write_png_rgb(dir / "shadow.png", w, h, shadow);
@@ -170,7 +176,9 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
                       {"near_edge", m.near_edge}, {"away_from_edge", m.away_from_edge},
                       {"false_lit_away", m.false_lit_away},
                       {"false_shadow_away", m.false_shadow_away},
-                      {"beyond_one_texel", m.beyond_one_texel}}},
+                      {"beyond_one_texel", m.beyond_one_texel},
+                      {"edge_refinement", {{"pixels", f.refined_pixels}, {"rays", f.refinement_rays},
+                                           {"complete", f.refinement_complete}}}}},
         {"error", {{"m_a", stats_json(f.m_a_stats)}, {"m_d", stats_json(f.m_d_stats)},
                    {"degenerate_pixels", f.degenerate_pixels},
                    {"outside_map_pixels", f.outside_map_pixels}}},

@@ -17,8 +17,9 @@ struct RunDescription {
 };
 
 // Writes <dir>/<algorithm>/frame.exr, md.png, shadow.png, mismatch.png, truth.png.
+// Pixels within edge_radius of a true edge get the lighter mismatch tint.
 void write_algorithm_images(const std::filesystem::path& dir, const EyeFrame& eye,
-                            const AlgorithmFrame& frame);
+                            const AlgorithmFrame& frame, int edge_radius);
 
 // The JSON report text for a run (all algorithms of one frame).
 std::string report_json(const RunDescription& run, const EyeFrame& eye,

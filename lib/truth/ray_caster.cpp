@@ -269,13 +269,12 @@ int RayCaster::threads() const {
   return impl().arena.max_concurrency();
 }
 
-EyeHits RayCaster::trace_primary(const View& view) const {
-  const Impl& m = impl();
-  validate_view(view);
-  const CameraFrame frame(view);
+namespace {
+
+EyeHits empty_hits(const View& view, int width, int height) {
   EyeHits hits;
-  hits.width = view.width;
-  hits.height = view.height;
+  hits.width = width;
+  hits.height = height;
   hits.eye = view.eye;
   const size_t pixels = hits.pixel_count();
   const double inf = std::numeric_limits<double>::infinity();
@@ -285,18 +284,27 @@ EyeHits RayCaster::trace_primary(const View& view) const {
   hits.distance.assign(pixels, inf);
   hits.depth.assign(pixels, inf);
   hits.primitive.assign(pixels, kNoPrimitive);
+  return hits;
+}
 
-  const int tiles_x = (view.width + kTile - 1) / kTile;
-  const int tiles_y = (view.height + kTile - 1) / kTile;
-  const auto trace_tile = [&](int tile) {
-    const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+}  // namespace
+
+// Traces `packets` packets of 16 primary rays; lane_ray(packet, lane, x, y, index) says whether
+// the lane is used and, if so, its image point and output index.
+template <class LaneRay>
+void RayCaster::trace_packets(const View& view, size_t packets, const LaneRay& lane_ray,
+                              EyeHits& hits) const {
+  const Impl& m = impl();
+  const CameraFrame frame(view);
+  const auto trace_packet = [&](size_t packet_index) {
     RTCRayHit16 packet;
     alignas(64) int valid[kPacket];  // Embree requires the 16-wide valid mask 64-byte aligned
     Vec3 directions[kPacket];
+    size_t out[kPacket];
     for (int lane = 0; lane < kPacket; ++lane) {
-      const int x = x0 + lane % kTile, y = y0 + lane / kTile;
-      valid[lane] = (x < view.width && y < view.height) ? -1 : 0;
-      directions[lane] = frame.direction(x + 0.5, y + 0.5);
+      double x = 0, y = 0;
+      valid[lane] = lane_ray(packet_index, lane, x, y, out[lane]) ? -1 : 0;
+      directions[lane] = frame.direction(x, y);
       set_ray(packet.ray, lane, view.eye, directions[lane], to_float_distance(view.near),
               to_float_distance(view.far));
       packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
@@ -310,7 +318,7 @@ EyeHits RayCaster::trace_primary(const View& view) const {
 
     for (int lane = 0; lane < kPacket; ++lane) {
       if (!valid[lane] || packet.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
-      const size_t i = hits.index(x0 + lane % kTile, y0 + lane / kTile);
+      const size_t i = out[lane];
       const uint32_t triangle = packet.hit.primID[lane];
       const Vec3& d = directions[lane];
       Vec3 n = m.geometric_normal(triangle);
@@ -340,10 +348,47 @@ EyeHits RayCaster::trace_primary(const View& view) const {
     }
   };
   m.arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const auto& range) {
-      for (int tile = range.begin(); tile != range.end(); ++tile) trace_tile(tile);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, packets), [&](const auto& range) {
+      for (size_t packet = range.begin(); packet != range.end(); ++packet) trace_packet(packet);
     });
   });
+}
+
+EyeHits RayCaster::trace_primary(const View& view) const {
+  validate_view(view);
+  EyeHits hits = empty_hits(view, view.width, view.height);
+  const int tiles_x = (view.width + kTile - 1) / kTile;
+  const int tiles_y = (view.height + kTile - 1) / kTile;
+  trace_packets(view, size_t(tiles_x) * size_t(tiles_y),
+                [&](size_t tile, int lane, double& x, double& y, size_t& index) {
+                  const int px = int(tile % size_t(tiles_x)) * kTile + lane % kTile;
+                  const int py = int(tile / size_t(tiles_x)) * kTile + lane / kTile;
+                  x = px + 0.5;
+                  y = py + 0.5;
+                  if (px >= view.width || py >= view.height) return false;
+                  index = hits.index(px, py);
+                  return true;
+                },
+                hits);
+  return hits;
+}
+
+EyeHits RayCaster::trace_image_points(const View& view,
+                                      std::span<const glm::dvec2> points) const {
+  validate_view(view);
+  EyeHits hits = empty_hits(view, int(points.size()), 1);
+  for (const glm::dvec2& p : points)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y))
+      throw InputError("trace_image_points: an image point is not finite");
+  trace_packets(view, (points.size() + kPacket - 1) / kPacket,
+                [&](size_t packet, int lane, double& x, double& y, size_t& index) {
+                  index = packet * kPacket + size_t(lane);
+                  if (index >= points.size()) return false;
+                  x = points[index].x;
+                  y = points[index].y;
+                  return true;
+                },
+                hits);
   return hits;
 }
 

@@ -78,6 +78,12 @@ class RayCaster {
   // size outside 1..32768, forward parallel to up).
   EyeHits trace_primary(const View& view) const;
 
+  // Primary rays through arbitrary image points (pixel units, (0,0) the top-left corner of the
+  // image, so pixel centres are at +0.5). The result is laid out as width = points.size(),
+  // height = 1, in the order of `points`; lit_by works on it unchanged. Used to supersample
+  // the truth around mismatching pixels.
+  EyeHits trace_image_points(const View& view, std::span<const glm::dvec2> points) const;
+
   // Per pixel: kLit, kShadowed, or kNoHit where the primary ray hit nothing. A visible point p
   // with normal n (facing the eye) is
   //  - kShadowed without casting when dot(n, L) <= 0, L = light.to_light(p): the surface faces
@@ -115,6 +121,9 @@ class RayCaster {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  template <class LaneRay>
+  void trace_packets(const View& view, size_t packets, const LaneRay& lane_ray,
+                     EyeHits& hits) const;
   const Impl& impl() const;
 };
 
