@@ -13,10 +13,11 @@
 
 namespace logpsm::app {
 
-// The default light of the bundled default frame: a low sun to the side of the view
-// (gamma = 90 degrees, azimuth 70: about 20 degrees above a level view's horizon, from the right).
+// The default light when neither flags, a view file nor the scene file give one: a low sun to
+// the side of the view (gamma = 90 degrees, azimuth 60: about 30 degrees above a level view's
+// horizon, from the right), as in data/views/town-default.json.
 inline constexpr double kDefaultGammaDeg = 90.0;
-inline constexpr double kDefaultAzimuthDeg = 70.0;
+inline constexpr double kDefaultAzimuthDeg = 60.0;
 
 struct SceneOptions {
   std::string scene = "town";  // procedural name or a .gltf/.glb file

@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include <unistd.h>
+
 namespace logpsm::app {
 
 namespace fs = std::filesystem;
@@ -54,6 +56,25 @@ ResolvedScene resolve_scene(const SceneOptions& o) {
 
 namespace {
 
+// Refuses up front a run that would need more memory than half of this machine's (an
+// out-of-memory kill would lose everything): per image pixel about 200 bytes (eye hits, truth,
+// per-algorithm channels and the EXR buffers), per texel 4 bytes of depth plus 4 of row
+// bookkeeping, and the scene with its BVH at about 200 bytes per triangle.
+void check_memory(const ResolvedScene& rs, const RenderOptions& o) {
+  const double pixels = double(rs.view.width) * double(rs.view.height);
+  const double bytes = pixels * (120.0 + 80.0 * double(o.algorithms.size())) +
+                       double(o.settings.texels) * 8.0 + double(rs.scene.triangle_count()) * 200.0;
+  const double physical = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+  if (physical > 0 && bytes > 0.5 * physical) {
+    char msg[256];
+    std::snprintf(msg, sizeof msg,
+                  "this run needs about %.1f GB of memory, more than half of this machine's "
+                  "%.1f GB: lower --image, --texels or the number of algorithms",
+                  bytes / 1e9, physical / 1e9);
+    throw InputError(msg);
+  }
+}
+
 void print_summary(const std::vector<std::string>& algorithms,
                    const std::vector<AlgorithmFrame>& frames, const EyeFrame& eye) {
   std::printf("%-10s %11s %10s %10s %9s %9s %8s %8s %8s\n", "algorithm", "texels", "S",
@@ -86,18 +107,21 @@ int run_render(const RenderOptions& o) {
       throw InputError("unknown algorithm '" + a + "' (implemented: " + names + ")");
     }
   const ResolvedScene rs = resolve_scene(o.scene);
-  fs::create_directories(o.out);
+  check_memory(rs, o);
 
   const RayCaster caster(rs.scene, o.settings.raster.threads);
   const EyeFrame eye = trace_eye_frame(caster, rs.view, rs.light);
   if (eye.visible_pixels == 0)
     throw InputError("the view sees no geometry of " + rs.label +
                      " (check the camera position and direction)");
+  // Every algorithm is rendered before anything is written, so a bad input found late (a view
+  // that contains none of the scene, say) leaves no partial output behind.
   std::vector<AlgorithmFrame> frames;
-  for (const std::string& algo : o.algorithms) {
+  for (const std::string& algo : o.algorithms)
     frames.push_back(render_algorithm(algo, rs.scene, eye, o.settings));
-    write_algorithm_images(o.out / algo, eye, frames.back(), o.settings.edge_radius);
-  }
+  fs::create_directories(o.out);
+  for (size_t i = 0; i < frames.size(); ++i)
+    write_algorithm_images(o.out / o.algorithms[i], eye, frames[i], o.settings.edge_radius);
   RunDescription run;
   run.scene = rs.label;
   run.seed = o.scene.seed;

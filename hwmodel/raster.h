@@ -4,70 +4,12 @@
 // Input is plain data: triangles after the light matrix M_s in homogeneous coordinates, the map
 // size and the warp along t. Nothing here knows about scenes, plans or Embree (DESIGN.md sec. 3).
 //
-// ---------------------------------------------------------------------------------------------
-// The hardware model in one page (to be folded into docs/hardware-model.md)
-//
-// Pipeline per draw(): clipper -> setup -> binner -> traversal (+ depth unit); the exp unit runs
-// once per map (clear()) and produces the row table. Files: clipper.h, setup.h, exp_unit.h,
-// binner.h, traversal.h, raster.cpp (orchestration), reference.cpp (the Fig. 8 oracle).
-//
-// Clipping (clipper.cpp). In homogeneous space against five planes, d(v) >= 0 inside:
-//   near  w - clip_w_epsilon >= 0     (the light's near plane: nothing behind it is projected)
-//   guard sh + w >= 0, 2w - sh >= 0   (s in [-1, 2] map units: the map plus one map each side)
-//         ph + w >= 0, 2w - ph >= 0   (p in [-1, 2])
-// No z clipping: depth is clamped to [0,1] per texel (casters between the light and the near
-// plane of the light frustum clamp to 0, Sec. 6.1). Sutherland-Hodgman; every edge is cut with
-// its endpoints in a canonical (lexicographic) order, so two triangles sharing an edge produce
-// bit-identical cut points; the input triangle is itself rotated/reflected to a canonical order,
-// so the output does not depend on vertex order or winding. The clipped polygon (<= 8 vertices)
-// is fan-triangulated from its first vertex. Non-finite input is dropped and counted.
-//
-// Fixed point (setup.cpp). sb = subtexel_bits.
-//   S = round(s * width * 2^sb)                 (texel units, sb fraction bits)
-//   linear maps: P = round(p * height * 2^sb),  row centres P_j = (j + 0.5) 2^sb
-//   log maps:    P = round(p * 2^pb),           row centres P_j = round(W^-1(t_j) 2^pb),
-//                t_j = (j + 0.5) / height, W^-1 from the exp unit (Eq. 82), once per map.
-//   Derived pb (p_fraction_bits = 0): the smallest row spacing is
-//     dp_min = min_j (p_{j+1} - p_j) >= (1/height) min_t dp/dt = exp(1/c0) / (height c0 c1)
-//   (dp/dt = exp(t/c0) / (c0 c1) is decreasing in t), and we need dp_min 2^pb >= 2^sb:
-//     pb = ceil(sb + log2(1 / dp_min)),  capped at pb_max below.
-//   Bit budget: with Sw = width 2^sb and Pw = 2^pb (log) or height 2^sb (linear), the guard band
-//   bounds S in [-Sw, 2Sw], P in [-Pw, 2Pw]. For an edge (dS, dP) and the form
-//   E = A S + B P + C, A = -dP, B = dS, C = dP S0 - dS P0: |A|, |dP| <= 3Pw, |B| <= 3Sw,
-//   |C| <= 12 Sw Pw, every partial sum of A S + B P + C <= 24 Sw Pw < 2^5 Sw Pw. So int64 holds
-//   whenever ceil(log2 width) + sb + log2(Pw) + 5 <= 63, i.e. pb_max = 58 - ceil(log2 width) - sb
-//   (2048 wide, sb = 8: pb <= 39; k = 999 at 2048 rows needs pb = 27). Checked at construction.
-//
-// Edge functions and the top-left rule (setup.cpp, traversal.cpp). After snapping, a triangle
-// with zero area is dropped; otherwise it is oriented counter-clockwise in (s, p) (s to the right,
-// p up; both windings are accepted, there is no culling), so E_k(S, P) = dS (P - P_k) - dP (S -
-// S_k) is positive inside. A texel centre with E_k = 0 belongs to the triangle iff edge k is
-//   "left":  dP < 0, the interior lies at larger s, or
-//   "top":   dP = 0 and dS > 0, a horizontal edge with the interior at larger p (the edge at the
-//            triangle's smallest p, i.e. its smallest row index; row 0 is the "top" row).
-// The triangle across a shared edge sees it reversed (right or bottom), so exactly one owns it.
-// Implemented as a bias: C' = C - 1 for edges not owned, then "inside" is E' >= 0 for all three.
-//
-// Traversal. Tiles of T x T texels; a triangle is binned into every tile its texel box touches
-// (columns from the S box, rows by binary search of the row table for the P box: the box in t is
-// the warp of the box in p since the warp is monotonic). Per tile the texel rectangle is tile
-// intersected with the box; E is linear in S along a row and affine, hence monotonic, in P across
-// rows (P_j is increasing in j), so its extremes over the rectangle are at the corner texel
-// centres: exact trivial reject (some edge < 0 at all corners) and trivial accept (all edges
-// >= 0 at all corners) in both linear and log mode. Partial rectangles are tested texel by
-// texel: per row E is recomputed from P_j (two products), then stepped by A per column.
-// Tiles are processed in parallel (TBB); a tile's list keeps submission order, so the result
-// and the counters are bit-identical for any thread count.
-//
-// Depth. z = z0 + a (S - S0) + b (P - P0), solved in double from the snapped vertices, evaluated
-// at (S_i, P_j) in a fixed operation order shared with the reference (setup.h, DepthPlane),
-// clamped to [0,1], quantized by DepthMap::quantize, test LESS, write.
-// ---------------------------------------------------------------------------------------------
+// The model's design (clipping, fixed point and bit budgets, top-left rule, traversal, depth)
+// is written down in docs/hardware-model.md.
 #include "hwmodel/counters.h"
 
-#include <memory>
-
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>

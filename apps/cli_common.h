@@ -1,0 +1,45 @@
+#pragma once
+// Flag parsing shared by the subcommands. Each subcommand registers its flags in its own
+// *_cli.cpp (CLI11 costs ~9 s per translation unit, so headers only forward-declare it) and
+// returns a handle; main.cpp runs the one that was parsed.
+#include "commands.h"
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace logpsm::app {
+
+// A registered subcommand: run() is called when its App was parsed.
+struct CommandHandle {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+// Scene, view and light flags (render, hw, and later subcommands share them).
+struct SceneFlags {
+  std::string scene = "town";
+  uint64_t seed = 1;
+  std::string view_file, light_dir, point_light, camera_pos, camera_target, camera_dir, up, image;
+  std::optional<double> gamma, azimuth, fn, fov, near, far;
+};
+void add_scene_flags(CLI::App* cmd, SceneFlags& flags);
+SceneOptions to_scene_options(const SceneFlags& flags);
+
+// "512x384" -> (512, 384); "1024" -> (1024, 1024) when square_ok. InputError otherwise.
+std::pair<long long, long long> parse_size(const std::string& text, const std::string& what,
+                                           bool square_ok);
+// A texel budget given as N or WxH.
+uint64_t parse_texel_budget(const std::string& text);
+std::vector<std::string> split_commas(const std::string& s);
+hw::ExpMode parse_exp_mode(const std::string& s);
+
+CommandHandle add_render_command(CLI::App& cli);
+
+}  // namespace logpsm::app
