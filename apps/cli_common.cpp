@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <charconv>
+#include <cstdio>
 
 namespace logpsm::app {
 
@@ -99,6 +100,12 @@ hw::ExpMode parse_exp_mode(const std::string& s) {
   throw InputError("--exp-mode: '" + s + "' is not one of exact, table, table_lerp");
 }
 
+
+int not_implemented(const char* what, int issue) {
+  std::fprintf(stderr, "logpsm %s: not implemented in this build yet (planned in issue %d)\n",
+               what, issue);
+  return 2;
+}
 
 uint64_t parse_texel_budget(const std::string& text) {
   const auto [tw, th] = parse_size(text, "--texels", true);

@@ -40,6 +40,11 @@ uint64_t parse_texel_budget(const std::string& text);
 std::vector<std::string> split_commas(const std::string& s);
 hw::ExpMode parse_exp_mode(const std::string& s);
 
-CommandHandle add_render_command(CLI::App& cli);
+CommandHandle add_render_command(CLI::App& cli);   // render_cli.cpp
+CommandHandle add_analyze_command(CLI::App& cli);  // analyze_cli.cpp
+CommandHandle add_hw_command(CLI::App& cli);       // hw_cli.cpp
+
+// For subcommands not built yet: prints that it is planned and returns exit status 2.
+int not_implemented(const char* what, int issue);
 
 }  // namespace logpsm::app

@@ -7,19 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include <cstdio>
 #include <exception>
 #include <vector>
-
-namespace {
-
-int not_yet(const char* what, int issue) {
-  std::fprintf(stderr, "logpsm %s: not implemented in this build yet (planned in issue %d)\n",
-               what, issue);
-  return 2;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace logpsm;
@@ -29,14 +18,14 @@ int main(int argc, char** argv) {
 
   std::vector<app::CommandHandle> commands;
   commands.push_back(app::add_render_command(cli));
+  commands.push_back(app::add_analyze_command(cli));
+  commands.push_back(app::add_hw_command(cli));
   struct Planned {
     const char* name;
     const char* help;
     int issue;
   };
   const Planned planned[] = {
-      {"analyze", "analytic error: Table IV, S(gamma) curves, face spacing (planned, issue 3)", 3},
-      {"hw", "hardware-model report and design-space sweeps (planned, issue 4)", 4},
       {"sweep", "speed-against-error sweeps (planned, issue 5)", 5},
       {"bench", "benchmarks (planned, issue 5; logpsm_bench runs them today)", 5},
   };
@@ -45,7 +34,7 @@ int main(int argc, char** argv) {
     sub->allow_extras();
     const int issue = p.issue;
     const char* name = p.name;
-    commands.push_back({sub, [name, issue]() { return not_yet(name, issue); }});
+    commands.push_back({sub, [name, issue]() { return app::not_implemented(name, issue); }});
   }
 
   try {

@@ -101,7 +101,7 @@ int run_render(const RenderOptions& o) {
   // Refuse unknown algorithm names before any work is done.
   const std::vector<std::string> known = implemented_algorithms();
   for (const std::string& a : o.algorithms)
-    if (std::find(known.begin(), known.end(), a) == known.end()) {
+    if (!is_algorithm_name(a)) {
       std::string names;
       for (const auto& k : known) names += (names.empty() ? "" : ", ") + k;
       throw InputError("unknown algorithm '" + a + "' (implemented: " + names + ")");

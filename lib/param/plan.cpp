@@ -3,6 +3,8 @@
 #include "core/error.h"
 
 #include <algorithm>
+#include <cctype>
+#include <optional>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -59,9 +61,10 @@ MapJacobian Partition::jacobian(const Vec3& world) const {
 }
 
 int ShadowPlan::select_partition(const Vec3& /*world*/, double eye_depth) const {
-  // z-partitions are ordered near to far; single-map plans have one partition.
+  // z-partitions are ordered near to far (the paper's "dot(zGreater, 1)" of Sec. 6.4);
+  // single-map plans have one partition.
   for (size_t i = 0; i + 1 < partitions.size(); ++i)
-    if (eye_depth < partitions[i].eye_depth_far) return int(i);
+    if (eye_depth < partitions[i].select_far) return int(i);
   return int(partitions.size()) - 1;
 }
 
@@ -197,6 +200,7 @@ struct AlgorithmSpec {
   std::string name;
   Parameterization kind;
   enum class Shaping { none, lispsm_sin, eq76_p, eq76_logp } shaping;
+  int z_partitions = 1;  // k of ZPk; 1 = a single map over the body
 };
 
 const std::vector<AlgorithmSpec>& algorithm_table() {
@@ -209,13 +213,77 @@ const std::vector<AlgorithmSpec>& algorithm_table() {
   return table;
 }
 
+constexpr int kMaxZPartitions = 64;
+
+// "zpK", "zpK+p", "zpK+logp" -> spec; nullopt for anything else.
+std::optional<AlgorithmSpec> parse_z_partitioning(const std::string& name) {
+  if (name.size() < 3 || name.compare(0, 2, "zp") != 0) return std::nullopt;
+  size_t i = 2, k = 0;
+  while (i < name.size() && std::isdigit(static_cast<unsigned char>(name[i]))) {
+    k = k * 10 + size_t(name[i] - '0');
+    if (k > size_t(kMaxZPartitions)) return std::nullopt;
+    ++i;
+  }
+  if (i == 2 || k < 1) return std::nullopt;
+  const std::string rest = name.substr(i);
+  AlgorithmSpec spec{name, Parameterization::uniform, AlgorithmSpec::Shaping::none, int(k)};
+  if (rest == "+p") {
+    spec.kind = Parameterization::perspective;
+    spec.shaping = AlgorithmSpec::Shaping::eq76_p;
+  } else if (rest == "+logp") {
+    spec.kind = Parameterization::log_perspective;
+    spec.shaping = AlgorithmSpec::Shaping::eq76_logp;
+  } else if (!rest.empty()) {
+    return std::nullopt;
+  }
+  return spec;
+}
+
+std::string valid_names_message() {
+  std::string names;
+  for (const auto& a : algorithm_table()) names += (names.empty() ? "" : ", ") + a.name;
+  return names + ", zpK, zpK+p, zpK+logp (K = 1.." + std::to_string(kMaxZPartitions) + ")";
+}
+
 }  // namespace
 
 std::vector<std::string> implemented_algorithms() {
   std::vector<std::string> names;
   for (const auto& a : algorithm_table()) names.push_back(a.name);
+  for (const char* zp : {"zpK", "zpK+p", "zpK+logp"}) names.push_back(zp);
   return names;
 }
+
+bool is_algorithm_name(const std::string& name) {
+  const auto& table = algorithm_table();
+  return std::any_of(table.begin(), table.end(),
+                     [&](const AlgorithmSpec& a) { return a.name == name; }) ||
+         parse_z_partitioning(name).has_value();
+}
+
+namespace {
+
+// Warp strength for one map over a body with eye-depth range [n_b, f_b] and extent W along y.
+void shape_warp(const AlgorithmSpec& spec, double gamma, double theta, double n_b, double f_b,
+                double W, double& eta, double& k) {
+  const double alpha_fn = std::max(f_b / n_b, 1.0 + 1e-9);
+  eta = -1;
+  k = 0;
+  switch (spec.shaping) {
+    case AlgorithmSpec::Shaping::none: break;
+    case AlgorithmSpec::Shaping::lispsm_sin: k = k_lispsm_original(W, n_b, f_b, gamma); break;
+    case AlgorithmSpec::Shaping::eq76_p:
+      eta = ShapingFunction::p().eta(gamma, theta);
+      k = k_from_eta(eta, alpha_fn);
+      break;
+    case AlgorithmSpec::Shaping::eq76_logp:
+      eta = ShapingFunction::logp().eta(gamma, theta);
+      k = k_from_eta(eta, alpha_fn);
+      break;
+  }
+}
+
+}  // namespace
 
 void allocate_resolution(ShadowPlan& plan, uint64_t texels_total, double alpha) {
   if (!(alpha > 0 && alpha < 1)) throw InputError("resolution bias alpha must be in (0, 1)");
@@ -236,13 +304,14 @@ void allocate_resolution(ShadowPlan& plan, uint64_t texels_total, double alpha) 
 
 ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
   const auto& table = algorithm_table();
-  const auto spec = std::find_if(table.begin(), table.end(),
-                                 [&](const AlgorithmSpec& a) { return a.name == algorithm; });
-  if (spec == table.end()) {
-    std::string names;
-    for (const auto& a : table) names += (names.empty() ? "" : ", ") + a.name;
-    throw InputError("unknown algorithm '" + algorithm + "' (implemented: " + names + ")");
-  }
+  const auto found = std::find_if(table.begin(), table.end(),
+                                  [&](const AlgorithmSpec& a) { return a.name == algorithm; });
+  std::optional<AlgorithmSpec> spec;
+  if (found != table.end()) spec = *found;
+  else spec = parse_z_partitioning(algorithm);
+  if (!spec)
+    throw InputError("unknown algorithm '" + algorithm + "' (implemented: " +
+                     valid_names_message() + ")");
   if (in.light.kind != LightKind::directional)
     throw InputError("algorithm '" + algorithm +
                      "' covers directional lights only; point lights need face partitioning "
@@ -278,38 +347,42 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
   plan.body_volume = body.volume();
 
   const LightFrame frame = LightFrame::directional(in.light.direction, in.view);
-  // Warp strength from the body's own depth range (only what the view contains).
+  // Only what the view contains: the body's own eye-depth range (at least the near plane).
   double n_b = std::numeric_limits<double>::infinity(), f_b = 0;
-  double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
   for (const Vec3& v : body.vertices()) {
     n_b = std::min(n_b, eye_depth(in.view, v));
     f_b = std::max(f_b, eye_depth(in.view, v));
-    y_min = std::min(y_min, glm::dot(v, frame.y));
-    y_max = std::max(y_max, glm::dot(v, frame.y));
   }
   n_b = std::max(n_b, in.view.near);
-  const double alpha_fn = std::max(f_b / n_b, 1.0 + 1e-9);
-  const double W = y_max - y_min;
+  f_b = std::max(f_b, n_b * (1 + 1e-9));
 
-  double eta = -1, k = 0;
-  switch (spec->shaping) {
-    case AlgorithmSpec::Shaping::none: break;
-    case AlgorithmSpec::Shaping::lispsm_sin:
-      k = k_lispsm_original(W, n_b, f_b, plan.gamma);
-      break;
-    case AlgorithmSpec::Shaping::eq76_p:
-      eta = ShapingFunction::p().eta(plan.gamma, plan.theta);
-      k = k_from_eta(eta, alpha_fn);
-      break;
-    case AlgorithmSpec::Shaping::eq76_logp:
-      eta = ShapingFunction::logp().eta(plan.gamma, plan.theta);
-      k = k_from_eta(eta, alpha_fn);
-      break;
+  // Eqs. 77-78: split points with equal far/near ratio (a single map is k = 1).
+  const int k_parts = spec->z_partitions;
+  for (int i = 0; i < k_parts; ++i) {
+    const double n_i = n_b * std::pow(f_b / n_b, double(i) / k_parts);
+    const double f_i = i + 1 == k_parts ? f_b : n_b * std::pow(f_b / n_b, double(i + 1) / k_parts);
+    ConvexPolyhedron slab = body;
+    if (k_parts > 1) {
+      if (i > 0) slab = slab.clipped(Plane::through(in.view.eye + n_i * in.view.forward, -in.view.forward));
+      if (i + 1 < k_parts)
+        slab = slab.clipped(Plane::through(in.view.eye + f_i * in.view.forward, in.view.forward));
+    }
+    if (slab.empty()) continue;  // the scene leaves this depth range empty: no map needed
+    double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
+    for (const Vec3& v : slab.vertices()) {
+      y_min = std::min(y_min, glm::dot(v, frame.y));
+      y_max = std::max(y_max, glm::dot(v, frame.y));
+    }
+    double eta = -1, k = 0;
+    shape_warp(*spec, plan.gamma, plan.theta, n_i, f_i, y_max - y_min, eta, k);
+    Partition part = fit_single_map(slab, spec->kind, k, eta, frame, in.view, in.scene_bounds);
+    part.label = k_parts == 1 ? "frustum" : "z " + std::to_string(i + 1) + "/" + std::to_string(k_parts);
+    part.select_far = f_i;
+    critical_resolution_factors(part, in.view, plan.theta, in.include_cos_theta);
+    plan.partitions.push_back(std::move(part));
   }
-  Partition part = fit_single_map(body, spec->kind, k, eta, frame, in.view, in.scene_bounds);
-  part.label = "frustum";
-  critical_resolution_factors(part, in.view, plan.theta, in.include_cos_theta);
-  plan.partitions.push_back(std::move(part));
+  if (plan.partitions.empty())
+    throw InputError("the view frustum contains none of the scene: nothing to shadow");
   plan.storage_factor = 0;
   for (const Partition& p : plan.partitions) plan.storage_factor += p.S;
   allocate_resolution(plan, in.texels_total, in.alpha);

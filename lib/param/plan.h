@@ -50,6 +50,9 @@ struct Partition {
   double eta = -1;         // warping parameter (Eq. 76/117); -1 = uniform
   double k = 0;            // W / n' of the perspective part (0 = uniform)
   double eye_depth_near = 0, eye_depth_far = 0;  // extent of the body along the view direction
+  // Lookup selection for z-partitions: the partition covers eye depths below select_far
+  // (Eq. 78's split point f_i); the last partition takes everything beyond.
+  double select_far = 0;
   // Eqs. 66-68 evaluated on this body (see critical_resolution_factors in plan.cpp).
   double R_s = 0, R_t = 0, S = 0;
   int res_s = 0, res_t = 0;  // Eq. 81
@@ -85,11 +88,13 @@ struct ShadowPlan {
   int select_partition(const Vec3& world, double eye_depth) const;
 };
 
-// The algorithm names this build implements, for messages and --help.
+// The algorithm names this build implements, for messages and --help ("zpK" stands for the
+// family), and whether a concrete name ("zp5+logp") is one of them.
 std::vector<std::string> implemented_algorithms();
-// Builds the plan for an algorithm name ("standard", "po", "p", "logp"); throws InputError for
-// unknown names (listing the valid ones), point lights it cannot cover, or a view that sees
-// none of the scene.
+bool is_algorithm_name(const std::string& name);
+// Builds the plan for an algorithm name: "standard", "po", "p", "logp", or z-partitioning
+// "zpK", "zpK+p", "zpK+logp" (K >= 1; Eqs. 77-78); throws InputError for unknown names (listing
+// the valid ones), point lights it cannot cover, or a view that sees none of the scene.
 ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs);
 
 // Eq. 81: splits the budget over partitions by S_i and within each between s and t by R_s, R_t.

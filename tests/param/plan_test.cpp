@@ -193,3 +193,55 @@ TEST(ShadowPlan, ClipsBodyToSceneBounds) {
 
 }  // namespace
 }  // namespace logpsm
+
+namespace logpsm {
+namespace {
+
+// z-partitioning (Eqs. 77-79), overhead light: every sub-frustum has far/near ratio
+// a = (f/n)^(1/k), so with the single-map closed forms above
+//   ZPk:      S = k a (a - 1) / (2 tan theta)       (Table IV: ZP5 51.4, ZP7 27.4)
+//   ZPk+P:    S = k (a - 1) / (2 tan theta)         (ZP5+P 12.9, ZP7+P 10.2)
+//   ZPk+LogP: S = k log(a) / (2 tan theta) = log(f/n) / (2 tan theta), independent of k (5.98)
+TEST(ZPartitioning, OverheadStorageFactorsMatchClosedForms) {
+  const double fn = 1000.0, two_tan = 2 * std::tan(30 * kDeg);
+  const PlanInputs in = analytic_inputs(90 * kDeg, fn);
+  for (int k : {1, 2, 5, 7}) {
+    const double a = std::pow(fn, 1.0 / k);
+    const std::string zp = "zp" + std::to_string(k);
+    const ShadowPlan uniform = build_plan(zp, in);
+    ASSERT_EQ(uniform.partitions.size(), size_t(k));
+    EXPECT_NEAR(uniform.storage_factor, k * a * (a - 1) / two_tan, 1e-6 * uniform.storage_factor);
+    EXPECT_NEAR(build_plan(zp + "+p", in).storage_factor, k * (a - 1) / two_tan, 1e-6 * k * a);
+    EXPECT_NEAR(build_plan(zp + "+logp", in).storage_factor, std::log(fn) / two_tan, 1e-9);
+  }
+}
+
+TEST(ZPartitioning, SplitPointsAndSelection) {
+  const PlanInputs in = analytic_inputs(60 * kDeg, 1000.0);
+  const ShadowPlan plan = build_plan("zp5+logp", in);
+  ASSERT_EQ(plan.partitions.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    const Partition& p = plan.partitions[size_t(i)];
+    // Eq. 77/78: n_i = n (f/n)^((i-1)/k), f_i = n (f/n)^(i/k) with n = 1, f = 1000.
+    EXPECT_NEAR(p.eye_depth_near, std::pow(1000.0, i / 5.0), 1e-9 * p.eye_depth_far);
+    EXPECT_NEAR(p.eye_depth_far, std::pow(1000.0, (i + 1) / 5.0), 1e-9 * p.eye_depth_far);
+    const double mid = std::sqrt(p.eye_depth_near * p.eye_depth_far);
+    EXPECT_EQ(plan.select_partition(Vec3(0, 0, -mid), mid), i);
+  }
+  // The budget is split by S_i (Eq. 81), and every partition's body maps into its map.
+  uint64_t texels = 0;
+  for (const Partition& p : plan.partitions) {
+    texels += uint64_t(p.res_s) * uint64_t(p.res_t);
+    for (const Vec3& v : p.body.vertices()) {
+      const MapPoint m = p.map(v);
+      EXPECT_GE(m.t, -1e-9);
+      EXPECT_LE(m.t, 1 + 1e-9);
+    }
+  }
+  EXPECT_NEAR(double(texels), double(in.texels_total), 0.01 * double(in.texels_total));
+  for (const char* bad : {"zp", "zp0", "zpx", "zp5+q", "zp999", "zp5+"})
+    EXPECT_THROW(build_plan(bad, in), InputError) << bad;
+}
+
+}  // namespace
+}  // namespace logpsm
