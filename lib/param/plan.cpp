@@ -20,6 +20,58 @@ const char* to_string(Parameterization p) {
   return "?";
 }
 
+LightProjection LightProjection::orthographic(const LightFrame& f, const Light& light) {
+  LightProjection p;
+  p.rx = Vec4(f.x, 0.0);
+  p.ry = Vec4(f.y, 0.0);
+  p.rz = Vec4(f.z, 0.0);
+  p.rw = Vec4(0, 0, 0, 1);
+  p.e_x = f.x;
+  p.e_y = f.y;
+  p.z_l = f.z;
+  p.light = light;
+  return p;
+}
+
+LightProjection LightProjection::onto_plane(const Vec3& origin, const Vec3& e_x, const Vec3& e_y,
+                                            const Light& light) {
+  LightProjection p;
+  p.e_x = e_x;
+  p.e_y = e_y;
+  p.z_l = glm::normalize(glm::cross(e_x, e_y));
+  p.light = light;
+  const Vec3& n = p.z_l;
+  if (light.kind == LightKind::directional) {
+    // Parallel projection along D onto the plane n.(X - origin) = 0:
+    //   X' = X - D n.(X - origin) / n.D, coordinates e.(X' - origin).
+    const Vec3 D = glm::normalize(light.direction);
+    const double nd = glm::dot(n, D);
+    auto row = [&](const Vec3& e) {
+      const Vec3 a = e - (glm::dot(e, D) / nd) * n;
+      return Vec4(a, -glm::dot(a, origin));
+    };
+    p.rx = row(e_x);
+    p.ry = row(e_y);
+    p.rz = Vec4(D, 0.0);  // depth along the light
+    p.rw = Vec4(0, 0, 0, 1);
+  } else {
+    // Central projection from L onto the plane: X' = L + (X - L) c / n.(X - L), c = n.(origin - L)
+    // (the plane must face away from the light: c > 0). Homogeneous with w0 = n.(X - L):
+    //   x w0 = e.(L - origin) w0 + c e.(X - L).
+    const Vec3& L = light.position;
+    const double c = glm::dot(n, origin - L);
+    const Vec4 w0(n, -glm::dot(n, L));
+    auto row = [&](const Vec3& e) {
+      return glm::dot(e, L - origin) * w0 + c * Vec4(e, -glm::dot(e, L));
+    };
+    p.rx = row(e_x);
+    p.ry = row(e_y);
+    p.rz = Vec4(0, 0, 0, -1);  // z = -1 / w0: increases with distance from the light
+    p.rw = w0;
+  }
+  return p;
+}
+
 LightFrame LightFrame::directional(const Vec3& light_direction, const View& view) {
   LightFrame f;
   f.z = glm::normalize(light_direction);
@@ -87,71 +139,75 @@ Mat4 from_rows(const Vec4& r0, const Vec4& r1, const Vec4& r2, const Vec4& r3) {
   return glm::transpose(Mat4(r0, r1, r2, r3));
 }
 
-// Fits a single map with perspective strength k (0 = uniform) to `body`; the depth range also
-// covers every scene point towards the light so casters outside the body are not clipped.
+// y range of a body on a projection's image plane.
+void y_range(const ConvexPolyhedron& body, const LightProjection& proj, double& y_min,
+             double& y_max) {
+  y_min = std::numeric_limits<double>::infinity();
+  y_max = -y_min;
+  for (const Vec3& v : body.vertices()) {
+    const Vec4 h(v, 1.0);
+    const double w = glm::dot(proj.rw, h);
+    if (!(w > 0)) continue;
+    const double y = glm::dot(proj.ry, h) / w;
+    y_min = std::min(y_min, y);
+    y_max = std::max(y_max, y);
+  }
+}
+
+// Fits a single map with perspective strength k (0 = uniform) to `body` on the image plane of
+// `proj` (all in homogeneous rows, so point lights' central projections compose too). x_c is
+// the centre of projection's x on the image plane. The depth range also covers every scene
+// point towards the light, so casters outside the body are not clipped.
 Partition fit_single_map(const ConvexPolyhedron& body, Parameterization kind, double k, double eta,
-                         const LightFrame& frame, const View& view, const Bounds3& casters) {
+                         const LightProjection& proj, double x_c, const View& view,
+                         const Bounds3& casters) {
   Partition part;
   part.kind = kind;
   part.body = body;
-  part.frame = frame;
+  part.projection = proj;
   part.k = k;
   part.eta = eta;
 
   const auto& verts = body.vertices();
-  double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
-  for (const Vec3& v : verts) {
-    const double y = glm::dot(v, frame.y);
-    y_min = std::min(y_min, y);
-    y_max = std::max(y_max, y);
-  }
+  double y_min, y_max;
+  y_range(body, proj, y_min, y_max);
   const double W = std::max(y_max - y_min, 1e-12 * std::max(1.0, std::abs(y_max)));
-  // y'' = (y - y_min) / W;  w = 1 + k y'';  p_h = (1 + k) y''   (see param/warp.h)
-  const Vec4 ry(frame.y / W, -y_min / W);
-  const Vec4 rw = k * ry + Vec4(0, 0, 0, 1);
-  const Vec4 rp = (1.0 + k) * ry;
-  // s: u = (x - x_c) / w with the centre of projection above the eye, fitted to [u_min, u_max].
-  const double x_c = glm::dot(view.eye, frame.x);
-  const Vec4 rx(frame.x, -x_c);
+  // With y = Y/w0 on the image plane (w0 = rw.P, 1 for orthographic light projections):
+  //   y'' = (y - y_min) / W,  w = 1 + k y'',  p = (1 + k) y'' / w     (see param/warp.h)
+  // and in homogeneous form, multiplying through by w0:
+  const Vec4 ry = (proj.ry - y_min * proj.rw) / W;  // y'' w0
+  const Vec4 rw = proj.rw + k * ry;                 // w w0
+  const Vec4 rp = (1.0 + k) * ry;                   // p w w0
+  // s: u = (x - x_c) / w, fitted to [u_min, u_max] over the body.
+  const Vec4 rx = proj.rx - x_c * proj.rw;
   double u_min = std::numeric_limits<double>::infinity(), u_max = -u_min;
   for (const Vec3& v : verts) {
     const Vec4 h(v, 1.0);
-    const double u = glm::dot(rx, h) / glm::dot(rw, h);
+    const double wv = glm::dot(rw, h);
+    if (!(wv > 0)) continue;
+    const double u = glm::dot(rx, h) / wv;
     u_min = std::min(u_min, u);
     u_max = std::max(u_max, u);
   }
   const double U = std::max(u_max - u_min, 1e-12 * std::max(1.0, std::abs(u_max)));
   const Vec4 rs = (rx - u_min * rw) / U;
-  // Depth: z_n = (z - z_min) / Z over the casters and the body, then z_n / w (planar in (s, p)
-  // after the divide), renormalised to [0,1] over the same points.
-  double z_min = std::numeric_limits<double>::infinity(), z_max = -z_min;
-  auto extend_z = [&](const Vec3& v) {
-    const double z = glm::dot(v, frame.z);
-    z_min = std::min(z_min, z);
-    z_max = std::max(z_max, z);
-  };
-  for (const Vec3& v : verts) extend_z(v);
-  double body_z_max = z_max;
-  if (!casters.empty())
-    for (const Vec3& c : casters.corners()) extend_z(c);
-  z_max = body_z_max;  // receivers beyond the body are never looked up
-  const double Z = std::max(z_max - z_min, 1e-12 * std::max(1.0, std::abs(z_max)));
-  const Vec4 rz(frame.z / Z, -z_min / Z);
-  // z_n / w ranges over [z_n / (1 + k), z_n]; fit d = z_n / w over body and casters' corners.
+  // Depth: the projection's light depth z = rz.P / w0 (increasing away from the light), then
+  // z / w (planar in (s, p) after the divide), fitted to [0,1] over the body and the scene's
+  // corners towards the light (receivers beyond the body are never looked up).
   double d_min = std::numeric_limits<double>::infinity(), d_max = -d_min;
-  auto extend_d = [&](const Vec3& v) {
+  auto extend = [&](const Vec3& v, bool receiver) {
     const Vec4 h(v, 1.0);
-    const double w = glm::dot(rw, h);
-    if (w <= 0) return;
-    const double d = glm::dot(rz, h) / w;
+    const double wv = glm::dot(rw, h);
+    if (!(wv > 0)) return;
+    const double d = glm::dot(proj.rz, h) / wv;
     d_min = std::min(d_min, d);
-    d_max = std::max(d_max, d);
+    if (receiver) d_max = std::max(d_max, d);
   };
-  for (const Vec3& v : verts) extend_d(v);
+  for (const Vec3& v : verts) extend(v, true);
   if (!casters.empty())
-    for (const Vec3& c : casters.corners()) extend_d(c);
-  const double D = std::max(d_max - d_min, 1e-12);
-  const Vec4 rzd = (rz - d_min * rw) / D;
+    for (const Vec3& c : casters.corners()) extend(c, false);
+  const double D = std::max(d_max - d_min, 1e-300 + 1e-12 * std::max(std::abs(d_max), std::abs(d_min)));
+  const Vec4 rzd = (proj.rz - d_min * rw) / D;
   part.light_matrix = from_rows(rs, rp, rzd, rw);
   part.warp = kind == Parameterization::log_perspective ? LogWarp(k) : LogWarp();
 
@@ -162,29 +218,42 @@ Partition fit_single_map(const ConvexPolyhedron& body, Parameterization kind, do
     part.eye_depth_far = std::max(part.eye_depth_far, eye_depth(view, v));
   }
   part.eye_depth_near = std::max(part.eye_depth_near, view.near);
+  part.select_far = part.eye_depth_far;
   return part;
 }
 
-// Eqs. 66-68 for a directional light on the light image plane perpendicular to the light
-// (n_l / d_l = 1, cos(phi_l) = 1): delta_b = (W_e / W_l) (d_e / n_e) cos(theta) (Eq. 47), so
-// with W_e = 2 n_e tan(theta)
-//     delta_l / delta_b = (dx/ds) / (2 tan(theta) d_e) [/ cos(theta)]
-// per direction, x the light-plane coordinate along s (resp. y along t). The maximum over the
-// body is taken at its vertices: along each light ray delta_l is constant and d_e is linear, and
-// for the uniform, perspective and log+perspective maps the ratio is linear-fractional
-// (uniform, s, log t) or quadratic-over-linear (perspective t) in the world position, so its
-// maximum over a convex body lies at a vertex.
+// Eqs. 66-68, per direction, on the partition's own light image plane (axes e_x, e_y, normal
+// z_l): Eq. 47 gives delta_b = (W_e / W_l)(n_l / n_e)(d_e / d_l) cos(theta) / cos(phi_l), and
+// delta_l = dv/dt; with W_e = 2 n_e tan(theta) and the light-plane coordinate y = v W_l,
+//     delta_l / delta_b = (dy/dt)(d_l / n_l) cos(phi_ly) / (2 tan(theta) d_e)   [/ cos(theta)]
+// where dy/dt (d_l / n_l) = 1 / (grad t . e_y) for a world step e_y at the point (a step of
+// d_l/n_l on the image plane for a point light, of 1 for a directional one), and phi_ly is the
+// angle between z_l and the light ray projected into the y_l z_l plane (Sec. 4.3). Likewise for
+// s with e_x and phi_lx. On the plane perpendicular to a directional light cos(phi) = 1 and
+// this is (dx/ds) / (2 tan(theta) d_e).
+// The maximum over the body is taken at its vertices: along each light ray delta_l is constant
+// and d_e is linear, and for the uniform, perspective and log+perspective maps the ratio is
+// linear-fractional (uniform; s; t of log+perspective) or quadratic-over-linear (t of the
+// perspective map) in the world position, so its maximum over a convex body lies at a vertex.
 void critical_resolution_factors(Partition& part, const View& view, double theta,
                                  bool include_cos_theta) {
   const double scale = 1.0 / (2.0 * std::tan(theta)) / (include_cos_theta ? std::cos(theta) : 1.0);
+  const LightProjection& pr = part.projection;
   double rs = 0, rt = 0;
   for (const Vec3& v : part.body.vertices()) {
     const MapJacobian j = part.jacobian(v);
-    const double ds_dx = glm::dot(j.ds, part.frame.x);
-    const double dt_dy = glm::dot(j.dt, part.frame.y);
+    const Vec3 ray = pr.light.kind == LightKind::directional ? glm::normalize(pr.light.direction)
+                                                              : glm::normalize(v - pr.light.position);
+    auto cos_phi = [&](const Vec3& axis) {
+      const double a = glm::dot(ray, axis), c = glm::dot(ray, pr.z_l);
+      const double len = std::sqrt(a * a + c * c);
+      return len > 0 ? std::abs(c) / len : 1.0;
+    };
+    const double ds_dx = std::abs(glm::dot(j.ds, pr.e_x));
+    const double dt_dy = std::abs(glm::dot(j.dt, pr.e_y));
     const double de = std::max(eye_depth(view, v), view.near);
-    if (ds_dx > 0) rs = std::max(rs, scale / (ds_dx * de));
-    if (dt_dy > 0) rt = std::max(rt, scale / (dt_dy * de));
+    if (ds_dx > 0) rs = std::max(rs, scale * cos_phi(pr.e_x) / (ds_dx * de));
+    if (dt_dy > 0) rt = std::max(rt, scale * cos_phi(pr.e_y) / (dt_dy * de));
   }
   part.R_s = rs;
   part.R_t = rt;
@@ -347,6 +416,8 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
   plan.body_volume = body.volume();
 
   const LightFrame frame = LightFrame::directional(in.light.direction, in.view);
+  const LightProjection proj = LightProjection::orthographic(frame, in.light);
+  const double x_c = glm::dot(in.view.eye, frame.x);
   // Only what the view contains: the body's own eye-depth range (at least the near plane).
   double n_b = std::numeric_limits<double>::infinity(), f_b = 0;
   for (const Vec3& v : body.vertices()) {
@@ -368,14 +439,11 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
         slab = slab.clipped(Plane::through(in.view.eye + f_i * in.view.forward, in.view.forward));
     }
     if (slab.empty()) continue;  // the scene leaves this depth range empty: no map needed
-    double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
-    for (const Vec3& v : slab.vertices()) {
-      y_min = std::min(y_min, glm::dot(v, frame.y));
-      y_max = std::max(y_max, glm::dot(v, frame.y));
-    }
+    double y_min, y_max;
+    y_range(slab, proj, y_min, y_max);
     double eta = -1, k = 0;
     shape_warp(*spec, plan.gamma, plan.theta, n_i, f_i, y_max - y_min, eta, k);
-    Partition part = fit_single_map(slab, spec->kind, k, eta, frame, in.view, in.scene_bounds);
+    Partition part = fit_single_map(slab, spec->kind, k, eta, proj, x_c, in.view, in.scene_bounds);
     part.label = k_parts == 1 ? "frustum" : "z " + std::to_string(i + 1) + "/" + std::to_string(k_parts);
     part.select_far = f_i;
     critical_resolution_factors(part, in.view, plan.theta, in.include_cos_theta);

@@ -28,6 +28,22 @@ struct LightFrame {
   Vec3 to_light_space(const Vec3& p) const { return {glm::dot(p, x), glm::dot(p, y), glm::dot(p, z)}; }
 };
 
+// The image plane a map is parameterized on, as homogeneous rows: for a world point P (w = 1),
+// x = rx.P / rw.P, y = ry.P / rw.P on the plane, light depth z = rz.P / rw.P (increasing away
+// from the light). Orthographic: the plane perpendicular to a directional light (rw = (0,0,0,1)).
+// onto_plane: the plane through `origin` spanned by e_x, e_y (unit, orthogonal), reached along
+// the light's rays (parallel projection for a directional light, central for a point light; the
+// plane must face away from a point light). e_x, e_y, z_l and the light are kept for the error
+// analysis (Eq. 47's cos(phi_l)).
+struct LightProjection {
+  Vec4 rx{1, 0, 0, 0}, ry{0, 1, 0, 0}, rz{0, 0, 1, 0}, rw{0, 0, 0, 1};
+  Vec3 e_x{1, 0, 0}, e_y{0, 1, 0}, z_l{0, 0, 1};
+  Light light;
+  static LightProjection orthographic(const LightFrame& frame, const Light& light);
+  static LightProjection onto_plane(const Vec3& origin, const Vec3& e_x, const Vec3& e_y,
+                                    const Light& light);
+};
+
 // Position of a world point in a partition's map.
 struct MapPoint {
   double s = 0, p = 0, t = 0, z = 0;  // z: light depth in [0,1] (depth test LESS)
@@ -44,7 +60,7 @@ struct Partition {
   std::string label;  // "frustum" for single-map algorithms
   Parameterization kind = Parameterization::uniform;
   ConvexPolyhedron body;  // the region of the view this map must cover (world space)
-  LightFrame frame;
+  LightProjection projection;  // the image plane the map is parameterized on
   Mat4 light_matrix{1.0};  // M_s: world -> (sh, ph, zh, w); s, p, z = (sh, ph, zh) / w
   LogWarp warp;            // t = W(p); identity unless kind == log_perspective
   double eta = -1;         // warping parameter (Eq. 76/117); -1 = uniform

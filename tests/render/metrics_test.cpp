@@ -67,7 +67,7 @@ TEST(TexelMetrics, AgreeWithFiniteDifferenceAliasingMatrix) {
     const Partition& part = plan.partitions[0];
     for (const Vec3& x : {Vec3(1.0, 0.0, -6.0), Vec3(-20.0, 0.0, -150.0), Vec3(3.0, 0.0, -40.0)}) {
       const Vec3 n(0, 1, 0), t1(1, 0, 0), t2(0, 0, 1);
-      const Vec3 to_light = -glm::normalize(test_plan(v, algo, 80, 30).partitions[0].frame.z);
+      const Vec3 to_light = -glm::normalize(part.projection.light.direction);
       const TexelMetrics tm = texel_metrics(part, v, x, n, to_light);
       const double h = 1e-4 * std::max(1.0, -x.z / 10);
       auto st = [&](const Vec3& p) {
@@ -102,7 +102,7 @@ TEST(TexelMetrics, LogPEvensOutErrorAlongTheView) {
   const Vec3 n(0, 1, 0);
   auto ratio = [&](const char* algo) {
     const ShadowPlan plan = test_plan(v, algo, 90, 0);
-    const Vec3 to_light = -plan.partitions[0].frame.z;
+    const Vec3 to_light = -glm::normalize(plan.partitions[0].projection.light.direction);
     const double near_md = texel_metrics(plan.partitions[0], v, {0, 0, -8}, n, to_light).m_d;
     const double far_md = texel_metrics(plan.partitions[0], v, {0, 0, -400}, n, to_light).m_d;
     return near_md / far_md;
