@@ -1,6 +1,7 @@
 #include "param/plan.h"
 
 #include "core/error.h"
+#include "param/plan_detail.h"
 
 #include <algorithm>
 #include <cctype>
@@ -112,7 +113,24 @@ MapJacobian Partition::jacobian(const Vec3& world) const {
   return j;
 }
 
-int ShadowPlan::select_partition(const Vec3& /*world*/, double eye_depth) const {
+int ShadowPlan::select_partition(const Vec3& world, double eye_depth) const {
+  if (faces) {
+    const int i = faces->select(world);
+    if (i >= 0) return i;
+    // Not on any selected face's ray (rounding at a partition edge, or a face whose partition
+    // was empty): the partition whose body the point is least outside of.
+    int best = 0;
+    double best_out = std::numeric_limits<double>::infinity();
+    for (size_t p = 0; p < partitions.size(); ++p) {
+      double out = -std::numeric_limits<double>::infinity();
+      for (const Plane& pl : partitions[p].body.planes()) out = std::max(out, pl.signed_distance(world));
+      if (out < best_out) {
+        best_out = out;
+        best = int(p);
+      }
+    }
+    return best;
+  }
   // z-partitions are ordered near to far (the paper's "dot(zGreater, 1)" of Sec. 6.4);
   // single-map plans have one partition.
   for (size_t i = 0; i + 1 < partitions.size(); ++i)
@@ -120,9 +138,7 @@ int ShadowPlan::select_partition(const Vec3& /*world*/, double eye_depth) const 
   return int(partitions.size()) - 1;
 }
 
-namespace {
-
-constexpr double kPi = std::numbers::pi;
+namespace detail {
 
 double eye_depth(const View& v, const Vec3& p) { return glm::dot(p - v.eye, v.forward); }
 
@@ -156,11 +172,9 @@ void y_range(const ConvexPolyhedron& body, const LightProjection& proj, double& 
 
 // Fits a single map with perspective strength k (0 = uniform) to `body` on the image plane of
 // `proj` (all in homogeneous rows, so point lights' central projections compose too). x_c is
-// the centre of projection's x on the image plane. The depth range also covers every scene
-// point towards the light, so casters outside the body are not clipped.
+// the centre of projection's x on the image plane.
 Partition fit_single_map(const ConvexPolyhedron& body, Parameterization kind, double k, double eta,
-                         const LightProjection& proj, double x_c, const View& view,
-                         const Bounds3& casters) {
+                         const LightProjection& proj, double x_c, const View& view) {
   Partition part;
   part.kind = kind;
   part.body = body;
@@ -192,20 +206,19 @@ Partition fit_single_map(const ConvexPolyhedron& body, Parameterization kind, do
   const double U = std::max(u_max - u_min, 1e-12 * std::max(1.0, std::abs(u_max)));
   const Vec4 rs = (rx - u_min * rw) / U;
   // Depth: the projection's light depth z = rz.P / w0 (increasing away from the light), then
-  // z / w (planar in (s, p) after the divide), fitted to [0,1] over the body and the scene's
-  // corners towards the light (receivers beyond the body are never looked up).
+  // z / w (planar in (s, p) after the divide), fitted to [0,1] over the body alone. Casters
+  // between the light and the body lie nearer than every receiver and are clamped to depth 0
+  // by the depth unit (depth clamping, Sec. 6.1), which is all a shadow test needs of them, so
+  // the whole depth precision goes to the receivers the view contains.
   double d_min = std::numeric_limits<double>::infinity(), d_max = -d_min;
-  auto extend = [&](const Vec3& v, bool receiver) {
+  for (const Vec3& v : verts) {
     const Vec4 h(v, 1.0);
     const double wv = glm::dot(rw, h);
-    if (!(wv > 0)) return;
+    if (!(wv > 0)) continue;
     const double d = glm::dot(proj.rz, h) / wv;
     d_min = std::min(d_min, d);
-    if (receiver) d_max = std::max(d_max, d);
-  };
-  for (const Vec3& v : verts) extend(v, true);
-  if (!casters.empty())
-    for (const Vec3& c : casters.corners()) extend(c, false);
+    d_max = std::max(d_max, d);
+  }
   const double D = std::max(d_max - d_min, 1e-300 + 1e-12 * std::max(std::abs(d_max), std::abs(d_min)));
   const Vec4 rzd = (proj.rz - d_min * rw) / D;
   part.light_matrix = from_rows(rs, rp, rzd, rw);
@@ -261,23 +274,42 @@ void critical_resolution_factors(Partition& part, const View& view, double theta
 }
 
 double gamma_of(const View& view, const Light& light) {
-  const double c = std::clamp(glm::dot(view.forward, -glm::normalize(light.direction)), -1.0, 1.0);
+  const Vec3 to_light = light.kind == LightKind::directional
+                            ? -glm::normalize(light.direction)
+                            : glm::normalize(light.position - view.eye);
+  const double c = std::clamp(glm::dot(view.forward, to_light), -1.0, 1.0);
   return std::acos(c);
 }
+
+}  // namespace detail
+
+namespace {
+
+using namespace detail;
 
 struct AlgorithmSpec {
   std::string name;
   Parameterization kind;
   enum class Shaping { none, lispsm_sin, eq76_p, eq76_logp } shaping;
   int z_partitions = 1;  // k of ZPk; 1 = a single map over the body
+  int face_variant = -1;  // face partitioning: 0 FP, 1 FPc, 2 FPcs; -1 none
 };
 
 const std::vector<AlgorithmSpec>& algorithm_table() {
+  using S = AlgorithmSpec::Shaping;
+  constexpr auto P = Parameterization::perspective;
+  constexpr auto LP = Parameterization::log_perspective;
   static const std::vector<AlgorithmSpec> table = {
-      {"standard", Parameterization::uniform, AlgorithmSpec::Shaping::none},
-      {"po", Parameterization::perspective, AlgorithmSpec::Shaping::lispsm_sin},
-      {"p", Parameterization::perspective, AlgorithmSpec::Shaping::eq76_p},
-      {"logp", Parameterization::log_perspective, AlgorithmSpec::Shaping::eq76_logp},
+      {"standard", Parameterization::uniform, S::none},
+      {"po", P, S::lispsm_sin},
+      {"p", P, S::eq76_p},
+      {"logp", LP, S::eq76_logp},
+      {"fp+p", P, S::none, 1, 0},
+      {"fpc+p", P, S::none, 1, 1},
+      {"fpcs+p", P, S::none, 1, 2},
+      {"fp+logp", LP, S::none, 1, 0},
+      {"fpc+logp", LP, S::none, 1, 1},
+      {"fpcs+logp", LP, S::none, 1, 2},
   };
   return table;
 }
@@ -381,10 +413,10 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
   if (!spec)
     throw InputError("unknown algorithm '" + algorithm + "' (implemented: " +
                      valid_names_message() + ")");
-  if (in.light.kind != LightKind::directional)
+  if (in.light.kind != LightKind::directional && spec->face_variant < 0)
     throw InputError("algorithm '" + algorithm +
-                     "' covers directional lights only; point lights need face partitioning "
-                     "(fp+p, fp+logp), which this build does not implement yet");
+                     "' covers directional lights only; for point lights use face partitioning "
+                     "(fp+p, fp+logp)");
   in.view.validate();
   in.light.validate();
 
@@ -415,6 +447,16 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
                      "(check the camera position, direction and near/far planes)");
   plan.body_volume = body.volume();
 
+  if (spec->face_variant >= 0) {
+    build_face_partitions(plan, in, body, spec->face_variant, spec->kind);
+    if (plan.partitions.empty())
+      throw InputError("the view frustum contains none of the scene: nothing to shadow");
+    plan.storage_factor = 0;
+    for (const Partition& p : plan.partitions) plan.storage_factor += p.S;
+    allocate_resolution(plan, in.texels_total, in.alpha);
+    return plan;
+  }
+
   const LightFrame frame = LightFrame::directional(in.light.direction, in.view);
   const LightProjection proj = LightProjection::orthographic(frame, in.light);
   const double x_c = glm::dot(in.view.eye, frame.x);
@@ -443,7 +485,7 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
     y_range(slab, proj, y_min, y_max);
     double eta = -1, k = 0;
     shape_warp(*spec, plan.gamma, plan.theta, n_i, f_i, y_max - y_min, eta, k);
-    Partition part = fit_single_map(slab, spec->kind, k, eta, proj, x_c, in.view, in.scene_bounds);
+    Partition part = fit_single_map(slab, spec->kind, k, eta, proj, x_c, in.view);
     part.label = k_parts == 1 ? "frustum" : "z " + std::to_string(i + 1) + "/" + std::to_string(k_parts);
     part.select_far = f_i;
     critical_resolution_factors(part, in.view, plan.theta, in.include_cos_theta);

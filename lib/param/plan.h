@@ -90,6 +90,25 @@ struct PlanInputs {
   std::optional<double> pseudo_near, pseudo_far;
 };
 
+// Per-pixel partition selection for face partitioning, as a small cube-map lookup would do it
+// (Sec. 6.4): follow the light ray through the point to where it leaves the view frustum
+// through one of the selected faces (exit faces, or entry faces when the light is behind the
+// eye: Eq. 46); that face's entry gives the partition, or one of two when the face was split,
+// by the side of its splitting plane (negative side first, Sec. 6.5).
+struct FaceSelection {
+  struct Face {
+    Plane plane;                 // outward normal
+    int partition_negative = -1, partition_positive = -1;
+    std::optional<Plane> split;  // splitting plane through the light and the face's bisector
+    std::string name;            // "near", "far", "left", "right", "bottom", "top"
+  };
+  std::vector<Face> faces;  // the selected faces only
+  Light light;
+  bool exit_faces = true;   // false: entry faces (light behind the eye)
+
+  int select(const Vec3& world) const;
+};
+
 struct ShadowPlan {
   std::string algorithm;
   std::vector<Partition> partitions;
@@ -99,6 +118,7 @@ struct ShadowPlan {
   double theta = 0;  // half the field of view used by the analysis (radians)
   double frustum_volume = 0, body_volume = 0;  // how much of the frustum the plan covers
   uint64_t texels_total = 0;
+  std::optional<FaceSelection> faces;  // face-partitioned plans
 
   // Index of the partition a visible world point is looked up in (eye_depth along the view).
   int select_partition(const Vec3& world, double eye_depth) const;
@@ -108,9 +128,11 @@ struct ShadowPlan {
 // family), and whether a concrete name ("zp5+logp") is one of them.
 std::vector<std::string> implemented_algorithms();
 bool is_algorithm_name(const std::string& name);
-// Builds the plan for an algorithm name: "standard", "po", "p", "logp", or z-partitioning
-// "zpK", "zpK+p", "zpK+logp" (K >= 1; Eqs. 77-78); throws InputError for unknown names (listing
-// the valid ones), point lights it cannot cover, or a view that sees none of the scene.
+// Builds the plan for an algorithm name: "standard", "po", "p", "logp", z-partitioning "zpK",
+// "zpK+p", "zpK+logp" (K >= 1; Eqs. 77-78), or face partitioning "fp+p", "fpc+p", "fpcs+p",
+// "fp+logp", "fpc+logp", "fpcs+logp" (Sec. 6.1.3, 6.5; fp+p and fp+logp also take point lights).
+// Throws InputError for unknown names (listing the valid ones), lights an algorithm cannot
+// cover, or a view that sees none of the scene.
 ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs);
 
 // Eq. 81: splits the budget over partitions by S_i and within each between s and t by R_s, R_t.

@@ -245,3 +245,109 @@ TEST(ZPartitioning, SplitPointsAndSelection) {
 
 }  // namespace
 }  // namespace logpsm
+
+namespace logpsm {
+namespace {
+
+// Face partitioning, overhead light: only the bottom face is an exit face (Eq. 46), so the plan
+// is one side-face map; its S equals the single-map closed forms (Table IV: FP+P min 865,
+// FP+LogP min 5.98 — the same as P and LogP at gamma = 90).
+TEST(FacePartitioning, OverheadIsOneSideFaceWithTheClosedFormS) {
+  const double fn = 1000.0, two_tan = 2 * std::tan(30 * kDeg);
+  const PlanInputs in = analytic_inputs(90 * kDeg, fn);
+  for (const char* fp : {"fp", "fpc", "fpcs"}) {
+    const ShadowPlan logp = build_plan(std::string(fp) + "+logp", in);
+    ASSERT_EQ(logp.partitions.size(), 1u) << fp;
+    EXPECT_EQ(logp.partitions[0].label, "bottom");
+    EXPECT_NEAR(logp.storage_factor, std::log(fn) / two_tan, 1e-6 * logp.storage_factor) << fp;
+    const ShadowPlan p = build_plan(std::string(fp) + "+p", in);
+    EXPECT_NEAR(p.storage_factor, (fn - 1) / two_tan, 1e-6 * p.storage_factor) << fp;
+  }
+}
+
+// Partitions cover the frustum without overlap: their volumes add up to the frustum's, every
+// body vertex maps into its own map, and the per-pixel selector picks the partition whose body
+// contains the point, for lights in front of, beside and behind the eye.
+TEST(FacePartitioning, PartitionsTileTheFrustumAndSelectionIsConsistent) {
+  for (double gamma : {10.0, 25.0, 45.0, 60.0, 100.0, 135.0, 170.0}) {
+    for (double az : {0.0, 35.0}) {
+      PlanInputs in = analytic_inputs(gamma * kDeg, 100.0);
+      const Vec3 up = in.view.up, right = glm::cross(in.view.forward, up);
+      const Vec3 to_light = std::cos(gamma * kDeg) * in.view.forward +
+                            std::sin(gamma * kDeg) * (std::cos(az * kDeg) * up + std::sin(az * kDeg) * right);
+      in.light.direction = -to_light;
+      for (const char* algo : {"fp+logp", "fpc+p", "fpcs+logp"}) {
+        const ShadowPlan plan = build_plan(algo, in);
+        ASSERT_TRUE(plan.faces.has_value());
+        double volume = 0;
+        for (const Partition& part : plan.partitions) {
+          volume += part.body.volume();
+          for (const Vec3& v : part.body.vertices()) {
+            const MapPoint m = part.map(v);
+            ASSERT_TRUE(m.in_front) << algo;
+            EXPECT_GE(m.s, -1e-6);
+            EXPECT_LE(m.s, 1 + 1e-6);
+            EXPECT_GE(m.t, -1e-6);
+            EXPECT_LE(m.t, 1 + 1e-6);
+          }
+          EXPECT_GT(part.S, 0.0);
+          EXPECT_TRUE(std::isfinite(part.S));
+        }
+        EXPECT_NEAR(volume, plan.frustum_volume, 1e-6 * plan.frustum_volume)
+            << algo << " gamma " << gamma << " az " << az;
+        // Sample points inside the frustum: the selected partition's body contains them.
+        const auto c = in.view.frustum_corners();
+        for (int i = 1; i < 8; ++i)
+          for (int j = 1; j < 8; ++j)
+            for (int k = 1; k < 8; ++k) {
+              const double u = i / 8.0, v = j / 8.0, w = std::pow(k / 8.0, 3.0);
+              const Vec3 nearp = glm::mix(glm::mix(c[0], c[1], u), glm::mix(c[3], c[2], u), v);
+              const Vec3 farp = glm::mix(glm::mix(c[4], c[5], u), glm::mix(c[7], c[6], u), v);
+              const Vec3 x = glm::mix(nearp, farp, w);
+              const int sel = plan.select_partition(x, glm::dot(x - in.view.eye, in.view.forward));
+              ASSERT_GE(sel, 0);
+              double out = -1e300;
+              for (const Plane& pl : plan.partitions[size_t(sel)].body.planes())
+                out = std::max(out, pl.signed_distance(x));
+              EXPECT_LE(out, 1e-6 * in.view.far) << algo << " gamma " << gamma;
+            }
+      }
+    }
+  }
+}
+
+TEST(FacePartitioning, PointLightsInsideAndOutsideTheFrustum) {
+  PlanInputs in = analytic_inputs(60 * kDeg, 100.0);
+  in.light.kind = LightKind::point;
+  for (const Vec3& pos : {Vec3(0, 0, -30), Vec3(0, 20, -30), Vec3(5, 3, 10), Vec3(0, 200, -50)}) {
+    in.light.position = pos;
+    for (const char* algo : {"fp+p", "fp+logp"}) {
+      const ShadowPlan plan = build_plan(algo, in);
+      double volume = 0;
+      for (const Partition& part : plan.partitions) {
+        volume += part.body.volume();
+        EXPECT_TRUE(std::isfinite(part.S)) << algo;
+        for (const Vec3& v : part.body.vertices()) {
+          const MapPoint m = part.map(v);
+          ASSERT_TRUE(m.in_front);
+          EXPECT_GE(m.t, -1e-6);
+          EXPECT_LE(m.t, 1 + 1e-6);
+          EXPECT_GE(m.z, -1e-6);
+          EXPECT_LE(m.z, 1 + 1e-6);
+        }
+      }
+      // The region within 1% of the light's distance to each face is left out (Sec. 6.1).
+      EXPECT_GT(volume, 0.98 * plan.frustum_volume) << algo;
+      EXPECT_LE(volume, plan.frustum_volume * (1 + 1e-6)) << algo;
+    }
+    // A light inside the frustum sees all six faces as exit faces.
+    if (pos == Vec3(0, 0, -30)) {
+      EXPECT_EQ(build_plan("fp+logp", in).partitions.size(), 6u);
+    }
+    EXPECT_THROW(build_plan("fpc+logp", in), InputError);
+    EXPECT_THROW(build_plan("logp", in), InputError);
+  }
+}
+
+}  // namespace
+}  // namespace logpsm
