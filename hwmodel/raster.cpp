@@ -6,6 +6,7 @@
 #include "hwmodel/clipper.h"
 #include "hwmodel/exp_unit.h"
 #include "hwmodel/setup.h"
+#include "hwmodel/trace.h"
 #include "hwmodel/traversal.h"
 
 #include <tbb/blocked_range.h>
@@ -14,6 +15,9 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <bit>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace logpsm::hw {
@@ -69,6 +73,10 @@ struct ShadowMapRasterizer::Impl {
   DepthMap depth;
   bool count_coverage = false;
   std::vector<uint32_t> coverage;
+  bool tracing = false;
+  int access_tile_size = 8;
+  std::unique_ptr<RasterTrace> trace;     // when tracing
+  std::vector<std::vector<uint32_t>> bin_accesses;  // scratch per bin, per pass
   std::unique_ptr<tbb::task_arena> arena;  // config.threads > 0
 
   ClipperCounts clip_counts;
@@ -151,20 +159,40 @@ struct ShadowMapRasterizer::Impl {
     traversal_target.coverage = count_coverage ? coverage.data() : nullptr;
     traversal_target.depth_max = double(depth.max_value());
     const int tile_count = bins.tiles_x * bins.tiles_y;
+    if (trace) {
+      traversal_target.writer = trace->writer.data();
+      traversal_target.writer_base = uint32_t(trace->planes.size());
+      traversal_target.access_tile_shift = std::countr_zero(unsigned(trace->access_tile_size));
+      traversal_target.access_tiles_x = trace->tiles_x;
+      if (trace->planes.size() + triangles.size() > UINT32_MAX - 1) {
+        throw std::length_error("raster: more than 2^32 - 2 traced triangles in one frame");
+      }
+      for (const SetupTriangle& tri : triangles) trace->planes.push_back(tri.depth);
+      bin_accesses.resize(size_t(tile_count));
+      for (auto& list : bin_accesses) list.clear();
+    }
     tbb::combinable<TraversalCounts> per_thread;
+    tbb::combinable<TraversalScratch> scratch;
     tbb::parallel_for(
         tbb::blocked_range<int>(0, tile_count), [&](const tbb::blocked_range<int>& r) {
           TraversalCounts local;
+          TraversalScratch& local_scratch = scratch.local();
           for (int t = r.begin(); t != r.end(); ++t) {
             const uint32_t begin = bins.offsets[size_t(t)], end = bins.offsets[size_t(t) + 1];
             if (begin == end) continue;
             traverse_tile(layout, rows.data(), triangles,
                           std::span<const uint32_t>(bins.entries.data() + begin, end - begin),
-                          t % bins.tiles_x, t / bins.tiles_x, traversal_target, local);
+                          t % bins.tiles_x, t / bins.tiles_x, traversal_target, local,
+                          local_scratch, trace ? &bin_accesses[size_t(t)] : nullptr);
           }
           per_thread.local().add(local);
         });
     per_thread.combine_each([&](const TraversalCounts& c) { traversal_counts.add(c); });
+    if (trace) {  // bins in row-major order, this pass after the previous ones
+      for (const auto& list : bin_accesses) {
+        trace->tile_accesses.insert(trace->tile_accesses.end(), list.begin(), list.end());
+      }
+    }
   }
 
   void draw(std::span<const ClipTriangle> input) {
@@ -243,19 +271,35 @@ struct ShadowMapRasterizer::Impl {
         counter("tile_entries", "entries", "(triangle, tile) entries in the tile lists",
                 bin_counts.tile_entries)};
     CounterGroup traversal{"traversal", {}, {}};
-    traversal.counters = {
-        counter("tiles_trivially_rejected", "tiles",
-                "tile entries with some edge negative at all corner texel centres",
-                traversal_counts.tiles_trivially_rejected),
-        counter("tiles_trivially_accepted", "tiles",
-                "tile entries with all edges non-negative at all corner texel centres",
-                traversal_counts.tiles_trivially_accepted),
-        counter("tiles_partial", "tiles", "tile entries tested texel by texel",
-                traversal_counts.tiles_partial),
-        counter("texels_tested", "texels", "texel centres edge-tested in partial tiles",
-                traversal_counts.texels_tested),
+    const auto level = [&](const char* prefix, const char* what, const LevelCounts& c) {
+      const std::string p = prefix;
+      const std::string w = what;
+      traversal.counters.push_back(
+          Counter{p + "_empty", p, "(triangle, " + w + ") pairs trivially rejected at the corners",
+                  c.empty});
+      traversal.counters.push_back(
+          Counter{p + "_full", p, "(triangle, " + w + ") pairs trivially accepted at the corners",
+                  c.full});
+      traversal.counters.push_back(Counter{
+          p + "_partial", p, "(triangle, " + w + ") pairs refined at the next level", c.partial});
+    };
+    level("bins", "bin", traversal_counts.bins);
+    level("blocks", "block", traversal_counts.blocks);
+    level("sub_blocks", "sub-block", traversal_counts.sub_blocks);
+    traversal.counters.push_back(
+        counter("direct_sub_block", "triangles",
+                "bin entries whose texel box lies in one sub-block (texel tests at once)",
+                traversal_counts.direct_sub_block));
+    traversal.counters.push_back(
+        counter("direct_block", "triangles",
+                "bin entries whose texel box lies in one block (classified from sub-blocks on)",
+                traversal_counts.direct_block));
+    traversal.counters.push_back(counter("texels_tested", "texels",
+                                         "texel centres edge-tested in partial leaves",
+                                         traversal_counts.texels_tested));
+    traversal.counters.push_back(
         counter("texels_covered", "texels", "texel centres covered (trivial accepts included)",
-                traversal_counts.texels_covered)};
+                traversal_counts.texels_covered));
     CounterGroup exp{"exp_unit", {}, {}};
     exp.counters = {
         counter("row_lookups", "lookups", "row-table evaluations of W^-1 (one per row per map)",
@@ -304,6 +348,16 @@ void ShadowMapRasterizer::clear() {
   const size_t texel_count = size_t(impl.layout.width) * size_t(impl.layout.height);
   impl.depth.texels.assign(texel_count, impl.depth.max_value());
   if (impl.count_coverage) impl.coverage.assign(texel_count, 0);
+  impl.trace.reset();
+  if (impl.tracing) {
+    impl.trace = std::make_unique<RasterTrace>();
+    RasterTrace& trace = *impl.trace;
+    const int a = impl.access_tile_size;
+    trace.access_tile_size = a;
+    trace.tiles_x = (impl.layout.width + a - 1) / a;
+    trace.tiles_y = (impl.layout.height + a - 1) / a;
+    trace.writer.assign(texel_count, 0);
+  }
   impl.clip_counts = {};
   impl.setup_counts = {};
   impl.bin_counts = {};
@@ -352,6 +406,20 @@ void ShadowMapRasterizer::set_coverage_counting(bool enabled) {
   } else {
     impl_->coverage.clear();
   }
+}
+
+void ShadowMapRasterizer::set_tracing(bool enabled, int access_tile_size) {
+  if (enabled && (access_tile_size < 2 || access_tile_size > 128 ||
+                  !std::has_single_bit(unsigned(access_tile_size)))) {
+    throw std::invalid_argument("raster: access_tile_size = " + std::to_string(access_tile_size) +
+                                " texels must be a power of two in [2, 128]");
+  }
+  impl_->tracing = enabled;
+  impl_->access_tile_size = access_tile_size;
+}
+
+const RasterTrace* ShadowMapRasterizer::trace() const {
+  return impl_->trace.get();
 }
 
 const std::vector<uint32_t>& ShadowMapRasterizer::coverage_counts() const {

@@ -49,7 +49,13 @@ struct ExpUnitConfig {
 };
 
 struct RasterConfig {
-  int tile_size = 8;        // T x T texel tiles (4..64)
+  // The tile hierarchy (docs/hardware-model.md, "Hierarchical traversal"): triangles are binned
+  // into bins of tile_size x tile_size texels; inside a bin, partial rectangles descend to
+  // block_size and then sub_block_size blocks. Powers of two with
+  // tile_size in [8, 128]; a level larger than its parent is its parent (skipped).
+  int tile_size = 64;  // bin size in texels
+  int block_size = 16;
+  int sub_block_size = 4;
   int subtexel_bits = 8;    // fixed-point fraction bits of s (texel units) and of linear p
   int p_fraction_bits = 0;  // log rows: fraction bits of p in [0,1] units; 0 = derive from warp
   ExpUnitConfig exp;
@@ -75,6 +81,8 @@ struct DepthMap {
   // floor(clamp(z, 0, 1) * max_value() + 0.5); NaN maps to max_value() (never passes LESS).
   uint32_t quantize(double z) const;
 };
+
+struct RasterTrace;  // hwmodel/trace.h
 
 // Configure once, draw any number of triangle batches, read the map and the counters.
 // Invalid configuration throws std::invalid_argument naming the parameter.
@@ -103,6 +111,15 @@ class ShadowMapRasterizer {
   double p_scale() const;
   int p_fraction_bits() const;  // pb for log maps; subtexel_bits for linear maps
   const std::vector<int64_t>& row_positions() const;
+
+  // Added (instrumentation for the depth-compression and memory models, hwmodel/hw_report.h):
+  // when enabled, the rasterizer keeps the depth plane of every triangle it set up and, per
+  // texel, which triangle wrote the stored depth (0 = the clear value, n = planes()[n - 1]), and
+  // records the order in which bins touch depth tiles of access_tile_size texels (the input of
+  // the tile-cache model). Off by default; results are identical either way.
+  // Takes effect at the next clear().
+  void set_tracing(bool enabled, int access_tile_size);
+  const RasterTrace* trace() const;  // nullptr when disabled
 
   // Added (debug/test hook): when enabled, every covered texel of every triangle increments a
   // per-texel counter (independent of the depth test), read back row-major by coverage_counts().

@@ -45,9 +45,21 @@ MapLayout make_map_layout(const RasterConfig& config, const MapTarget& target) {
     invalid("raster",
             "MapTarget.height = " + std::to_string(target.height) + " must be in [1, 32768]");
   }
-  if (config.tile_size < 4 || config.tile_size > 64) {
-    invalid("binner",
-            "RasterConfig.tile_size = " + std::to_string(config.tile_size) + " must be in [4, 64]");
+  // The hierarchy: powers of two, so that every level's blocks tile its parent exactly; a level
+  // larger than its parent is its parent (the level is skipped).
+  if (config.tile_size < 8 || config.tile_size > 128 || !std::has_single_bit(unsigned(config.tile_size))) {
+    invalid("binner", "RasterConfig.tile_size = " + std::to_string(config.tile_size) +
+                          " texels must be a power of two in [8, 128]");
+  }
+  if (config.block_size < 2 || config.block_size > 128 ||
+      !std::has_single_bit(unsigned(config.block_size))) {
+    invalid("traversal", "RasterConfig.block_size = " + std::to_string(config.block_size) +
+                             " texels must be a power of two in [2, 128]");
+  }
+  if (config.sub_block_size < 2 || config.sub_block_size > 128 ||
+      !std::has_single_bit(unsigned(config.sub_block_size))) {
+    invalid("traversal", "RasterConfig.sub_block_size = " + std::to_string(config.sub_block_size) +
+                             " texels must be a power of two in [2, 128]");
   }
   if (config.subtexel_bits < 1 || config.subtexel_bits > 16) {
     invalid("setup", "RasterConfig.subtexel_bits = " + std::to_string(config.subtexel_bits) +
@@ -84,6 +96,8 @@ MapLayout make_map_layout(const RasterConfig& config, const MapTarget& target) {
   layout.width = target.width;
   layout.height = target.height;
   layout.tile_size = config.tile_size;
+  layout.block_size = std::min(config.block_size, config.tile_size);
+  layout.sub_block_size = std::min(config.sub_block_size, layout.block_size);
   layout.subtexel_bits = config.subtexel_bits;
   layout.s_one = int64_t{1} << config.subtexel_bits;
   layout.s_half = layout.s_one / 2;

@@ -15,7 +15,9 @@ inline constexpr double kGuardBandMax = 2.0;
 struct MapLayout {
   int width = 0;
   int height = 0;
-  int tile_size = 8;
+  int tile_size = 64;  // bin size
+  int block_size = 16;
+  int sub_block_size = 4;
   int subtexel_bits = 8;
   int64_t s_one = 256;       // one texel in S units: 2^sb
   int64_t s_half = 128;      // a texel centre's offset: 2^(sb-1)

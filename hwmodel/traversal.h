@@ -1,26 +1,42 @@
 #pragma once
-// Tile traversal and the depth unit: for one tile, every binned triangle is trivially rejected,
-// trivially accepted or tested texel by texel, and covered texels are depth tested (LESS) and
-// written. Tiles touch disjoint texels, so tiles run in parallel without synchronisation.
+// Hierarchical tile traversal and the depth unit. For one bin, every binned triangle is
+// classified from corner values as empty (trivial reject), full (trivial accept) or partial;
+// partial rectangles descend to block_size and then sub_block_size blocks, classified the same
+// way, and partial leaves are tested texel by texel. Covered texels are depth tested (LESS) and
+// written. Bins touch disjoint texels, so bins run in parallel without synchronisation.
 #include "hwmodel/binner.h"
 #include "hwmodel/setup.h"
 
 #include <cstdint>
 #include <span>
+#include <vector>
 
 namespace logpsm::hw {
 
+// Per level of the hierarchy, (triangle, block) pairs by class (llvmpipe's lp_perf counts).
+struct LevelCounts {
+  uint64_t empty = 0, full = 0, partial = 0;
+  void add(const LevelCounts& o) {
+    empty += o.empty;
+    full += o.full;
+    partial += o.partial;
+  }
+};
+
 struct TraversalCounts {
-  uint64_t tiles_trivially_rejected = 0;  // (triangle, tile) pairs
-  uint64_t tiles_trivially_accepted = 0;
-  uint64_t tiles_partial = 0;
-  uint64_t texels_tested = 0;   // edge tests in partial tiles
+  LevelCounts bins, blocks, sub_blocks;
+  // Triangles whose texel box lies inside one sub-block (tested texel by texel at once) or one
+  // block (classified from the sub-block level on); they skip the levels above.
+  uint64_t direct_sub_block = 0, direct_block = 0;
+  uint64_t texels_tested = 0;   // edge tests in partial leaves
   uint64_t texels_covered = 0;  // = depth tests
   uint64_t depth_passed = 0;    // LESS passed (each pass is a write)
   void add(const TraversalCounts& o) {
-    tiles_trivially_rejected += o.tiles_trivially_rejected;
-    tiles_trivially_accepted += o.tiles_trivially_accepted;
-    tiles_partial += o.tiles_partial;
+    bins.add(o.bins);
+    blocks.add(o.blocks);
+    sub_blocks.add(o.sub_blocks);
+    direct_sub_block += o.direct_sub_block;
+    direct_block += o.direct_block;
     texels_tested += o.texels_tested;
     texels_covered += o.texels_covered;
     depth_passed += o.depth_passed;
@@ -31,11 +47,24 @@ struct TraversalTarget {
   uint32_t* depth = nullptr;     // row-major width x height
   uint32_t* coverage = nullptr;  // optional per-texel coverage counts (nullptr: off)
   double depth_max = 0;          // DepthMap::max_value()
+  // Tracing (trace.h); all off when writer == nullptr.
+  uint32_t* writer = nullptr;    // per texel: writer_base + triangle index + 1 on a depth pass
+  uint32_t writer_base = 0;
+  int access_tile_shift = 3;     // depth tiles of 2^shift texels per side
+  int access_tiles_x = 0;
 };
 
-// Processes tile (tile_x, tile_y) for the triangles listed in `entries` (submission order).
+// Per-thread scratch of the traversal (tile-access stamps when tracing).
+struct TraversalScratch {
+  std::vector<uint32_t> stamp;
+  uint32_t next_stamp = 0;
+};
+
+// Processes bin (tile_x, tile_y) for the triangles listed in `entries` (submission order).
+// With tracing, appends the bin's depth-tile accesses to `accesses` (trace.h).
 void traverse_tile(const MapLayout& layout, const int64_t* rows,
                    std::span<const SetupTriangle> triangles, std::span<const uint32_t> entries,
-                   int tile_x, int tile_y, const TraversalTarget& target, TraversalCounts& counts);
+                   int tile_x, int tile_y, const TraversalTarget& target, TraversalCounts& counts,
+                   TraversalScratch& scratch, std::vector<uint32_t>* accesses);
 
 }  // namespace logpsm::hw

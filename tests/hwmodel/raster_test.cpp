@@ -456,16 +456,17 @@ TEST(RasterThreads, OneAndTwoThreadsAreBitIdentical) {
   EXPECT_EQ(count_differences(depth1, depth2), 0);
   EXPECT_GT(count_covered(depth1), 512 * 384 / 4);
   for (const char* path :
-       {"traversal.tiles_trivially_accepted", "traversal.tiles_partial", "traversal.texels_tested",
+       {"traversal.bins_full", "traversal.bins_partial", "traversal.blocks_empty",
+        "traversal.sub_blocks_full", "traversal.direct_block", "traversal.texels_tested",
         "traversal.texels_covered", "depth.passed", "binner.tile_entries"}) {
     EXPECT_EQ(counters1.find(path)->value, counters2.find(path)->value) << path;
   }
-  EXPECT_GT(counters1.find("traversal.tiles_trivially_accepted")->value, 0u);
-  EXPECT_GT(counters1.find("traversal.tiles_trivially_rejected")->value, 0u);
+  EXPECT_GT(counters1.find("traversal.sub_blocks_full")->value, 0u);
+  EXPECT_GT(counters1.find("traversal.sub_blocks_empty")->value, 0u);
 }
 
-// Counters agree with each other: covered texels = depth tests; accept + reject + partial =
-// tile entries.
+// Counters agree with each other: covered texels = depth tests; every bin entry is classified
+// at the bin level or takes a direct path.
 TEST(RasterCounters, UnitsAreConsistent) {
   RasterConfig config;
   const MapTarget target{128, 128, log_warp(1e2)};
@@ -477,10 +478,15 @@ TEST(RasterCounters, UnitsAreConsistent) {
   for (uint32_t n : raster.coverage_counts()) coverage_sum += n;
   EXPECT_EQ(c.find("traversal.texels_covered")->value, coverage_sum);
   EXPECT_EQ(c.find("depth.tests")->value, coverage_sum);
-  EXPECT_EQ(c.find("traversal.tiles_trivially_rejected")->value +
-                c.find("traversal.tiles_trivially_accepted")->value +
-                c.find("traversal.tiles_partial")->value,
+  EXPECT_EQ(c.find("traversal.bins_empty")->value + c.find("traversal.bins_full")->value +
+                c.find("traversal.bins_partial")->value +
+                c.find("traversal.direct_sub_block")->value +
+                c.find("traversal.direct_block")->value,
             c.find("binner.tile_entries")->value);
+  // Each partial bin splits into at least one block; each partial block into sub-blocks.
+  EXPECT_GE(c.find("traversal.blocks_empty")->value + c.find("traversal.blocks_full")->value +
+                c.find("traversal.blocks_partial")->value,
+            c.find("traversal.bins_partial")->value);
   EXPECT_EQ(c.find("clipper.triangles_in")->value, 400u);
   EXPECT_LE(c.find("depth.passed")->value, c.find("depth.tests")->value);
 }
@@ -517,10 +523,10 @@ TEST(RasterWarp, LinearFallbackThreshold) {
 
 TEST(RasterValidation, InvalidParametersAreNamed) {
   RasterConfig config;
-  config.tile_size = 3;
+  config.tile_size = 4;
   try {
     ShadowMapRasterizer raster(config, MapTarget{32, 32, Warp{}});
-    FAIL() << "tile_size 3 accepted";
+    FAIL() << "tile_size 4 accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("tile_size"), std::string::npos);
   }

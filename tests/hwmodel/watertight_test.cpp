@@ -171,6 +171,10 @@ class Watertight : public ::testing::TestWithParam<WatertightParam> {
   void SetUp() override {
     const auto [far_over_near, tile] = GetParam();
     config_.tile_size = tile;
+    // Hierarchies per bin size: every level present (8, 64, 128) or the block level collapsed
+    // into the bin (16).
+    config_.block_size = tile == 8 ? 4 : tile == 128 ? 32 : 16;
+    config_.sub_block_size = tile == 8 ? 2 : tile == 128 ? 8 : 4;
     config_.exp = {ExpMode::table_lerp, 16, 20};  // deliberately coarse: watertight anyway
     target_ = {kWidth, kHeight, far_over_near > 0 ? log_warp(far_over_near) : Warp{}};
   }
@@ -263,7 +267,7 @@ TEST_P(Watertight, RegularAndJitteredGridsAndFans) {
 
 INSTANTIATE_TEST_SUITE_P(LinearAndLog, Watertight,
                          ::testing::Combine(::testing::Values(0.0, 10.0, 1e2, 1e3, 1e4),
-                                            ::testing::Values(4, 8, 16, 64)));
+                                            ::testing::Values(8, 16, 64, 128)));
 
 }  // namespace
 }  // namespace logpsm::hw

@@ -1,0 +1,360 @@
+#include "hwmodel/hw_config.h"
+
+#include "lib/core/error.h"
+
+#include <nlohmann/json.hpp>
+
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <type_traits>
+#include <sstream>
+
+namespace logpsm::hw {
+namespace {
+
+struct Field {
+  const char* key;
+  const char* unit;
+  const char* description;
+  std::function<void(HwConfig&, const std::string&)> set;
+  std::function<std::string(const HwConfig&)> get;
+};
+
+[[noreturn]] void bad_value(const std::string& key, const std::string& value, const char* what) {
+  throw InputError("hw config: " + key + " = \"" + value + "\": " + what);
+}
+
+int64_t parse_int(const std::string& key, const std::string& text) {
+  int64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end) bad_value(key, text, "not an integer");
+  return value;
+}
+
+double parse_double(const std::string& key, const std::string& text) {
+  double value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || !std::isfinite(value)) bad_value(key, text, "not a finite number");
+  return value;
+}
+
+bool parse_bool(const std::string& key, const std::string& text) {
+  if (text == "true" || text == "1") return true;
+  if (text == "false" || text == "0") return false;
+  bad_value(key, text, "expected true or false");
+}
+
+std::string format_double(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+// An int field narrowed after range checking in validate(); a value beyond int is refused here.
+template <class T>
+Field int_field(const char* key, const char* unit, const char* description, T HwConfig::*section,
+                auto member) {
+  return Field{key, unit, description,
+               [=](HwConfig& c, const std::string& v) {
+                 const int64_t x = parse_int(key, v);
+                 using M = std::remove_reference_t<decltype((c.*section).*member)>;
+                 if (x < int64_t(std::numeric_limits<M>::min()) ||
+                     (x > 0 && uint64_t(x) > uint64_t(std::numeric_limits<M>::max()))) {
+                   bad_value(key, v, "out of range");
+                 }
+                 (c.*section).*member = M(x);
+               },
+               [=](const HwConfig& c) { return std::to_string((c.*section).*member); }};
+}
+
+const std::vector<Field>& fields() {
+  static const std::vector<Field> table = [] {
+    std::vector<Field> f;
+    using R = RasterConfig;
+    using M = MemoryConfig;
+    f.push_back(int_field("raster.bin_size", "texels", "bin (tile-list) size, a power of two in [8, 128]",
+                          &HwConfig::raster, &R::tile_size));
+    f.push_back(int_field("raster.block_size", "texels",
+                          "first traversal level inside a bin, a power of two in [2, 128]; min(block_size, bin_size) is used",
+                          &HwConfig::raster, &R::block_size));
+    f.push_back(int_field("raster.sub_block_size", "texels",
+                          "second traversal level, a power of two in [2, 128]; min(sub_block_size, block) is used",
+                          &HwConfig::raster, &R::sub_block_size));
+    f.push_back(int_field("raster.threads", "threads", "worker threads, 0 = all cores (results do not depend on it)",
+                          &HwConfig::raster, &R::threads));
+    f.push_back(int_field("setup.subtexel_bits", "bits", "fraction bits of S (and of linear P), [1, 16]",
+                          &HwConfig::raster, &R::subtexel_bits));
+    f.push_back(int_field("setup.p_fraction_bits", "bits",
+                          "fraction bits of log-map P, 0 = derive from f/n and r_t (docs/hardware-model.md)",
+                          &HwConfig::raster, &R::p_fraction_bits));
+    f.push_back(Field{"clipper.w_epsilon", "w", "near clip plane w >= w_epsilon, > 0",
+                      [](HwConfig& c, const std::string& v) {
+                        c.raster.clip_w_epsilon = parse_double("clipper.w_epsilon", v);
+                      },
+                      [](const HwConfig& c) { return format_double(c.raster.clip_w_epsilon); }});
+    f.push_back(Field{"exp.mode", "", "exp unit model: exact | table | table_lerp",
+                      [](HwConfig& c, const std::string& v) {
+                        if (v == "exact") {
+                          c.raster.exp.mode = ExpMode::exact;
+                        } else if (v == "table") {
+                          c.raster.exp.mode = ExpMode::table;
+                        } else if (v == "table_lerp") {
+                          c.raster.exp.mode = ExpMode::table_lerp;
+                        } else {
+                          bad_value("exp.mode", v, "expected exact, table or table_lerp");
+                        }
+                      },
+                      [](const HwConfig& c) { return std::string(to_string(c.raster.exp.mode)); }});
+    f.push_back(Field{"exp.entries", "entries", "N, table entries of 2^frac(x), [1, 2^20]",
+                      [](HwConfig& c, const std::string& v) {
+                        const int64_t x = parse_int("exp.entries", v);
+                        if (x < 1 || x > (1 << 20)) bad_value("exp.entries", v, "must be in [1, 2^20] entries");
+                        c.raster.exp.entries = int(x);
+                      },
+                      [](const HwConfig& c) { return std::to_string(c.raster.exp.entries); }});
+    f.push_back(Field{"exp.bits", "bits", "F, fraction bits of the table entries and output, [4, 52]",
+                      [](HwConfig& c, const std::string& v) {
+                        const int64_t x = parse_int("exp.bits", v);
+                        if (x < 4 || x > 52) bad_value("exp.bits", v, "must be in [4, 52] bits");
+                        c.raster.exp.output_bits = int(x);
+                      },
+                      [](const HwConfig& c) { return std::to_string(c.raster.exp.output_bits); }});
+    f.push_back(Field{"exp.linear_fallback_c1", "1",
+                      "below this |c1| a log map is rasterized linearly, [0, 1)",
+                      [](HwConfig& c, const std::string& v) {
+                        c.raster.linear_fallback_c1 = parse_double("exp.linear_fallback_c1", v);
+                      },
+                      [](const HwConfig& c) { return format_double(c.raster.linear_fallback_c1); }});
+    f.push_back(int_field("depth.bits", "bits", "stored depth bits, 24 or 32", &HwConfig::raster,
+                          &R::depth_bits));
+    f.push_back(Field{"depth.compressor", "",
+                      "write-back compressor: raw | plane_st | plane_sy | ddpcm | linear_gpu | warp_aware",
+                      [](HwConfig& c, const std::string& v) {
+                        for (DepthCompressorKind k :
+                             {DepthCompressorKind::raw, DepthCompressorKind::plane_st,
+                              DepthCompressorKind::plane_sy, DepthCompressorKind::ddpcm,
+                              DepthCompressorKind::linear_gpu, DepthCompressorKind::warp_aware}) {
+                          if (v == to_string(k)) {
+                            c.compression.compressor = k;
+                            return;
+                          }
+                        }
+                        bad_value("depth.compressor", v,
+                                  "expected raw, plane_st, plane_sy, ddpcm, linear_gpu or warp_aware");
+                      },
+                      [](const HwConfig& c) { return std::string(to_string(c.compression.compressor)); }});
+    f.push_back(int_field("depth.tile", "texels", "depth tile of compression and the tile cache: 4, 8 or 16",
+                          &HwConfig::compression, &CompressionConfig::tile_size));
+    f.push_back(int_field("memory.tile_cache_bytes", "bytes",
+                          "depth tile cache (holds uncompressed tiles), >= one tile, <= 2^30",
+                          &HwConfig::memory, &M::tile_cache_bytes));
+    f.push_back(int_field("memory.burst_bytes", "bytes", "DRAM burst, a power of two in [8, 256]",
+                          &HwConfig::memory, &M::burst_bytes));
+    f.push_back(Field{"memory.fast_clear", "", "clear by per-tile metadata (true) or by writing every texel",
+                      [](HwConfig& c, const std::string& v) {
+                        c.memory.fast_clear = parse_bool("memory.fast_clear", v);
+                      },
+                      [](const HwConfig& c) { return std::string(c.memory.fast_clear ? "true" : "false"); }});
+    f.push_back(int_field("memory.texture_cache_bytes", "bytes",
+                          "shadow-map texture cache, >= ways * line, <= 2^30", &HwConfig::memory,
+                          &M::texture_cache_bytes));
+    f.push_back(int_field("memory.texture_cache_ways", "ways", "associativity, [1, 64]",
+                          &HwConfig::memory, &M::texture_cache_ways));
+    f.push_back(int_field("memory.texture_line_bytes", "bytes",
+                          "texture cache line: 16, 64 or 256 (2x2, 4x4, 8x8 texels of 4 bytes)",
+                          &HwConfig::memory, &M::texture_line_bytes));
+    return f;
+  }();
+  return table;
+}
+
+const Field* find_field(const std::string& key) {
+  for (const Field& f : fields()) {
+    if (key == f.key) return &f;
+  }
+  return nullptr;
+}
+
+std::string valid_keys() {
+  std::string list;
+  for (const Field& f : fields()) list += (list.empty() ? "" : ", ") + std::string(f.key);
+  return list;
+}
+
+[[noreturn]] void out_of_range(const char* key, const std::string& value, const char* unit,
+                               const std::string& rule) {
+  throw InputError("hw config: " + std::string(key) + " = " + value + (*unit ? " " : "") + unit +
+                   ": " + rule);
+}
+
+bool power_of_two_in(int64_t v, int64_t lo, int64_t hi) {
+  return v >= lo && v <= hi && std::has_single_bit(uint64_t(v));
+}
+
+void flatten(const nlohmann::json& node, const std::string& prefix,
+             std::vector<std::pair<std::string, std::string>>& out) {
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    const nlohmann::json& v = it.value();
+    if (v.is_object()) {
+      flatten(v, key, out);
+    } else if (v.is_string()) {
+      out.emplace_back(key, v.get<std::string>());
+    } else if (v.is_boolean()) {
+      out.emplace_back(key, v.get<bool>() ? "true" : "false");
+    } else if (v.is_number_integer() || v.is_number_unsigned()) {
+      out.emplace_back(key, v.dump());
+    } else if (v.is_number_float()) {
+      const double d = v.get<double>();
+      // 64.0 written as a float still names an integer field's value.
+      out.emplace_back(key, d == std::floor(d) && std::fabs(d) < 1e15 ? std::to_string(int64_t(d))
+                                                                       : format_double(d));
+    } else {
+      throw InputError("hw config: " + key + ": expected a number, string, boolean or object");
+    }
+  }
+}
+
+}  // namespace
+
+const char* to_string(DepthCompressorKind kind) {
+  switch (kind) {
+    case DepthCompressorKind::raw: return "raw";
+    case DepthCompressorKind::plane_st: return "plane_st";
+    case DepthCompressorKind::plane_sy: return "plane_sy";
+    case DepthCompressorKind::ddpcm: return "ddpcm";
+    case DepthCompressorKind::linear_gpu: return "linear_gpu";
+    case DepthCompressorKind::warp_aware: return "warp_aware";
+  }
+  return "?";
+}
+
+const char* to_string(ExpMode mode) {
+  switch (mode) {
+    case ExpMode::exact: return "exact";
+    case ExpMode::table: return "table";
+    case ExpMode::table_lerp: return "table_lerp";
+  }
+  return "?";
+}
+
+std::vector<HwConfigKey> hw_config_keys() {
+  std::vector<HwConfigKey> keys;
+  const HwConfig defaults;
+  for (const Field& f : fields()) keys.push_back({f.key, f.unit, f.get(defaults), f.description});
+  return keys;
+}
+
+void set_hw_config(HwConfig& config, const std::string& key, const std::string& value) {
+  const Field* field = find_field(key);
+  if (field == nullptr) {
+    throw InputError("hw config: unknown key \"" + key + "\" (valid keys: " + valid_keys() + ")");
+  }
+  field->set(config, value);
+}
+
+void apply_hw_override(HwConfig& config, const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw InputError("--set \"" + assignment + "\": expected key=value, e.g. exp.entries=32");
+  }
+  set_hw_config(config, assignment.substr(0, eq), assignment.substr(eq + 1));
+}
+
+std::string get_hw_config(const HwConfig& config, const std::string& key) {
+  const Field* field = find_field(key);
+  if (field == nullptr) throw InputError("hw config: unknown key \"" + key + "\"");
+  return field->get(config);
+}
+
+void validate(const HwConfig& c) {
+  const RasterConfig& r = c.raster;
+  const auto check = [](bool ok, const char* key, const std::string& value, const char* unit,
+                        const std::string& rule) {
+    if (!ok) out_of_range(key, value, unit, rule);
+  };
+  const auto s = [](auto v) { return std::to_string(v); };
+  check(power_of_two_in(r.tile_size, 8, 128), "raster.bin_size", s(r.tile_size), "texels",
+        "must be a power of two in [8, 128]");
+  check(power_of_two_in(r.block_size, 2, 128), "raster.block_size", s(r.block_size), "texels",
+        "must be a power of two in [2, 128] (above bin_size it is bin_size)");
+  check(power_of_two_in(r.sub_block_size, 2, 128), "raster.sub_block_size", s(r.sub_block_size),
+        "texels", "must be a power of two in [2, 128] (above block_size it is block_size)");
+  check(r.threads >= 0 && r.threads <= 1024, "raster.threads", s(r.threads), "threads",
+        "must be in [0, 1024]");
+  check(r.subtexel_bits >= 1 && r.subtexel_bits <= 16, "setup.subtexel_bits", s(r.subtexel_bits),
+        "bits", "must be in [1, 16]");
+  check(r.p_fraction_bits >= 0 && r.p_fraction_bits <= 58, "setup.p_fraction_bits",
+        s(r.p_fraction_bits), "bits", "must be in [0, 58] (0 = derive)");
+  check(r.clip_w_epsilon > 0 && std::isfinite(r.clip_w_epsilon), "clipper.w_epsilon",
+        format_double(r.clip_w_epsilon), "w", "must be finite and > 0");
+  check(r.exp.entries >= 1 && r.exp.entries <= (1 << 20), "exp.entries", s(r.exp.entries),
+        "entries", "must be in [1, 2^20]");
+  check(r.exp.output_bits >= 4 && r.exp.output_bits <= 52, "exp.bits", s(r.exp.output_bits),
+        "bits", "must be in [4, 52]");
+  check(r.linear_fallback_c1 >= 0 && r.linear_fallback_c1 < 1, "exp.linear_fallback_c1",
+        format_double(r.linear_fallback_c1), "", "must be in [0, 1)");
+  check(r.depth_bits == 24 || r.depth_bits == 32, "depth.bits", s(r.depth_bits), "bits",
+        "must be 24 or 32");
+  const int t = c.compression.tile_size;
+  check(t == 4 || t == 8 || t == 16, "depth.tile", s(t), "texels", "must be 4, 8 or 16");
+  const MemoryConfig& m = c.memory;
+  const uint64_t tile_bytes = uint64_t(t) * uint64_t(t) * 4;
+  check(m.tile_cache_bytes >= tile_bytes && m.tile_cache_bytes <= (uint64_t{1} << 30),
+        "memory.tile_cache_bytes", s(m.tile_cache_bytes), "bytes",
+        "must hold at least one depth tile (" + s(tile_bytes) + " bytes) and be <= 2^30");
+  check(power_of_two_in(m.burst_bytes, 8, 256), "memory.burst_bytes", s(m.burst_bytes), "bytes",
+        "must be a power of two in [8, 256]");
+  check(m.texture_line_bytes == 16 || m.texture_line_bytes == 64 || m.texture_line_bytes == 256,
+        "memory.texture_line_bytes", s(m.texture_line_bytes), "bytes", "must be 16, 64 or 256");
+  check(m.texture_cache_ways >= 1 && m.texture_cache_ways <= 64, "memory.texture_cache_ways",
+        s(m.texture_cache_ways), "ways", "must be in [1, 64]");
+  const uint64_t set_bytes = uint64_t(m.texture_cache_ways) * uint64_t(m.texture_line_bytes);
+  check(m.texture_cache_bytes >= set_bytes && m.texture_cache_bytes <= (uint64_t{1} << 30) &&
+            m.texture_cache_bytes % set_bytes == 0,
+        "memory.texture_cache_bytes", s(m.texture_cache_bytes), "bytes",
+        "must be a multiple of ways * line bytes (" + s(set_bytes) + ") and <= 2^30");
+}
+
+HwConfig parse_hw_config_json(const std::string& text, const HwConfig& base) {
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(std::string("hw config: not valid JSON: ") + e.what());
+  }
+  if (!doc.is_object()) throw InputError("hw config: expected a JSON object");
+  std::vector<std::pair<std::string, std::string>> assignments;
+  flatten(doc, "", assignments);
+  HwConfig config = base;
+  for (const auto& [key, value] : assignments) set_hw_config(config, key, value);
+  validate(config);
+  return config;
+}
+
+HwConfig load_hw_config(const std::filesystem::path& file, const HwConfig& base) {
+  std::ifstream in(file);
+  if (!in) throw file_error(file.string(), "cannot open the hw config");
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    return parse_hw_config_json(text.str(), base);
+  } catch (const InputError& e) {
+    throw file_error(file.filename().string(), e.what());
+  }
+}
+
+std::string hw_config_json(const HwConfig& config) {
+  nlohmann::ordered_json doc = nlohmann::ordered_json::object();
+  for (const Field& f : fields()) doc[f.key] = f.get(config);
+  return doc.dump(2);
+}
+
+}  // namespace logpsm::hw
