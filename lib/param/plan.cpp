@@ -252,8 +252,20 @@ void critical_resolution_factors(Partition& part, const View& view, double theta
                                  bool include_cos_theta) {
   const double scale = 1.0 / (2.0 * std::tan(theta)) / (include_cos_theta ? std::cos(theta) : 1.0);
   const LightProjection& pr = part.projection;
+  // Evaluation points: the body's vertices, and for a point light also the point of each face
+  // nearest the light (Sec. 6.2), where delta_b's cos(phi_l) term peaks.
+  std::vector<Vec3> points = part.body.vertices();
+  if (pr.light.kind == LightKind::point) {
+    const double tol = 1e-9 * std::max(1.0, part.body.bounds().diagonal());
+    for (const Plane& face : part.body.planes()) {
+      const Vec3 q = pr.light.position - face.signed_distance(pr.light.position) * face.n;
+      bool inside = true;
+      for (const Plane& other : part.body.planes()) inside = inside && other.signed_distance(q) <= tol;
+      if (inside) points.push_back(q);
+    }
+  }
   double rs = 0, rt = 0;
-  for (const Vec3& v : part.body.vertices()) {
+  for (const Vec3& v : points) {
     const MapJacobian j = part.jacobian(v);
     const Vec3 ray = pr.light.kind == LightKind::directional ? glm::normalize(pr.light.direction)
                                                               : glm::normalize(v - pr.light.position);
@@ -401,6 +413,39 @@ void allocate_resolution(ShadowPlan& plan, uint64_t texels_total, double alpha) 
     p.res_t = int(std::clamp(std::lround(budget / p.res_s), 1L, long(kMaxSide)));
   }
   plan.texels_total = texels_total;
+  pack_atlas(plan);
+}
+
+void pack_atlas(ShadowPlan& plan) {
+  auto round8 = [](uint64_t v) { return int((v + 7) / 8 * 8); };
+  uint64_t total = 0;
+  int widest = 0;
+  for (const Partition& p : plan.partitions) {
+    total += uint64_t(p.res_s) * uint64_t(p.res_t);
+    widest = std::max(widest, p.res_s);
+  }
+  const int width = round8(std::max<uint64_t>(uint64_t(widest),
+                                              uint64_t(std::ceil(std::sqrt(double(total))))));
+  std::vector<size_t> order(plan.partitions.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return plan.partitions[a].res_t > plan.partitions[b].res_t;
+  });
+  int x = 0, y = 0, shelf = 0;
+  for (size_t i : order) {
+    Partition& p = plan.partitions[i];
+    if (x > 0 && x + p.res_s > width) {
+      y += shelf;
+      x = 0;
+      shelf = 0;
+    }
+    p.atlas_x = x;
+    p.atlas_y = y;
+    x += round8(uint64_t(p.res_s));
+    shelf = std::max(shelf, round8(uint64_t(p.res_t)));
+  }
+  plan.atlas_width = width;
+  plan.atlas_height = round8(uint64_t(y + shelf));
 }
 
 ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {

@@ -72,6 +72,7 @@ struct Partition {
   // Eqs. 66-68 evaluated on this body (see critical_resolution_factors in plan.cpp).
   double R_s = 0, R_t = 0, S = 0;
   int res_s = 0, res_t = 0;  // Eq. 81
+  int atlas_x = 0, atlas_y = 0;  // the map's corner in the plan's texel atlas (Sec. 6.2)
 
   MapPoint map(const Vec3& world) const;
   MapJacobian jacobian(const Vec3& world) const;
@@ -118,6 +119,10 @@ struct ShadowPlan {
   double theta = 0;  // half the field of view used by the analysis (radians)
   double frustum_volume = 0, body_volume = 0;  // how much of the frustum the plan covers
   uint64_t texels_total = 0;
+  // All partitions' maps live in one texel atlas, as the paper's experiments held them
+  // (Sec. 6.2): storage is counted as the hardware would hold it.
+  int atlas_width = 0, atlas_height = 0;
+  uint64_t atlas_texels() const { return uint64_t(atlas_width) * uint64_t(atlas_height); }
   std::optional<FaceSelection> faces;  // face-partitioned plans
 
   // Index of the partition a visible world point is looked up in (eye_depth along the view).
@@ -135,7 +140,11 @@ bool is_algorithm_name(const std::string& name);
 // cover, or a view that sees none of the scene.
 ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs);
 
-// Eq. 81: splits the budget over partitions by S_i and within each between s and t by R_s, R_t.
+// Eq. 81: splits the budget over partitions by S_i and within each between s and t by R_s, R_t;
+// then packs the maps into the atlas (pack_atlas).
 void allocate_resolution(ShadowPlan& plan, uint64_t texels_total, double alpha);
+// Shelf packing, tallest first, into an atlas as wide as the widest map or the square root of
+// the total (whichever is larger), both sides rounded up to multiples of 8 texels (one tile).
+void pack_atlas(ShadowPlan& plan);
 
 }  // namespace logpsm

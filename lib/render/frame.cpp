@@ -176,22 +176,41 @@ hw::MapTarget map_target(const Partition& part) {
   return t;
 }
 
-std::vector<hw::ClipTriangle> transform_to_light(const Scene& scene, const Partition& part) {
+std::vector<hw::ClipTriangle> transform_to_light(const Scene& scene, const Partition& part,
+                                                 uint64_t* culled) {
   std::vector<hw::ClipVertex> verts(scene.positions.size());
+  // Outcodes per vertex: bit 0 s < 0, 1 s > 1, 2 p < 0, 3 p > 1 (for w > 0), 4 w <= 0.
+  std::vector<uint8_t> outcode(scene.positions.size());
   const Mat4& m = part.light_matrix;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, verts.size(), 4096), [&](const auto& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
       const Vec4 h = m * Vec4(Vec3(scene.positions[i]), 1.0);
       verts[i] = {h.x, h.y, h.z, h.w};
+      uint8_t code = 0;
+      if (!(h.w > 0)) {
+        code = 16;
+      } else {
+        code |= h.x < 0 ? 1 : 0;
+        code |= h.x > h.w ? 2 : 0;
+        code |= h.y < 0 ? 4 : 0;
+        code |= h.y > h.w ? 8 : 0;
+      }
+      outcode[i] = code;
     }
   });
-  std::vector<hw::ClipTriangle> tris(scene.triangles.size());
-  for (size_t i = 0; i < tris.size(); ++i) {
-    const glm::uvec3& t = scene.triangles[i];
-    tris[i].v[0] = verts[t.x];
-    tris[i].v[1] = verts[t.y];
-    tris[i].v[2] = verts[t.z];
+  std::vector<hw::ClipTriangle> tris;
+  tris.reserve(scene.triangles.size());
+  uint64_t n_culled = 0;
+  for (const glm::uvec3& t : scene.triangles) {
+    // Culled when one outcode bit is set at all three vertices. A triangle with vertices both
+    // behind (w <= 0) and beyond an edge is kept: its w > 0 part may still cross the map.
+    if (outcode[t.x] & outcode[t.y] & outcode[t.z]) {
+      ++n_culled;
+      continue;
+    }
+    tris.push_back({{verts[t.x], verts[t.y], verts[t.z]}});
   }
+  if (culled) *culled = n_culled;
   return tris;
 }
 
@@ -218,7 +237,10 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
 
   // Shadow-map generation, one map per partition.
   for (const Partition& part : out.plan.partitions) {
-    const std::vector<hw::ClipTriangle> tris = transform_to_light(scene, part);
+    uint64_t culled = 0;
+    const std::vector<hw::ClipTriangle> tris = transform_to_light(scene, part, &culled);
+    out.triangles_culled.push_back(culled);
+    out.triangles_sent.push_back(tris.size());
     out.seconds.transform += clock.lap();
     hw::ShadowMapRasterizer raster(settings.raster, map_target(part));
     raster.clear();

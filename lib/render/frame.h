@@ -69,6 +69,7 @@ struct AlgorithmFrame {
   std::vector<hw::DepthMap> maps;                 // one per partition
   std::vector<std::vector<double>> row_p;         // per partition: p of each row centre
   std::vector<hw::CounterGroup> partition_counters;
+  std::vector<uint64_t> triangles_culled, triangles_sent;  // per partition (partition culling)
   hw::CounterGroup counters;                      // summed over partitions
   std::vector<uint8_t> raster_logarithmic;        // per partition: the unit rasterized in log mode
   // Per pixel (row-major, row 0 at the top).
@@ -93,8 +94,12 @@ struct AlgorithmFrame {
 AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene,
                                 const EyeFrame& eye, const ShadowSettings& settings);
 
-// Triangles of the scene after a partition's M_s (input to the rasterizer).
-std::vector<hw::ClipTriangle> transform_to_light(const Scene& scene, const Partition& part);
+// Triangles of the scene after a partition's M_s (input to the rasterizer), with partition
+// culling (Sec. 6.3): a triangle whose three vertices lie beyond the same edge of the map
+// (s < 0, s > 1, p < 0 or p > 1, each in homogeneous form with w > 0) or all behind the light
+// (w <= 0) cannot touch the map and is not sent. `culled` (if given) receives their number.
+std::vector<hw::ClipTriangle> transform_to_light(const Scene& scene, const Partition& part,
+                                                 uint64_t* culled = nullptr);
 hw::MapTarget map_target(const Partition& part);
 
 }  // namespace logpsm

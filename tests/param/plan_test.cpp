@@ -351,3 +351,35 @@ TEST(FacePartitioning, PointLightsInsideAndOutsideTheFrustum) {
 
 }  // namespace
 }  // namespace logpsm
+
+namespace logpsm {
+namespace {
+
+// The atlas holds every map without overlap, each within its bounds.
+TEST(Atlas, MapsArePackedWithoutOverlap) {
+  PlanInputs in = analytic_inputs(40 * kDeg, 1000.0);
+  for (const char* algo : {"logp", "zp7+p", "fpcs+logp", "fp+p"}) {
+    const ShadowPlan plan = build_plan(algo, in);
+    uint64_t used = 0;
+    for (size_t a = 0; a < plan.partitions.size(); ++a) {
+      const Partition& pa = plan.partitions[a];
+      used += uint64_t(pa.res_s) * pa.res_t;
+      EXPECT_GE(pa.atlas_x, 0);
+      EXPECT_GE(pa.atlas_y, 0);
+      EXPECT_LE(pa.atlas_x + pa.res_s, plan.atlas_width) << algo;
+      EXPECT_LE(pa.atlas_y + pa.res_t, plan.atlas_height) << algo;
+      for (size_t b = a + 1; b < plan.partitions.size(); ++b) {
+        const Partition& pb = plan.partitions[b];
+        const bool apart = pa.atlas_x + pa.res_s <= pb.atlas_x || pb.atlas_x + pb.res_s <= pa.atlas_x ||
+                           pa.atlas_y + pa.res_t <= pb.atlas_y || pb.atlas_y + pb.res_t <= pa.atlas_y;
+        EXPECT_TRUE(apart) << algo << " " << a << " " << b;
+      }
+    }
+    EXPECT_GE(plan.atlas_texels(), used);
+    EXPECT_EQ(plan.atlas_width % 8, 0);
+    EXPECT_EQ(plan.atlas_height % 8, 0);
+  }
+}
+
+}  // namespace
+}  // namespace logpsm
