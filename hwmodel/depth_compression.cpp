@@ -1,0 +1,125 @@
+// The compressor registry and the per-map report (depth_compression.h).
+#include "hwmodel/depth_compression.h"
+
+#include "hwmodel/raster.h"
+#include "hwmodel/trace.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace logpsm::hw {
+
+std::unique_ptr<DepthCompressor> make_depth_compressor(DepthCompressionMode mode) {
+  switch (mode) {
+    case DepthCompressionMode::raw: return make_raw_compressor();
+    case DepthCompressionMode::plane_st: return make_plane_compressor(false);
+    case DepthCompressionMode::plane_sy: return make_plane_compressor(true);
+    case DepthCompressionMode::ddpcm: return make_ddpcm_compressor();
+  }
+  throw std::invalid_argument("depth compression: unknown mode");
+}
+
+const CompressionModeStats* CompressionReport::find(const std::string& mode) const {
+  for (const CompressionModeStats& m : modes) {
+    if (m.mode == mode) return &m;
+  }
+  return nullptr;
+}
+double CompressionReport::ratio(const std::string& mode) const {
+  const CompressionModeStats* m = find(mode);
+  return m == nullptr || m->bits == 0 ? 1.0 : double(raw_bits) / double(m->bits);
+}
+double CompressionReport::fraction_compressed(const std::string& mode) const {
+  const CompressionModeStats* m = find(mode);
+  const uint64_t written = tiles - tiles_cleared;
+  return m == nullptr || written == 0 ? 0.0 : double(m->tiles_compressed) / double(written);
+}
+
+CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile_size,
+                                     DepthCompressorKind memory_compressor, int burst_bytes,
+                                     std::vector<uint32_t>* tile_bytes) {
+  if (tile_size < 1 || burst_bytes < 1) {
+    throw std::invalid_argument("depth compression: tile_size and burst_bytes must be >= 1");
+  }
+  const DepthMap& map = raster.depth();
+  const RasterTrace* trace = raster.trace();
+  DepthTile tile;
+  tile.depth = map.texels.data();
+  tile.writer = trace != nullptr ? trace->writer.data() : nullptr;
+  tile.stride = map.width;
+  if (trace != nullptr) tile.planes = trace->planes;
+  tile.rows = raster.row_positions().data();
+  tile.clear_value = map.max_value();
+  tile.depth_max = double(map.max_value());
+  tile.depth_bits = map.depth_bits;
+
+  const int modes = int(std::size(kDepthCompressionModes));
+  std::vector<std::unique_ptr<DepthCompressor>> compressors;
+  for (DepthCompressionMode m : kDepthCompressionModes) compressors.push_back(make_depth_compressor(m));
+  CompressionReport report;
+  report.tile_size = tile_size;
+  for (const auto& c : compressors) report.modes.push_back({c->name(), 0, 0});
+  report.modes.push_back({"linear_gpu", 0, 0});  // plane_st or ddpcm, whichever is smaller
+  report.modes.push_back({"warp_aware", 0, 0});  // plane_sy or ddpcm
+  const int tiles_x = (map.width + tile_size - 1) / tile_size;
+  const int tiles_y = (map.height + tile_size - 1) / tile_size;
+  report.tiles = uint64_t(tiles_x) * uint64_t(tiles_y);
+  if (tile_bytes != nullptr) tile_bytes->assign(size_t(report.tiles), 0);
+
+  std::vector<uint64_t> bits(static_cast<size_t>(modes));
+  std::vector<bool> ok(static_cast<size_t>(modes));
+  for (int ty = 0; ty < tiles_y; ++ty) {
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      tile.x0 = tx * tile_size;
+      tile.y0 = ty * tile_size;
+      tile.width = std::min(tile_size, map.width - tile.x0);
+      tile.height = std::min(tile_size, map.height - tile.y0);
+      bool cleared = true;
+      for (int j = 0; j < tile.height && cleared; ++j) {
+        for (int i = 0; i < tile.width && cleared; ++i) cleared = tile.at(i, j) == tile.clear_value;
+      }
+      if (cleared) {
+        ++report.tiles_cleared;
+        continue;
+      }
+      report.raw_bits += tile.raw_bits();
+      for (int m = 0; m < modes; ++m) {
+        const EncodedTile e = compressors[size_t(m)]->encode(tile);
+        bits[size_t(m)] = e.bits;
+        ok[size_t(m)] = e.compressed;
+        report.modes[size_t(m)].bits += e.bits;
+        report.modes[size_t(m)].tiles_compressed += e.compressed ? 1 : 0;
+      }
+      // Combinations: per tile the smaller of a plane mode and ddpcm (indices as in
+      // kDepthCompressionModes: 0 raw, 1 plane_st, 2 plane_sy, 3 ddpcm).
+      const uint64_t linear_gpu = std::min(bits[1], bits[3]);
+      const uint64_t warp_aware = std::min(bits[2], bits[3]);
+      report.modes[size_t(modes)].bits += linear_gpu;
+      report.modes[size_t(modes)].tiles_compressed += (ok[1] || ok[3]) ? 1 : 0;
+      report.modes[size_t(modes) + 1].bits += warp_aware;
+      report.modes[size_t(modes) + 1].tiles_compressed += (ok[2] || ok[3]) ? 1 : 0;
+      if (tile_bytes != nullptr) {
+        uint64_t chosen = bits[0];
+        switch (memory_compressor) {
+          case DepthCompressorKind::raw: chosen = bits[0]; break;
+          case DepthCompressorKind::plane_st: chosen = bits[1]; break;
+          case DepthCompressorKind::plane_sy: chosen = bits[2]; break;
+          case DepthCompressorKind::ddpcm: chosen = bits[3]; break;
+          case DepthCompressorKind::linear_gpu: chosen = linear_gpu; break;
+          case DepthCompressorKind::warp_aware: chosen = warp_aware; break;
+        }
+        // Stored in whole bursts: ceil(bits / (8 burst)) bursts. Raw tiles are stored at 4
+        // bytes per texel (D24X8 / D32 layout), so raw = n^2 4 bytes whatever depth_bits is.
+        const uint64_t burst_bits = uint64_t(burst_bytes) * 8;
+        const uint64_t raw_bytes = uint64_t(tile.width) * uint64_t(tile.height) * 4;
+        const uint64_t stored = chosen >= bits[0] ? raw_bytes
+                                                  : (chosen + burst_bits - 1) / burst_bits *
+                                                        uint64_t(burst_bytes);
+        (*tile_bytes)[size_t(ty) * size_t(tiles_x) + size_t(tx)] = uint32_t(std::min(stored, raw_bytes));
+      }
+    }
+  }
+  return report;
+}
+
+}  // namespace logpsm::hw
