@@ -43,12 +43,23 @@ std::vector<ClipTriangle> make_triangles(const Warp& warp, double size_texels) {
   return triangles;
 }
 
-// Args: triangle size in texels, logarithmic (0/1), threads (0 = TBB default).
+// The tile hierarchies compared (hier arg): 0 = the default (64 bins, 16 and 4 blocks),
+// 1 = flat 8 x 8 bins without blocks (the first version's traversal), 2 = 64 bins with 16
+// blocks only, 3 = 32 bins, 8 and 4 blocks.
+void apply_hierarchy(RasterConfig& config, int64_t hierarchy) {
+  const int sizes[4][3] = {{64, 16, 4}, {8, 8, 8}, {64, 16, 16}, {32, 8, 4}};
+  config.tile_size = sizes[hierarchy][0];
+  config.block_size = sizes[hierarchy][1];
+  config.sub_block_size = sizes[hierarchy][2];
+}
+
+// Args: triangle size in texels, logarithmic (0/1), threads (0 = TBB default), hierarchy.
 void BM_RasterDraw(benchmark::State& state) {
   const double size = double(state.range(0));
   const bool logarithmic = state.range(1) != 0;
   RasterConfig config;
   config.threads = int(state.range(2));
+  apply_hierarchy(config, state.range(3));
   const MapTarget target{kMapSize, kMapSize, warp_for(logarithmic)};
   const std::vector<ClipTriangle> triangles = make_triangles(target.warp, size);
   ShadowMapRasterizer raster(config, target);
@@ -66,8 +77,8 @@ void BM_RasterDraw(benchmark::State& state) {
   state.SetLabel(logarithmic ? "log k=999" : "linear");
 }
 BENCHMARK(BM_RasterDraw)
-    ->ArgNames({"size", "log", "threads"})
-    ->ArgsProduct({{2, 8, 32}, {0, 1}, {1, 0}})
+    ->ArgNames({"size", "log", "threads", "hier"})
+    ->ArgsProduct({{2, 8, 10, 32}, {0, 1}, {1, 0}, {0, 1, 2, 3}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -1,0 +1,453 @@
+// `logpsm hw` and `logpsm hw sweep` (hw_command.h).
+//
+// The linear comparison runs the same plan (the same M_s and resolutions per partition) with the
+// warp disabled: for a LogP plan that is exactly the P plan's map, so the two columns differ
+// only in how rows are placed, which is what the hardware is asked to absorb.
+#include "hw_command.h"
+
+#include "core/error.h"
+#include "hwmodel/depth_compression.h"
+#include "hwmodel/memory_model.h"
+#include "hwmodel/raster.h"
+#include "hwmodel/trace.h"
+#include "io/atomic_file.h"
+#include "io/exr.h"
+#include "param/plan.h"
+#include "render/frame.h"
+#include "truth/ray_caster.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace logpsm::app {
+namespace {
+
+using Json = nlohmann::ordered_json;
+constexpr int kReportedTiles[] = {4, 8, 16};
+
+struct MapRun {
+  bool rasterized_log = false;
+  hw::CounterGroup counters;
+  std::vector<hw::CompressionReport> compression;  // per kReportedTiles
+  std::vector<uint32_t> tile_bytes;                 // at config.compression.tile_size
+  hw::DepthTrafficReport traffic;
+  hw::StorageReport storage;
+  double raster_seconds = 0;
+  hw::DepthMap depth;
+  std::vector<uint32_t> coverage;
+  std::vector<double> row_p;
+};
+
+// Rasterizes one map twice: untraced for the raster time, then traced (and with coverage
+// counting) for compression and memory; the two maps are identical by construction.
+MapRun run_map(const hw::HwConfig& config, std::span<const hw::ClipTriangle> tris,
+               const hw::MapTarget& target, bool memory_model) {
+  MapRun run;
+  {
+    hw::ShadowMapRasterizer raster(config.raster, target);
+    const auto start = std::chrono::steady_clock::now();
+    raster.draw(tris);
+    run.raster_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  hw::ShadowMapRasterizer raster(config.raster, target);
+  raster.set_coverage_counting(true);
+  raster.set_tracing(memory_model, config.compression.tile_size);
+  raster.clear();
+  raster.draw(tris);
+  run.rasterized_log = raster.rasterizes_logarithmically();
+  run.counters = raster.counters();
+  run.depth = raster.depth();
+  run.coverage = raster.coverage_counts();
+  run.row_p = raster.row_p();
+  if (memory_model) {
+    for (const int n : kReportedTiles) {
+      std::vector<uint32_t>* bytes = n == config.compression.tile_size ? &run.tile_bytes : nullptr;
+      run.compression.push_back(hw::compress_depth_map(raster, n, config.compression.compressor,
+                                                       config.memory.burst_bytes, bytes));
+    }
+    if (run.tile_bytes.empty()) {  // a tile size outside kReportedTiles
+      hw::compress_depth_map(raster, config.compression.tile_size, config.compression.compressor,
+                             config.memory.burst_bytes, &run.tile_bytes);
+    }
+    run.traffic = hw::simulate_depth_traffic(*raster.trace(), run.tile_bytes, config.memory);
+    run.storage = hw::map_storage(target.width, target.height, config.compression.tile_size,
+                                  run.tile_bytes);
+  }
+  return run;
+}
+
+Json counters_json(const hw::CounterGroup& g) {
+  Json j = Json::object();
+  for (const hw::Counter& c : g.counters) j[c.name] = c.value;
+  for (const hw::CounterGroup& child : g.children) j[child.name] = counters_json(child);
+  return j;
+}
+
+Json compression_json(const hw::CompressionReport& r) {
+  Json j;
+  j["tile"] = r.tile_size;
+  j["tiles"] = r.tiles;
+  j["tiles_cleared"] = r.tiles_cleared;
+  j["raw_bits"] = r.raw_bits;
+  for (const hw::CompressionModeStats& m : r.modes) {
+    j["modes"][m.mode] = {{"fraction_compressed", r.fraction_compressed(m.mode)},
+                          {"ratio", r.ratio(m.mode)},
+                          {"bits", m.bits}};
+  }
+  return j;
+}
+
+Json map_json(const MapRun& run) {
+  Json j;
+  j["rasterized_logarithmically"] = run.rasterized_log;
+  j["raster_seconds"] = run.raster_seconds;
+  j["counters"] = counters_json(run.counters);
+  for (const hw::CompressionReport& r : run.compression) j["compression"].push_back(compression_json(r));
+  j["depth_traffic"] = {{"tile_accesses", run.traffic.tile_accesses},
+                        {"hits", run.traffic.hits},
+                        {"misses", run.traffic.misses},
+                        {"fills_from_clear", run.traffic.fills_from_clear},
+                        {"write_backs", run.traffic.write_backs},
+                        {"clear_bytes", run.traffic.clear_bytes},
+                        {"read_bytes", run.traffic.read_bytes},
+                        {"write_bytes", run.traffic.write_bytes},
+                        {"total_bytes", run.traffic.total_bytes()}};
+  j["storage"] = {{"raw_bytes", run.storage.raw_bytes},
+                  {"metadata_bytes", run.storage.metadata_bytes},
+                  {"compressed_bytes", run.storage.compressed_bytes}};
+  return j;
+}
+
+uint64_t counter(const hw::CounterGroup& g, const char* path) {
+  const hw::Counter* c = g.find(path);
+  return c != nullptr ? c->value : 0;
+}
+
+struct Side {  // one column of the report: linear or log, summed over partitions
+  hw::CounterGroup counters;
+  std::vector<hw::CompressionReport> compression;
+  hw::DepthTrafficReport traffic;
+  hw::StorageReport storage;
+  hw::TextureCacheReport texture;
+  double raster_seconds = 0;
+  void add(const MapRun& run) {
+    counters.accumulate(run.counters);
+    if (compression.empty()) {
+      compression = run.compression;
+    } else {
+      for (size_t k = 0; k < compression.size(); ++k) {
+        hw::CompressionReport& a = compression[k];
+        const hw::CompressionReport& b = run.compression[k];
+        a.tiles += b.tiles;
+        a.tiles_cleared += b.tiles_cleared;
+        a.raw_bits += b.raw_bits;
+        for (size_t m = 0; m < a.modes.size(); ++m) {
+          a.modes[m].bits += b.modes[m].bits;
+          a.modes[m].tiles_compressed += b.modes[m].tiles_compressed;
+        }
+      }
+    }
+    traffic.tile_accesses += run.traffic.tile_accesses;
+    traffic.hits += run.traffic.hits;
+    traffic.misses += run.traffic.misses;
+    traffic.fills_from_clear += run.traffic.fills_from_clear;
+    traffic.write_backs += run.traffic.write_backs;
+    traffic.clear_bytes += run.traffic.clear_bytes;
+    traffic.read_bytes += run.traffic.read_bytes;
+    traffic.write_bytes += run.traffic.write_bytes;
+    storage.raw_bytes += run.storage.raw_bytes;
+    storage.metadata_bytes += run.storage.metadata_bytes;
+    storage.compressed_bytes += run.storage.compressed_bytes;
+    raster_seconds += run.raster_seconds;
+  }
+};
+
+void print_rows(const char* title, const MapRun* lin, const MapRun* log, const Side* slin,
+                const Side* slog) {
+  std::printf("%s\n", title);
+  std::printf("  %-48s %16s %16s\n", "", "linear", "log");
+  const hw::CounterGroup& cl = lin ? lin->counters : slin->counters;
+  const hw::CounterGroup& cg = log ? log->counters : slog->counters;
+  for (const char* path :
+       {"setup.triangles_set_up", "binner.tile_entries", "traversal.bins_empty",
+        "traversal.bins_full", "traversal.bins_partial", "traversal.blocks_empty",
+        "traversal.blocks_full", "traversal.blocks_partial", "traversal.sub_blocks_empty",
+        "traversal.sub_blocks_full", "traversal.sub_blocks_partial", "traversal.direct_block",
+        "traversal.direct_sub_block", "traversal.texels_tested", "traversal.texels_covered",
+        "depth.passed", "exp_unit.row_lookups"}) {
+    std::printf("  %-48s %16llu %16llu\n", path, (unsigned long long)counter(cl, path),
+                (unsigned long long)counter(cg, path));
+  }
+  const auto& ccl = lin ? lin->compression : slin->compression;
+  const auto& ccg = log ? log->compression : slog->compression;
+  for (size_t k = 0; k < ccl.size(); ++k) {
+    for (const hw::CompressionModeStats& m : ccl[k].modes) {
+      char label[96];
+      std::snprintf(label, sizeof label, "compression %dx%d %s (compressed, ratio)",
+                    ccl[k].tile_size, ccl[k].tile_size, m.mode.c_str());
+      char a[32], b[32];
+      std::snprintf(a, sizeof a, "%5.1f%% %6.2f:1", 100 * ccl[k].fraction_compressed(m.mode),
+                    ccl[k].ratio(m.mode));
+      std::snprintf(b, sizeof b, "%5.1f%% %6.2f:1", 100 * ccg[k].fraction_compressed(m.mode),
+                    ccg[k].ratio(m.mode));
+      std::printf("  %-48s %16s %16s\n", label, a, b);
+    }
+  }
+  const hw::DepthTrafficReport& tl = lin ? lin->traffic : slin->traffic;
+  const hw::DepthTrafficReport& tg = log ? log->traffic : slog->traffic;
+  const auto bytes_row = [](const char* name, uint64_t a, uint64_t b) {
+    std::printf("  %-48s %16llu %16llu\n", name, (unsigned long long)a, (unsigned long long)b);
+  };
+  bytes_row("DRAM depth clear bytes", tl.clear_bytes, tg.clear_bytes);
+  bytes_row("DRAM depth read bytes (tile fills)", tl.read_bytes, tg.read_bytes);
+  bytes_row("DRAM depth write bytes (compressed)", tl.write_bytes, tg.write_bytes);
+  bytes_row("tile cache hits", tl.hits, tg.hits);
+  bytes_row("tile cache misses", tl.misses, tg.misses);
+  const hw::StorageReport& sl = lin ? lin->storage : slin->storage;
+  const hw::StorageReport& sg = log ? log->storage : slog->storage;
+  bytes_row("storage raw bytes", sl.raw_bytes, sg.raw_bytes);
+  bytes_row("storage metadata bytes", sl.metadata_bytes, sg.metadata_bytes);
+  bytes_row("storage compressed footprint bytes", sl.compressed_bytes, sg.compressed_bytes);
+  std::printf("  %-48s %16.2f %16.2f\n", "raster ms (untraced)",
+              1e3 * (lin ? lin->raster_seconds : slin->raster_seconds),
+              1e3 * (log ? log->raster_seconds : slog->raster_seconds));
+}
+
+struct PlanRun {
+  ResolvedScene rs;
+  ShadowPlan plan;
+  std::vector<std::vector<hw::ClipTriangle>> triangles;  // per partition
+};
+
+PlanRun prepare(const HwOptions& o) {
+  if (!is_algorithm_name(o.algorithm)) {
+    std::string names;
+    for (const auto& k : implemented_algorithms()) names += (names.empty() ? "" : ", ") + k;
+    throw InputError("unknown algorithm '" + o.algorithm + "' (implemented: " + names + ")");
+  }
+  hw::validate(o.config);
+  PlanRun r;
+  r.rs = resolve_scene(o.scene);
+  PlanInputs in;
+  in.view = r.rs.view;
+  in.light = r.rs.light;
+  in.scene_bounds = r.rs.scene.bounds;
+  in.texels_total = o.texels;
+  in.alpha = o.alpha;
+  r.plan = build_plan(o.algorithm, in);
+  for (const Partition& part : r.plan.partitions) r.triangles.push_back(transform_to_light(r.rs.scene, part));
+  return r;
+}
+
+hw::MapTarget linear_target(const Partition& part) {
+  hw::MapTarget t = map_target(part);
+  t.warp = hw::Warp{};
+  return t;
+}
+
+}  // namespace
+
+int run_hw(const HwOptions& o) {
+  const PlanRun pr = prepare(o);
+  const ShadowPlan& plan = pr.plan;
+  std::vector<MapRun> linear, log;
+  Side side_linear, side_log;
+  for (size_t k = 0; k < plan.partitions.size(); ++k) {
+    const Partition& part = plan.partitions[k];
+    linear.push_back(run_map(o.config, pr.triangles[k], linear_target(part), true));
+    log.push_back(run_map(o.config, pr.triangles[k], map_target(part), true));
+    side_linear.add(linear.back());
+    side_log.add(log.back());
+  }
+  // Lookup pass: nearest-texel fetches in pixel order through the texture cache, per column.
+  if (o.lookup) {
+    std::vector<int> widths;
+    for (const Partition& part : plan.partitions) widths.push_back(part.res_s);
+    hw::TextureCacheModel cache_linear(o.config.memory, widths), cache_log(o.config.memory, widths);
+    const RayCaster caster(pr.rs.scene, o.config.raster.threads);
+    const EyeHits hits = caster.trace_primary(pr.rs.view);
+    for (size_t i = 0; i < hits.pixel_count(); ++i) {
+      if (!hits.hit[i]) continue;
+      const int pi = plan.select_partition(hits.position[i], hits.depth[i]);
+      const Partition& part = plan.partitions[size_t(pi)];
+      const MapPoint m = part.map(hits.position[i]);
+      if (!m.in_front) continue;
+      const auto texel = [](double u, int n) {
+        return int32_t(std::clamp(std::floor(u * double(n)), 0.0, double(n - 1)));
+      };
+      const int32_t ti = texel(m.s, part.res_s);
+      cache_linear.fetch({uint32_t(pi), ti, texel(m.p, part.res_t)});
+      cache_log.fetch({uint32_t(pi), ti, texel(part.logarithmic() ? m.t : m.p, part.res_t)});
+    }
+    side_linear.texture = cache_linear.report();
+    side_log.texture = cache_log.report();
+  }
+  if (o.dump_coverage && !log.empty()) {
+    const Partition& part = plan.partitions.front();
+    ExrChannel channel{"coverage", {}};
+    channel.data.assign(log.front().coverage.begin(), log.front().coverage.end());
+    write_exr(*o.dump_coverage, part.res_s, part.res_t, std::span(&channel, 1));
+  }
+
+  Json doc;
+  doc["scene"] = pr.rs.label;
+  doc["algorithm"] = o.algorithm;
+  doc["linear_comparison"] = "the same plan with the warp disabled";
+  doc["config"] = Json::parse(hw::hw_config_json(o.config));
+  for (size_t k = 0; k < plan.partitions.size(); ++k) {
+    const Partition& part = plan.partitions[k];
+    doc["partitions"].push_back({{"label", part.label},
+                                 {"width", part.res_s},
+                                 {"height", part.res_t},
+                                 {"linear", map_json(linear[k])},
+                                 {"log", map_json(log[k])}});
+  }
+  for (const auto& [name, side] : {std::pair<const char*, const Side*>{"linear", &side_linear},
+                                   {"log", &side_log}}) {
+    Json t;
+    t["counters"] = counters_json(side->counters);
+    for (const auto& r : side->compression) t["compression"].push_back(compression_json(r));
+    t["depth_dram_bytes"] = side->traffic.total_bytes();
+    t["storage_raw_bytes"] = side->storage.raw_bytes;
+    t["texture_cache"] = {{"fetches", side->texture.fetches},
+                          {"hits", side->texture.hits},
+                          {"misses", side->texture.misses},
+                          {"dram_bytes", side->texture.dram_bytes}};
+    t["raster_seconds"] = side->raster_seconds;
+    doc["total"][name] = t;
+  }
+  doc["atlas"] = {{"width", plan.atlas_width}, {"height", plan.atlas_height},
+                  {"bytes", plan.atlas_texels() * 4}};
+  if (o.out) write_text_atomically(*o.out, doc.dump(2) + "\n");
+  if (o.json) {
+    std::printf("%s\n", doc.dump(2).c_str());
+    return 0;
+  }
+  std::printf("hw: %s, %s, %zu partition(s); linear = the same plan with the warp disabled\n",
+              pr.rs.label.c_str(), o.algorithm.c_str(), plan.partitions.size());
+  for (size_t k = 0; k < plan.partitions.size(); ++k) {
+    const Partition& part = plan.partitions[k];
+    char title[160];
+    std::snprintf(title, sizeof title, "partition %zu (%s) %dx%d%s", k, part.label.c_str(),
+                  part.res_s, part.res_t, log[k].rasterized_log ? "" : " [log side rasterized linearly]");
+    print_rows(title, &linear[k], &log[k], nullptr, nullptr);
+  }
+  if (plan.partitions.size() > 1) print_rows("total", nullptr, nullptr, &side_linear, &side_log);
+  if (o.lookup) {
+    std::printf("lookup texture cache (%llu B, %d ways, %d B lines)\n",
+                (unsigned long long)o.config.memory.texture_cache_bytes,
+                o.config.memory.texture_cache_ways, o.config.memory.texture_line_bytes);
+    for (const auto& [name, side] : {std::pair<const char*, const Side*>{"linear", &side_linear},
+                                     {"log", &side_log}}) {
+      const hw::TextureCacheReport& t = side->texture;
+      std::printf("  %-6s fetches %llu, hit rate %.3f, DRAM %llu bytes\n", name,
+                  (unsigned long long)t.fetches,
+                  t.fetches ? double(t.hits) / double(t.fetches) : 0.0,
+                  (unsigned long long)t.dram_bytes);
+    }
+  }
+  std::printf("atlas %dx%d: %llu bytes at 4 bytes per texel\n", plan.atlas_width,
+              plan.atlas_height, (unsigned long long)(plan.atlas_texels() * 4));
+  return 0;
+}
+
+SweepParam parse_sweep_param(const std::string& text) {
+  const size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
+    throw InputError("--param \"" + text + "\": expected key=v1,v2,... e.g. exp.entries=16,32");
+  }
+  SweepParam p;
+  p.key = text.substr(0, eq);
+  std::stringstream values(text.substr(eq + 1));
+  std::string v;
+  while (std::getline(values, v, ',')) {
+    if (v.empty()) throw InputError("--param " + p.key + ": empty value");
+    p.values.push_back(v);
+  }
+  hw::HwConfig probe;
+  hw::get_hw_config(probe, p.key);  // unknown keys fail here, before any work
+  return p;
+}
+
+int run_hw_sweep(const HwSweepOptions& o) {
+  if (o.params.empty()) throw InputError("hw sweep: give at least one --param key=v1,v2,...");
+  // Every point is validated before the scene is loaded.
+  size_t points = 1;
+  for (const SweepParam& p : o.params) points *= p.values.size();
+  std::vector<hw::HwConfig> configs;
+  for (size_t n = 0; n < points; ++n) {
+    hw::HwConfig c = o.base.config;
+    size_t rest = n;
+    for (size_t k = o.params.size(); k-- > 0;) {
+      const SweepParam& p = o.params[k];
+      hw::set_hw_config(c, p.key, p.values[rest % p.values.size()]);
+      rest /= p.values.size();
+    }
+    hw::validate(c);
+    configs.push_back(c);
+  }
+  const PlanRun pr = prepare(o.base);
+  std::ostringstream csv;
+  for (const SweepParam& p : o.params) csv << p.key << ",";
+  csv << "coverage_mismatches,covered_texels,mismatch_fraction,max_p_error_rows,"
+         "max_depth_error_lsb,compression_ratio,dram_bytes,raster_ms\n";
+  for (size_t n = 0; n < points; ++n) {
+    const hw::HwConfig& c = configs[n];
+    hw::HwConfig reference = c;  // the exact reference: the same model with an exact exp unit
+    reference.raster.exp.mode = hw::ExpMode::exact;
+    uint64_t mismatches = 0, covered = 0, max_depth_error = 0, raw_bits = 0, bits = 0, dram = 0;
+    double max_p_rows = 0, seconds = 0;
+    for (size_t k = 0; k < pr.plan.partitions.size(); ++k) {
+      const Partition& part = pr.plan.partitions[k];
+      const hw::MapTarget target = map_target(part);
+      const MapRun run = run_map(c, pr.triangles[k], target, true);
+      const MapRun ref = run_map(reference, pr.triangles[k], target, false);
+      for (size_t t = 0; t < run.coverage.size(); ++t) {
+        const bool a = run.coverage[t] > 0, b = ref.coverage[t] > 0;
+        covered += b;
+        mismatches += a != b;
+        if (a && b) {
+          const uint32_t x = run.depth.texels[t], y = ref.depth.texels[t];
+          max_depth_error = std::max<uint64_t>(max_depth_error, x > y ? x - y : y - x);
+        }
+      }
+      if (run.rasterized_log) {  // |W(p_j) - t_j| in rows (Eq. 75)
+        for (size_t j = 0; j < run.row_p.size(); ++j) {
+          const double t = (double(j) + 0.5) / double(target.height);
+          const double w = target.warp.c0 * std::log1p(target.warp.c1 * run.row_p[j]);
+          max_p_rows = std::max(max_p_rows, std::fabs(w - t) * double(target.height));
+        }
+      }
+      for (const hw::CompressionReport& r : run.compression) {
+        if (r.tile_size != c.compression.tile_size) continue;
+        raw_bits += r.raw_bits;
+        bits += r.find(hw::to_string(c.compression.compressor))->bits;
+      }
+      dram += run.traffic.total_bytes();
+      seconds += run.raster_seconds;
+    }
+    for (size_t k = 0; k < o.params.size(); ++k) csv << hw::get_hw_config(c, o.params[k].key) << ",";
+    char line[256];
+    std::snprintf(line, sizeof line, "%llu,%llu,%.3e,%.4g,%llu,%.4f,%llu,%.3f\n",
+                  (unsigned long long)mismatches, (unsigned long long)covered,
+                  covered ? double(mismatches) / double(covered) : 0.0, max_p_rows,
+                  (unsigned long long)max_depth_error,
+                  bits ? double(raw_bits) / double(bits) : 1.0, (unsigned long long)dram,
+                  1e3 * seconds);
+    csv << line;
+  }
+  if (o.csv) {
+    write_text_atomically(*o.csv, csv.str());
+  } else {
+    std::printf("%s", csv.str().c_str());
+  }
+  return 0;
+}
+
+}  // namespace logpsm::app
