@@ -24,3 +24,8 @@ foreach(module IN LISTS TEST_MODULES)
     LOGPSM_ASSIMP_MODELS="/usr/share/assimp/models")
   gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The CLI end to end: exit statuses, messages, no partial output (tests/cli/cli_test.sh).
+add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
+                                     $<TARGET_FILE:logpsm_cli>)
+set_tests_properties(cli.end_to_end PROPERTIES TIMEOUT 300)

@@ -64,7 +64,7 @@ ConvexPolyhedron ConvexPolyhedron::frustum(const std::array<Vec3, 8>& c) {
   return p;
 }
 
-void ConvexPolyhedron::rebuild_vertices() {
+void ConvexPolyhedron::rebuild_vertices(double tol) {
   std::vector<Vec3> candidates;
   const size_t n = planes_.size();
   for (size_t i = 0; i < n; ++i)
@@ -73,7 +73,8 @@ void ConvexPolyhedron::rebuild_vertices() {
         Vec3 v;
         if (intersect_three(planes_[i], planes_[j], planes_[k], v)) candidates.push_back(v);
       }
-  const double tol = tolerance_for(candidates);
+  // The tolerance comes from the polyhedron being clipped (the caller), never from the
+  // candidates: two nearly parallel planes meet far away, and such a point must not inflate it.
   std::vector<Vec3> kept;
   for (const Vec3& v : candidates) {
     bool inside = true;
@@ -111,7 +112,7 @@ ConvexPolyhedron ConvexPolyhedron::clipped(const Plane& plane) const {
   if (!any_inside) return out;  // entirely outside (or flat on the plane)
   out.planes_ = planes_;
   out.planes_.push_back(plane);
-  out.rebuild_vertices();
+  out.rebuild_vertices(tol);
   if (out.empty()) out.planes_.clear();
   return out;
 }

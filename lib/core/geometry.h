@@ -62,7 +62,7 @@ class ConvexPolyhedron {
  private:
   std::vector<Vec3> vertices_;
   std::vector<Plane> planes_;
-  void rebuild_vertices();
+  void rebuild_vertices(double tolerance);
 };
 
 }  // namespace logpsm
