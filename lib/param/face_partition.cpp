@@ -110,7 +110,14 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
   FaceSelection selection;
   selection.light = light;
   selection.exit_faces = in_front;
-  const double min_volume = 1e-9 * std::max(plan.frustum_volume, 1e-300);
+  // A partition is kept unless it is degenerate in its own scale (volume below 1e-9 of its
+  // bounding box's): the near face's partition is tiny next to the frustum at f/n = 1000 (about
+  // 1e-9 of its volume) but holds every visible point next to the near plane.
+  auto degenerate = [](const ConvexPolyhedron& b) {
+    if (b.empty()) return true;
+    const double d = b.bounds().diagonal();
+    return !(b.volume() > 1e-9 * d * d * d);
+  };
 
   auto add_partition = [&](Partition part, const std::string& label) {
     part.label = label;
@@ -129,7 +136,9 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
     // Which side of the face the light is on: > 0 means its rays leave the frustum here.
     const double side = directional ? glm::dot(n, D) : glm::dot(n, face_centre - light.position);
     const double scale = directional ? 1.0 : glm::length(face_centre - light.position);
-    if (in_front ? !(side > 1e-9 * scale) : !(side < -1e-9 * scale)) continue;
+    // A face within 1e-6 radians of edge-on to the light is left out: its partition would be a
+    // sliver made of rounding error (at gamma = theta exactly a side face is edge-on).
+    if (in_front ? !(side > 1e-6 * scale) : !(side < -1e-6 * scale)) continue;
 
     // hull(light, face) intersected with the body: clip by the planes through the light and
     // each of the face's edges, keeping the side the face lies on.
@@ -152,25 +161,20 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
       part_body = part_body.clipped(
           Plane::through(light.position + 0.01 * dist * z_away, -z_away));
     }
-    if (part_body.empty() || part_body.volume() < min_volume) continue;
+    if (degenerate(part_body)) continue;
 
     FaceSelection::Face sel;
     sel.plane = face_plane;
     sel.name = ff.name;
 
     if (ff.end) {
-      // End faces: uniform (Sec. 6.1.3).
-      Partition part;
-      if (directional) {
-        const LightFrame frame = LightFrame::directional(D, view);
-        part = fit_single_map(part_body, Parameterization::uniform, 0.0, -1.0,
-                              LightProjection::orthographic(frame, light), 0.0, view);
-      } else {
-        Vec3 ex = view.right(), ey = glm::normalize(glm::cross(ex, view.forward));
-        if (glm::dot(glm::cross(ex, ey), z_away) < 0) ex = -ex;
-        part = fit_single_map(part_body, Parameterization::uniform, 0.0, -1.0,
-                              LightProjection::onto_plane(face_centre, ex, ey, light), 0.0, view);
-      }
+      // End faces: uniform (Sec. 6.1.3), affixed to the face (the camera's right and up span
+      // it), so the map's rectangle is the face's own and does not turn with the light.
+      Vec3 ex = view.right(), ey = glm::normalize(glm::cross(ex, view.forward));
+      if (glm::dot(glm::cross(ex, ey), z_away) < 0) ex = -ex;
+      Partition part = fit_single_map(part_body, Parameterization::uniform, 0.0, -1.0,
+                                      LightProjection::onto_plane(face_centre, ex, ey, light), 0.0,
+                                      view);
       sel.partition_negative = sel.partition_positive = add_partition(std::move(part), ff.name);
       selection.faces.push_back(sel);
       continue;
@@ -243,7 +247,7 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
                            glm::dot(p1, m) <= 0 ? p2 / l2 : p1 / l1};
     int ids[2] = {-1, -1};
     for (int h = 0; h < 2; ++h) {
-      if (halves[h].empty() || halves[h].volume() < min_volume) continue;
+      if (degenerate(halves[h])) continue;
       const Vec3 own = glm::normalize(bis + edges[h]);
       const Vec3 axis = (1 - lambda) * bis + lambda * own;
       ids[h] = add_partition(fit_with_axis(halves[h], axis),

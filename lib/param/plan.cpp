@@ -322,6 +322,13 @@ const std::vector<AlgorithmSpec>& algorithm_table() {
       {"fp+logp", LP, S::none, 1, 0},
       {"fpc+logp", LP, S::none, 1, 1},
       {"fpcs+logp", LP, S::none, 1, 2},
+      // The error-bound parameterization F_b (Sec. 4), rendered as face partitioning with the
+      // log+perspective map (a = 0, b = infinity) on every side face and the uniform map on the
+      // end faces. For a directional light that is F_b itself: on the plane of a face cos(phi_l)
+      // is constant, so delta_b is linear in y on a side face (Eqs. 57, 58) and constant on an
+      // end face (Eq. 54), which is exactly the spacing of those maps (Eqs. 95, 101: R = rho_b).
+      // For a point light cos(phi_l) varies over the face and this is an approximation.
+      {"bound", LP, S::none, 1, 0},
   };
   return table;
 }

@@ -135,7 +135,9 @@ std::vector<std::string> implemented_algorithms();
 bool is_algorithm_name(const std::string& name);
 // Builds the plan for an algorithm name: "standard", "po", "p", "logp", z-partitioning "zpK",
 // "zpK+p", "zpK+logp" (K >= 1; Eqs. 77-78), or face partitioning "fp+p", "fpc+p", "fpcs+p",
-// "fp+logp", "fpc+logp", "fpcs+logp" (Sec. 6.1.3, 6.5; fp+p and fp+logp also take point lights).
+// "fp+logp", "fpc+logp", "fpcs+logp" (Sec. 6.1.3, 6.5; fp+p and fp+logp also take point lights),
+// or "bound", the error-bound parameterization of Sec. 4 (exact for directional lights, an
+// approximation for point lights; see plan.cpp).
 // Throws InputError for unknown names (listing the valid ones), lights an algorithm cannot
 // cover, or a view that sees none of the scene.
 ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs);

@@ -88,7 +88,12 @@ TEST(Table4, FacePartitionedLogPHasTheLowestMaxAndMean) {
   for (const Table4Row& r : t.rows) {
     if (r.status != Table4Row::Status::ok || r.algorithm == "fp+logp") continue;
     if (r.algorithm == kBoundName) {
-      EXPECT_LE(r.mean_s, fp.mean_s);
+      // For a directional light FP+LogP is F_b (delta_b linear in y on side faces, constant on
+      // end faces: docs/parameterizations.md), so the numerically integrated bound and the
+      // plan builder's FP+LogP, two independent computations, agree to rounding.
+      EXPECT_NEAR(r.mean_s, fp.mean_s, 1e-6 * fp.mean_s);
+      EXPECT_NEAR(r.max_s, fp.max_s, 1e-6 * fp.max_s);
+      EXPECT_NEAR(r.min_s, fp.min_s, 1e-6 * fp.min_s);
       continue;
     }
     EXPECT_GE(r.max_s, fp.max_s) << r.algorithm;
