@@ -425,34 +425,51 @@ void allocate_resolution(ShadowPlan& plan, uint64_t texels_total, double alpha) 
 
 void pack_atlas(ShadowPlan& plan) {
   auto round8 = [](uint64_t v) { return int((v + 7) / 8 * 8); };
-  uint64_t total = 0;
+  uint64_t total = 0, sum_widths = 0;
   int widest = 0;
   for (const Partition& p : plan.partitions) {
     total += uint64_t(p.res_s) * uint64_t(p.res_t);
     widest = std::max(widest, p.res_s);
+    sum_widths += uint64_t(round8(uint64_t(p.res_s)));
   }
-  const int width = round8(std::max<uint64_t>(uint64_t(widest),
-                                              uint64_t(std::ceil(std::sqrt(double(total))))));
   std::vector<size_t> order(plan.partitions.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
     return plan.partitions[a].res_t > plan.partitions[b].res_t;
   });
-  int x = 0, y = 0, shelf = 0;
-  for (size_t i : order) {
-    Partition& p = plan.partitions[i];
-    if (x > 0 && x + p.res_s > width) {
-      y += shelf;
-      x = 0;
-      shelf = 0;
+  // Shelf packing at a given atlas width; returns the height and, if `place`, sets offsets.
+  auto pack = [&](int width, bool place) {
+    int x = 0, y = 0, shelf = 0;
+    for (size_t i : order) {
+      Partition& p = plan.partitions[i];
+      if (x > 0 && x + p.res_s > width) {
+        y += shelf;
+        x = 0;
+        shelf = 0;
+      }
+      if (place) {
+        p.atlas_x = x;
+        p.atlas_y = y;
+      }
+      x += round8(uint64_t(p.res_s));
+      shelf = std::max(shelf, round8(uint64_t(p.res_t)));
     }
-    p.atlas_x = x;
-    p.atlas_y = y;
-    x += round8(uint64_t(p.res_s));
-    shelf = std::max(shelf, round8(uint64_t(p.res_t)));
+    return round8(uint64_t(y + shelf));
+  };
+  // Candidate widths: the widest map (one column of shelves), the square root of the total,
+  // and all maps side by side; keep the smallest atlas.
+  int best_width = round8(uint64_t(widest));
+  uint64_t best_area = ~0ull;
+  for (uint64_t w : {uint64_t(widest), uint64_t(std::ceil(std::sqrt(double(total)))), sum_widths}) {
+    const int width = round8(std::max<uint64_t>(w, uint64_t(widest)));
+    const uint64_t area = uint64_t(width) * uint64_t(pack(width, false));
+    if (area < best_area) {
+      best_area = area;
+      best_width = width;
+    }
   }
-  plan.atlas_width = width;
-  plan.atlas_height = round8(uint64_t(y + shelf));
+  plan.atlas_width = best_width;
+  plan.atlas_height = pack(best_width, true);
 }
 
 ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {

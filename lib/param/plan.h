@@ -145,8 +145,8 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs);
 // Eq. 81: splits the budget over partitions by S_i and within each between s and t by R_s, R_t;
 // then packs the maps into the atlas (pack_atlas).
 void allocate_resolution(ShadowPlan& plan, uint64_t texels_total, double alpha);
-// Shelf packing, tallest first, into an atlas as wide as the widest map or the square root of
-// the total (whichever is larger), both sides rounded up to multiples of 8 texels (one tile).
+// Shelf packing, tallest first, sides rounded up to multiples of 8 texels; of the atlas widths
+// "widest map", "square root of the total" and "all side by side" the smallest atlas is kept.
 void pack_atlas(ShadowPlan& plan);
 
 }  // namespace logpsm
