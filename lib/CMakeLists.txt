@@ -16,7 +16,7 @@ endfunction()
 logpsm_module(core)
 logpsm_module(scene PUBLIC logpsm_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 logpsm_module(param PUBLIC logpsm_scene)
-logpsm_module(analysis PUBLIC logpsm_param)
+logpsm_module(analysis PUBLIC logpsm_param PRIVATE TBB::tbb)
 logpsm_module(truth PUBLIC logpsm_scene PRIVATE embree TBB::tbb)
 logpsm_module(io PUBLIC logpsm_core logpsm_hw
               PRIVATE OpenEXR::OpenEXR PkgConfig::STB nlohmann_json::nlohmann_json)

@@ -9,6 +9,9 @@
 #include <limits>
 #include <numbers>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace logpsm::analysis {
 
 namespace {
@@ -123,24 +126,36 @@ Table4 compute_table4(double fn, double fov_deg, int samples, bool cos_theta,
     double sum = 0, sum_maps = 0, wsum = 0;
     row.min_s = std::numeric_limits<double>::infinity();
     row.max_s = -row.min_s;
-    Direction current;
-    try {
-      for (const Direction& d : dirs) {
-        current = d;
-        const Sample s = evaluate(name, fr, d.gamma, d.azimuth, cos_theta);
-        if (!std::isfinite(s.S)) {
-          ++row.nonfinite;
-          continue;
+    // Directions are evaluated in parallel, then reduced in grid order, so the table does not
+    // depend on the thread count.
+    std::vector<Sample> samples_out(dirs.size());
+    std::vector<std::string> errors(dirs.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, dirs.size(), 64), [&](const auto& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        try {
+          samples_out[i] = evaluate(name, fr, dirs[i].gamma, dirs[i].azimuth, cos_theta);
+        } catch (const InputError& e) {
+          errors[i] = e.what();
         }
-        if (s.S < row.min_s) row.min_s = s.S, row.argmin = d;
-        if (s.S > row.max_s) row.max_s = s.S, row.argmax = d;
-        sum += d.weight * s.S;
-        sum_maps += d.weight * s.maps;
-        wsum += d.weight;
       }
-    } catch (const InputError& e) {
-      row.status = Table4Row::Status::failed;
-      row.message = std::string(e.what()) + " (at " + direction_text(current) + ")";
+    });
+    for (size_t i = 0; i < dirs.size(); ++i) {
+      const Direction& d = dirs[i];
+      if (!errors[i].empty()) {
+        row.status = Table4Row::Status::failed;
+        row.message = errors[i] + " (at " + direction_text(d) + ")";
+        break;
+      }
+      const Sample& smp = samples_out[i];
+      if (!std::isfinite(smp.S)) {
+        ++row.nonfinite;
+        continue;
+      }
+      if (smp.S < row.min_s) row.min_s = smp.S, row.argmin = d;
+      if (smp.S > row.max_s) row.max_s = smp.S, row.argmax = d;
+      sum += d.weight * smp.S;
+      sum_maps += d.weight * smp.maps;
+      wsum += d.weight;
     }
     if (row.status == Table4Row::Status::ok && wsum > 0) {
       row.mean_s = sum / wsum;
