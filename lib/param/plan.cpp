@@ -472,6 +472,21 @@ void pack_atlas(ShadowPlan& plan) {
   plan.atlas_height = pack(best_width, true);
 }
 
+namespace {
+
+// S of the plan (each partition needs S_i times the image's pixels in texels, so they add up),
+// then the texel budget (Eq. 81) and the atlas.
+ShadowPlan finish_plan(ShadowPlan plan, const PlanInputs& in) {
+  if (plan.partitions.empty())
+    throw InputError("the view frustum contains none of the scene: nothing to shadow");
+  plan.storage_factor = 0;
+  for (const Partition& p : plan.partitions) plan.storage_factor += p.S;
+  allocate_resolution(plan, in.texels_total, in.alpha);
+  return plan;
+}
+
+}  // namespace
+
 ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
   const auto& table = algorithm_table();
   const auto found = std::find_if(table.begin(), table.end(),
@@ -518,12 +533,7 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
 
   if (spec->face_variant >= 0) {
     build_face_partitions(plan, in, body, spec->face_variant, spec->kind);
-    if (plan.partitions.empty())
-      throw InputError("the view frustum contains none of the scene: nothing to shadow");
-    plan.storage_factor = 0;
-    for (const Partition& p : plan.partitions) plan.storage_factor += p.S;
-    allocate_resolution(plan, in.texels_total, in.alpha);
-    return plan;
+    return finish_plan(std::move(plan), in);
   }
 
   const LightFrame frame = LightFrame::directional(in.light.direction, in.view);
@@ -560,12 +570,7 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
     critical_resolution_factors(part, in.view, plan.theta, in.include_cos_theta);
     plan.partitions.push_back(std::move(part));
   }
-  if (plan.partitions.empty())
-    throw InputError("the view frustum contains none of the scene: nothing to shadow");
-  plan.storage_factor = 0;
-  for (const Partition& p : plan.partitions) plan.storage_factor += p.S;
-  allocate_resolution(plan, in.texels_total, in.alpha);
-  return plan;
+  return finish_plan(std::move(plan), in);
 }
 
 }  // namespace logpsm

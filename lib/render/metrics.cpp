@@ -22,6 +22,30 @@ struct Mat2 {
   double det() const { return a * d - b * c; }
 };
 
+// The linear map from coordinates (u, v) on a surface plane with basis t1, t2 to two map
+// coordinates whose world gradients are g1, g2: [g1.t1 g1.t2; g2.t1 g2.t2], with its inverse.
+// Singular (ok = false) when the plane is edge-on to the map (relative determinant below 1e-12).
+struct PlaneMap {
+  Mat2 m{0, 0, 0, 0}, inv{0, 0, 0, 0};
+  bool ok = false;
+
+  PlaneMap(const Vec3& g1, const Vec3& g2, const Vec3& t1, const Vec3& t2) {
+    m = {glm::dot(g1, t1), glm::dot(g1, t2), glm::dot(g2, t1), glm::dot(g2, t2)};
+    const double det = m.det();
+    const double scale = std::abs(m.a) + std::abs(m.b) + std::abs(m.c) + std::abs(m.d);
+    ok = std::isfinite(det) && std::abs(det) > 1e-12 * scale * scale && std::abs(det) > 1e-300;
+    if (ok) inv = {m.d / det, -m.b / det, -m.c / det, m.a / det};
+  }
+  // The plane step (du, dv) that moves the two map coordinates by (d1, d2).
+  glm::dvec2 solve(double d1, double d2) const {
+    return {inv.a * d1 + inv.b * d2, inv.c * d1 + inv.d * d2};
+  }
+  // A scalar with plane gradient (z1, z2), differentiated by the two map coordinates instead.
+  glm::dvec2 pull_back(double z1, double z2) const {
+    return {z1 * inv.a + z2 * inv.c, z1 * inv.b + z2 * inv.d};
+  }
+};
+
 // Columns ds, dt of M_a = d(i,j)/d(s,t) diag(1/r_s, 1/r_t) on the plane spanned by t1, t2.
 struct TexelSteps {
   glm::dvec2 ds, dt;
@@ -31,13 +55,11 @@ struct TexelSteps {
 TexelSteps texel_steps(const MapJacobian& mj, const ImageJacobian& ij, const Vec3& t1,
                        const Vec3& t2, int res_s, int res_t) {
   // A = d(s,t)/d(plane coords), B = d(i,j)/d(plane coords); d(i,j)/d(s,t) = B A^-1.
-  const Mat2 A{glm::dot(mj.ds, t1), glm::dot(mj.ds, t2), glm::dot(mj.dt, t1), glm::dot(mj.dt, t2)};
-  const Mat2 B{glm::dot(ij.di, t1), glm::dot(ij.di, t2), glm::dot(ij.dj, t1), glm::dot(ij.dj, t2)};
-  const double det = A.det();
+  const PlaneMap A(mj.ds, mj.dt, t1, t2);
   TexelSteps out;
-  const double scale = std::abs(A.a) + std::abs(A.b) + std::abs(A.c) + std::abs(A.d);
-  if (!(std::abs(det) > 1e-300) || !(std::abs(det) > 1e-14 * scale * scale)) return out;
-  const Mat2 inv{A.d / det, -A.b / det, -A.c / det, A.a / det};
+  if (!A.ok) return out;
+  const Mat2 B{glm::dot(ij.di, t1), glm::dot(ij.di, t2), glm::dot(ij.dj, t1), glm::dot(ij.dj, t2)};
+  const Mat2& inv = A.inv;
   const Mat2 M{B.a * inv.a + B.b * inv.c, B.a * inv.b + B.b * inv.d, B.c * inv.a + B.d * inv.c,
                B.c * inv.b + B.d * inv.d};
   out.ds = glm::dvec2(M.a, M.c) / double(res_s);
@@ -68,14 +90,11 @@ ReceiverPlane receiver_plane(const Partition& part, const Vec3& world, const Vec
   const MapJacobian j = part.jacobian(world);
   Vec3 t1, t2;
   tangent_basis(normal, t1, t2);
-  const double a = glm::dot(j.ds, t1), b = glm::dot(j.ds, t2), c = glm::dot(j.dp, t1),
-               d = glm::dot(j.dp, t2);
-  const double det = a * d - b * c;
-  const double scale = std::abs(a) + std::abs(b) + std::abs(c) + std::abs(d);
-  if (!(std::abs(det) > 1e-12 * scale * scale) || !std::isfinite(det)) return rp;
-  const double z1 = glm::dot(j.dz, t1), z2 = glm::dot(j.dz, t2);
-  rp.dz_ds = (z1 * d - z2 * c) / det;
-  rp.dz_dp = (-z1 * b + z2 * a) / det;
+  const PlaneMap A(j.ds, j.dp, t1, t2);
+  if (!A.ok) return rp;
+  const glm::dvec2 g = A.pull_back(glm::dot(j.dz, t1), glm::dot(j.dz, t2));
+  rp.dz_ds = g.x;
+  rp.dz_dp = g.y;
   rp.valid = std::isfinite(rp.dz_ds) && std::isfinite(rp.dz_dp);
   return rp;
 }
@@ -85,13 +104,10 @@ bool plane_step_for_map_step(const Partition& part, const Vec3& world, const Vec
   const MapJacobian j = part.jacobian(world);
   Vec3 t1, t2;
   tangent_basis(normal, t1, t2);
-  const double a = glm::dot(j.ds, t1), b = glm::dot(j.ds, t2), c = glm::dot(j.dt, t1),
-               d = glm::dot(j.dt, t2);
-  const double det = a * d - b * c;
-  const double scale = std::abs(a) + std::abs(b) + std::abs(c) + std::abs(d);
-  if (!(std::abs(det) > 1e-12 * scale * scale) || !std::isfinite(det)) return false;
-  const double u = (d * delta_s - b * delta_t) / det, v = (-c * delta_s + a * delta_t) / det;
-  step = u * t1 + v * t2;
+  const PlaneMap A(j.ds, j.dt, t1, t2);
+  if (!A.ok) return false;
+  const glm::dvec2 uv = A.solve(delta_s, delta_t);
+  step = uv.x * t1 + uv.y * t2;
   return std::isfinite(step.x) && std::isfinite(step.y) && std::isfinite(step.z);
 }
 
@@ -130,14 +146,10 @@ TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& 
   out.projection = cos_l > 0 ? capped(cos_e / cos_l) : kMaxTexelMetric;
 
   // Depth slope per texel on the surface plane: grad_(s,t) z = (dz on plane) A^-1.
-  const double a = glm::dot(mj.ds, t1), b = glm::dot(mj.ds, t2), c = glm::dot(mj.dt, t1),
-               d = glm::dot(mj.dt, t2);
-  const double det = a * d - b * c;
-  const double z1 = glm::dot(mj.dz, t1), z2 = glm::dot(mj.dz, t2);
-  if (std::abs(det) > 1e-300) {
-    const double dz_ds = (z1 * d - z2 * c) / det;
-    const double dz_dt = (-z1 * b + z2 * a) / det;
-    out.depth_slope = capped(std::abs(dz_ds) / part.res_s + std::abs(dz_dt) / part.res_t);
+  const PlaneMap A(mj.ds, mj.dt, t1, t2);
+  if (A.ok) {
+    const glm::dvec2 g = A.pull_back(glm::dot(mj.dz, t1), glm::dot(mj.dz, t2));
+    out.depth_slope = capped(std::abs(g.x) / part.res_s + std::abs(g.y) / part.res_t);
   } else {
     out.depth_slope = kMaxTexelMetric;
   }
