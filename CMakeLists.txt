@@ -7,6 +7,7 @@ option(LOGPSM_NATIVE "Compile for the build machine's SIMD extensions (-march=na
 option(LOGPSM_BENCHMARKS "Build the Google Benchmark suite (apps/bench)" ON)
 option(LOGPSM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(LOGPSM_TESTS "Build the GoogleTest suite" ON)
+option(LOGPSM_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -49,6 +50,9 @@ target_compile_definitions(logpsm_options INTERFACE GLM_FORCE_RADIANS GLM_ENABLE
 add_subdirectory(hwmodel)
 add_subdirectory(lib)
 add_subdirectory(apps)
+if(LOGPSM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(LOGPSM_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -47,5 +47,69 @@ check bad_camera_away 2 no -- "$bin" render --scene plane-poles "${small[@]}" --
 if grep -q '"near"' "$work/good_gltf_camera/report.json"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAILED: camera report"; fi
 # No temporary files are left next to the outputs.
 if find "$work" -name '.*.tmp-*' | grep -q .; then failed=$((failed + 1)); echo "FAILED: temp files left"; else passed=$((passed + 1)); fi
+
+# --- Robustness cases (docs/robustness.md) ---
+pass() { passed=$((passed + 1)); }
+fail() { failed=$((failed + 1)); echo "FAILED: $1"; }
+# The hard cases in CLI form: a finished render, and no non-finite number in the report.
+check hard_fn_gamma0 0 yes -- "$bin" render --scene plane-poles "${small[@]}" --fn 100000 --gamma 0 --algo standard,logp,zp5+logp,fpcs+logp
+check hard_gamma180 0 yes -- "$bin" render --scene plane-poles "${small[@]}" --fn 10 --gamma 180 --algo p,fp+logp,bound
+for name in hard_fn_gamma0 hard_gamma180; do
+  # Non-finite numbers (NaN, Infinity) or the report's stand-in for them (+-1e300).
+  if python3 -c '
+import json, math, sys
+def walk(v):
+    if isinstance(v, dict): return any(walk(x) for x in v.values())
+    if isinstance(v, list): return any(walk(x) for x in v)
+    return isinstance(v, float) and (not math.isfinite(v) or abs(v) >= 1e300)
+sys.exit(1 if walk(json.load(open(sys.argv[1]))) else 0)' "$work/$name/report.json"; then pass; else fail "$name: non-finite report"; fi
+done
+# An empty glTF scene is refused with a clear message.
+mkdir -p "$work/scenes"
+echo '{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": []}]}' >"$work/scenes/empty.gltf"
+check bad_empty_scene 2 no -- "$bin" render --scene "$work/scenes/empty.gltf" "${small[@]}"
+if grep -q "no triangles" "$work/bad_empty_scene.stderr"; then pass; else fail "empty scene message"; fi
+# Runs beyond the memory limit are refused up front, saying how much they need.
+check bad_memory_image 2 no -- "$bin" render --scene plane-poles --image 16384x16384 --algo standard
+check bad_memory_texels 2 no -- "$bin" render --scene plane-poles --image 8192x8192 --texels 16384x16384 --algo standard,p,logp
+check bad_texels_cap 2 no -- "$bin" render --scene plane-poles --image 96x64 --texels 65536x65536
+for name in bad_memory_image bad_memory_texels; do
+  if grep -qE "needs about [0-9.]+ GB" "$work/$name.stderr"; then pass; else fail "$name: no size in message"; fi
+done
+# Nothing half-written: a render killed (SIGKILL) while it writes leaves, under final names,
+# only complete files (each identical to the same file of an uninterrupted run; report.json
+# parses); stray temporary files are all it may leave, and a rerun into the same folder
+# succeeds. Uninterrupted reference run first.
+big=(--scene plane-poles --image 640x480 --texels 512x512 --algo standard,p,logp,zp4+logp --threads 1)
+ref="$work/killed_reference"
+if "$bin" render "${big[@]}" --quiet --out "$ref" >/dev/null 2>&1; then pass; else fail "reference run"; fi
+killed="$(mktemp -d)"
+attempt=0
+for delay in 0.01 0.1 0.3 0.5 0.8 1.2; do
+  attempt=$((attempt + 1))
+  out="$killed/out$attempt"
+  "$bin" render "${big[@]}" --quiet --out "$out" >/dev/null 2>&1 &
+  pid=$!
+  # Kill once writing has started (the output folder exists), a little later each time.
+  while kill -0 "$pid" 2>/dev/null && [ ! -e "$out" ]; do sleep 0.002; done
+  sleep "$delay"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  [ -e "$out" ] || continue
+  bad=0
+  while IFS= read -r f; do
+    rel="${f#"$out"/}"
+    case "$(basename "$rel")" in .*.tmp-*) continue ;; esac
+    if [ "$rel" = report.json ]; then
+      python3 -c 'import json,sys; json.load(open(sys.argv[1]))' "$f" 2>/dev/null || bad=1
+    elif ! cmp -s "$f" "$ref/$rel"; then
+      bad=1
+    fi
+    [ $bad = 0 ] || { echo "  half-written: $rel (attempt $attempt)"; break; }
+  done < <(find "$out" -type f)
+  if [ $bad = 0 ]; then pass; else fail "killed render left a partial file"; fi
+done
+if "$bin" render "${big[@]}" --quiet --out "$killed/out1" >/dev/null 2>&1 && cmp -s "$killed/out1/standard/frame.exr" "$ref/standard/frame.exr"; then pass; else fail "rerun after kill"; fi
+rm -rf "$killed"
 echo "cli: $passed passed, $failed failed"
 [ "$failed" = 0 ]
