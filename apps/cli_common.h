@@ -43,6 +43,9 @@ hw::ExpMode parse_exp_mode(const std::string& s);
 CommandHandle add_render_command(CLI::App& cli);   // render_cli.cpp
 CommandHandle add_analyze_command(CLI::App& cli);  // analyze_cli.cpp
 CommandHandle add_hw_command(CLI::App& cli);       // hw_cli.cpp
+CommandHandle add_sweep_command(CLI::App& cli);    // sweep_cli.cpp
+CommandHandle add_report_command(CLI::App& cli);   // sweep_cli.cpp
+CommandHandle add_bench_command(CLI::App& cli);    // bench_cli.cpp
 
 // For subcommands not built yet: prints that it is planned and returns exit status 2.
 int not_implemented(const char* what, int issue);

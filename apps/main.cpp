@@ -20,22 +20,9 @@ int main(int argc, char** argv) {
   commands.push_back(app::add_render_command(cli));
   commands.push_back(app::add_analyze_command(cli));
   commands.push_back(app::add_hw_command(cli));
-  struct Planned {
-    const char* name;
-    const char* help;
-    int issue;
-  };
-  const Planned planned[] = {
-      {"sweep", "speed-against-error sweeps (planned, issue 5)", 5},
-      {"bench", "benchmarks (planned, issue 5; logpsm_bench runs them today)", 5},
-  };
-  for (const Planned& p : planned) {
-    CLI::App* sub = cli.add_subcommand(p.name, p.help);
-    sub->allow_extras();
-    const int issue = p.issue;
-    const char* name = p.name;
-    commands.push_back({sub, [name, issue]() { return app::not_implemented(name, issue); }});
-  }
+  commands.push_back(app::add_sweep_command(cli));
+  commands.push_back(app::add_report_command(cli));
+  commands.push_back(app::add_bench_command(cli));
 
   try {
     cli.parse(argc, argv);

@@ -22,7 +22,8 @@ logpsm_module(io PUBLIC logpsm_core logpsm_hw
               PRIVATE OpenEXR::OpenEXR PkgConfig::STB nlohmann_json::nlohmann_json)
 logpsm_module(render PUBLIC logpsm_param logpsm_truth logpsm_io logpsm_hw
               PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
+logpsm_module(sweep PUBLIC logpsm_render logpsm_analysis PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
 
 add_library(logpsm INTERFACE)
 target_link_libraries(logpsm INTERFACE logpsm_core logpsm_scene logpsm_param logpsm_analysis
-                                       logpsm_truth logpsm_io logpsm_render)
+                                       logpsm_truth logpsm_io logpsm_render logpsm_sweep)

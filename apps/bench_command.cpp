@@ -1,0 +1,549 @@
+// `logpsm bench` (bench_command.h). Each workload times only the work it names: map clears,
+// triangle generation and transforms happen outside the timed region.
+#include "bench_command.h"
+
+#include "cli_common.h"
+#include "core/error.h"
+#include "hwmodel/exp_unit.h"
+#include "hwmodel/raster.h"
+#include "param/plan.h"
+#include "render/frame.h"
+#include "scene/view_spec.h"
+#include "truth/ray_caster.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <random>
+#include <thread>
+
+namespace logpsm::app {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kEngineModel =
+    "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+
+struct Loop {
+  int min_reps = 5;
+  double min_time = 0.5;
+  int max_reps = 1000;
+};
+
+struct Timing {
+  double median = 0, min = 0;
+  int reps = 0;
+};
+
+// Runs prepare() untimed and work() timed until both min_reps repetitions and min_time seconds
+// of timed work are reached; the median is robust to the other agents sharing the machine.
+template <class Prepare, class Work>
+Timing time_loop(const Loop& loop, Prepare&& prepare, Work&& work) {
+  std::vector<double> t;
+  double total = 0;
+  while ((int(t.size()) < loop.min_reps || total < loop.min_time) && int(t.size()) < loop.max_reps) {
+    prepare();
+    const auto start = Clock::now();
+    work();
+    const double s = std::chrono::duration<double>(Clock::now() - start).count();
+    t.push_back(s);
+    total += s;
+  }
+  std::vector<double> sorted = t;
+  std::sort(sorted.begin(), sorted.end());
+  const size_t n = sorted.size();
+  return {n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]), sorted.front(),
+          int(n)};
+}
+
+uint64_t counter(const hw::CounterGroup& g, const char* path) {
+  const hw::Counter* c = g.find(path);
+  return c ? c->value : 0;
+}
+
+hw::Warp log_warp_k999() {  // f/n = 1000 (Eq. 75 with k = 999), as in apps/bench/raster_bench.cpp
+  const double k = 999.0;
+  return hw::Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
+}
+
+// ---- fill rate (Intel MaskedOcclusionCulling's FillrateTest, adapted to a depth map) ----
+
+// Right-isosceles triangles with legs `leg` texels, random rotation and position (wholly inside
+// the map), each nearer than the one before (back to front, so every texel passes and writes).
+std::vector<hw::ClipTriangle> fill_triangles(int map, double leg, int count, const hw::Warp& warp) {
+  std::mt19937_64 rng(uint64_t(leg * 1000) + 17);
+  const auto u = [&] { return double(rng() >> 11) * 0x1.0p-53; };
+  std::vector<hw::ClipTriangle> tris(static_cast<size_t>(count));
+  const double reach = leg * std::numbers::sqrt2;
+  for (int i = 0; i < count; ++i) {
+    const double angle = 2 * std::numbers::pi * u();
+    const double cx = reach + u() * (map - 2 * reach), cy = reach + u() * (map - 2 * reach);
+    const double ax = std::cos(angle) * leg, ay = std::sin(angle) * leg;
+    const double xs[3] = {cx, cx + ax, cx - ay}, ys[3] = {cy, cy + ay, cy + ax};
+    const double z = 1.0 - 0.9 * (double(i) + 0.5) / double(count);
+    for (int k = 0; k < 3; ++k) {
+      const double t = ys[k] / map;
+      tris[size_t(i)].v[k] = {xs[k] / map, warp.logarithmic ? hw::exact_inverse_warp(warp, t) : t,
+                              z, 1.0};
+    }
+  }
+  return tris;
+}
+
+Json fill_rate(const BenchOptions& o, const Loop& loop) {
+  const std::vector<int> legs = o.legs.empty() ? std::vector<int>{10, 25, 50, 100, 250, 500} : o.legs;
+  const std::vector<int> threads = o.threads.empty() ? std::vector<int>{1, 2} : o.threads;
+  std::vector<bool> modes;
+  if (o.mode.empty() || o.mode == "linear") modes.push_back(false);
+  if (o.mode.empty() || o.mode == "log") modes.push_back(true);
+  if (modes.empty()) throw InputError("--mode: '" + o.mode + "' is not linear or log");
+  constexpr int kMap = 2048;
+  const double texel_target = o.quick ? 2e6 : 16e6;  // texels drawn per repetition
+  Json rows = Json::array();
+  for (const int leg : legs) {
+    if (leg < 1 || leg > 1400) throw InputError("--leg: " + std::to_string(leg) + " is not in 1..1400");
+    const double per_tri = 0.5 * leg * leg;
+    const int count = int(std::clamp(texel_target / per_tri, 64.0, 200000.0));
+    for (const bool log : modes) {
+      const hw::MapTarget target{kMap, kMap, log ? log_warp_k999() : hw::Warp{}};
+      const std::vector<hw::ClipTriangle> tris = fill_triangles(kMap, leg, count, target.warp);
+      for (const int th : threads) {
+        hw::RasterConfig config;
+        config.threads = th;
+        hw::ShadowMapRasterizer raster(config, target);
+        const Timing t = time_loop(loop, [&] { raster.clear(); }, [&] { raster.draw(tris); });
+        const double covered = double(counter(raster.counters(), "traversal.texels_covered"));
+        rows.push_back({{"leg", leg}, {"mode", log ? "log" : "linear"}, {"threads", th},
+                        {"triangles", count}, {"median_s", t.median}, {"reps", t.reps},
+                        {"mtris_per_s", count / t.median / 1e6},
+                        {"gtexels_per_s", count * per_tri / t.median / 1e9},
+                        {"covered_texels_per_triangle", covered / count}});
+      }
+    }
+  }
+  return rows;
+}
+
+// ---- scene maps ----
+
+struct LoadedScene {
+  ResolvedScene rs;
+  std::string label;
+};
+
+LoadedScene load(const std::string& name) {
+  SceneFlags flags;
+  flags.scene = name;
+  LoadedScene s{resolve_scene(to_scene_options(flags)), name};
+  s.label = s.rs.label;
+  return s;
+}
+
+// A uniform orthographic depth map of the scene's bounding box seen along `dir`: the set-up any
+// GPU would use, so the time compares with other renderers. Light frame: z along dir, x and y
+// any orthonormal pair; s, p, z the box's extent in that frame mapped to [0,1].
+std::vector<hw::ClipTriangle> orthographic_triangles(const Scene& scene, Vec3 dir) {
+  dir = glm::normalize(dir);
+  const Vec3 helper = std::fabs(dir.y) < 0.9 ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
+  const Vec3 x = glm::normalize(glm::cross(helper, dir)), y = glm::cross(dir, x);
+  Vec3 lo(INFINITY), hi(-INFINITY);
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 corner((c & 1) ? scene.bounds.hi.x : scene.bounds.lo.x,
+                      (c & 2) ? scene.bounds.hi.y : scene.bounds.lo.y,
+                      (c & 4) ? scene.bounds.hi.z : scene.bounds.lo.z);
+    const Vec3 l(glm::dot(corner, x), glm::dot(corner, y), glm::dot(corner, dir));
+    lo = glm::min(lo, l);
+    hi = glm::max(hi, l);
+  }
+  const Vec3 span = glm::max(hi - lo, Vec3(1e-30));
+  std::vector<hw::ClipTriangle> tris;
+  tris.reserve(scene.triangles.size());
+  for (const glm::uvec3& t : scene.triangles) {
+    hw::ClipTriangle ct;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 p(scene.positions[t[k]]);
+      ct.v[k] = {(glm::dot(p, x) - lo.x) / span.x, (glm::dot(p, y) - lo.y) / span.y,
+                 (glm::dot(p, dir) - lo.z) / span.z, 1.0};
+    }
+    tris.push_back(ct);
+  }
+  return tris;
+}
+
+std::vector<std::string> bench_scenes(const BenchOptions& o) {
+  if (!o.scene.empty()) return {o.scene};
+  std::vector<std::string> s{"town"};
+  if (std::filesystem::exists(kEngineModel)) s.push_back(kEngineModel);
+  return s;
+}
+
+Json scene_map(const BenchOptions& o, const Loop& loop) {
+  const std::vector<int> res = o.res.empty() ? std::vector<int>{2048, 4096} : o.res;
+  const std::vector<int> threads = o.threads.empty() ? std::vector<int>{1, 2} : o.threads;
+  Json rows = Json::array();
+  for (const std::string& name : bench_scenes(o)) {
+    const LoadedScene s = load(name);
+    const Vec3 dir = o.light_dir.empty() ? s.rs.light.direction : parse_vec3(o.light_dir, "--light-dir");
+    if (glm::length(dir) == 0) throw InputError("--light-dir must not be the zero vector");
+    const std::vector<hw::ClipTriangle> tris = orthographic_triangles(s.rs.scene, dir);
+    for (const int r : res) {
+      if (r < 16 || r > 16384) throw InputError("--res: " + std::to_string(r) + " is not in 16..16384");
+      for (const int th : threads) {
+        hw::RasterConfig config;
+        config.threads = th;
+        hw::ShadowMapRasterizer raster(config, hw::MapTarget{r, r, {}});
+        const Timing t = time_loop(loop, [&] { raster.clear(); }, [&] { raster.draw(tris); });
+        rows.push_back({{"scene", s.label}, {"res", r}, {"threads", th},
+                        {"triangles", tris.size()}, {"median_s", t.median}, {"reps", t.reps},
+                        {"mtris_per_s", double(tris.size()) / t.median / 1e6},
+                        {"texels_covered", counter(raster.counters(), "traversal.texels_covered")},
+                        {"light_dir", {dir.x, dir.y, dir.z}}});
+      }
+    }
+  }
+  return rows;
+}
+
+// Log rasterization against linear at equal work: the LogP plan of the scene's default frame
+// rasterized logarithmically, and the same map on the linear rasterizer with only the vertices
+// warped (t = W(p) per vertex after clipping at w = 1e-3; straight edges, the same texels up to
+// the curvature). The ratio is the cost of curved edges and the row table.
+Json log_ratio(const BenchOptions& o, const Loop& loop) {
+  const std::vector<int> res = o.res.empty() ? std::vector<int>{2048, 4096} : o.res;
+  const std::vector<int> threads = o.threads.empty() ? std::vector<int>{1} : o.threads;
+  Json rows = Json::array();
+  for (const std::string& name : bench_scenes(o)) {
+    const LoadedScene s = load(name);
+    PlanInputs in;
+    in.view = s.rs.view;
+    in.light = s.rs.light;
+    in.scene_bounds = s.rs.scene.bounds;
+    const ShadowPlan plan = build_plan(o.algorithm, in);
+    const Partition& part = plan.partitions.front();
+    if (!part.logarithmic()) continue;  // nothing to compare
+    const std::vector<hw::ClipTriangle> tris = transform_to_light(s.rs.scene, part);
+    std::vector<hw::ClipTriangle> warped;
+    constexpr double kNear = 1e-3;
+    for (const hw::ClipTriangle& t : tris) {
+      hw::ClipVertex poly[4];
+      int n = 0;
+      for (int k = 0; k < 3; ++k) {
+        const hw::ClipVertex& a = t.v[k];
+        const hw::ClipVertex& b = t.v[(k + 1) % 3];
+        if (a.w >= kNear) poly[n++] = a;
+        if ((a.w >= kNear) != (b.w >= kNear)) {
+          const double f = (kNear - a.w) / (b.w - a.w);
+          poly[n++] = {a.sh + f * (b.sh - a.sh), a.ph + f * (b.ph - a.ph), a.zh + f * (b.zh - a.zh),
+                       kNear};
+        }
+      }
+      for (int k = 0; k < n; ++k) {
+        hw::ClipVertex& v = poly[k];
+        v = {v.sh / v.w, part.warp.t_of_p(v.ph / v.w), v.zh / v.w, 1.0};
+      }
+      for (int k = 1; k + 1 < n; ++k) warped.push_back({{poly[0], poly[k], poly[k + 1]}});
+    }
+    for (const int r : res)
+      for (const int th : threads) {
+        hw::RasterConfig config;
+        config.threads = th;
+        hw::MapTarget log_target = map_target(part);
+        log_target.width = log_target.height = r;
+        hw::MapTarget lin_target{r, r, {}};
+        hw::ShadowMapRasterizer log_raster(config, log_target), lin_raster(config, lin_target);
+        const Timing tl = time_loop(loop, [&] { log_raster.clear(); }, [&] { log_raster.draw(tris); });
+        const Timing tn = time_loop(loop, [&] { lin_raster.clear(); }, [&] { lin_raster.draw(warped); });
+        rows.push_back({{"scene", s.label}, {"algorithm", o.algorithm}, {"res", r},
+                        {"threads", th}, {"log_s", tl.median}, {"linear_s", tn.median},
+                        {"log_over_linear", tl.median / tn.median},
+                        {"log_texels_covered", counter(log_raster.counters(), "traversal.texels_covered")},
+                        {"linear_texels_covered", counter(lin_raster.counters(), "traversal.texels_covered")}});
+      }
+  }
+  return rows;
+}
+
+// ---- lookup pass and truth ----
+
+Json lookup(const BenchOptions& o, const Loop& loop) {
+  const LoadedScene s = load(o.scene.empty() ? "town" : o.scene);
+  const RayCaster caster(s.rs.scene);
+  const EyeFrame eye = trace_eye_frame(caster, s.rs.view, s.rs.light);
+  ShadowSettings settings;
+  std::vector<double> lookups, totals;
+  AlgorithmFrame last;
+  time_loop(loop, [] {}, [&] {
+    last = render_algorithm(o.algorithm, s.rs.scene, eye, settings);
+    lookups.push_back(last.seconds.lookup);
+  });
+  std::sort(lookups.begin(), lookups.end());
+  const double med = lookups[lookups.size() / 2];
+  return {{"scene", s.label}, {"algorithm", o.algorithm}, {"image", {eye.view.width, eye.view.height}},
+          {"visible_pixels", eye.visible_pixels}, {"lookup_s", med}, {"reps", lookups.size()},
+          {"pixels_per_s", double(eye.visible_pixels) / med}};
+}
+
+Json truth(const BenchOptions& o, const Loop& loop) {
+  const std::string name =
+      !o.scene.empty() ? o.scene : std::filesystem::exists(kEngineModel) ? kEngineModel : "town";
+  const LoadedScene s = load(name);
+  const std::vector<int> threads = o.threads.empty() ? std::vector<int>{1, 2} : o.threads;
+  Json rows = Json::array();
+  for (const int th : threads) {
+    const RayCaster caster(s.rs.scene, th);
+    const EyeHits hits = caster.trace_primary(s.rs.view);
+    // The same shadow rays lit_by casts (ray_caster.h), in 4x4-pixel tiles so that each packet of
+    // 16 consecutive rays is coherent, as the truth pass orders them.
+    std::vector<Vec3> origins, dirs;
+    std::vector<double> tfar;
+    for (int ty = 0; ty < hits.height; ty += 4)
+      for (int tx = 0; tx < hits.width; tx += 4)
+        for (int y = ty; y < std::min(ty + 4, hits.height); ++y)
+          for (int x = tx; x < std::min(tx + 4, hits.width); ++x) {
+            const size_t i = hits.index(x, y);
+            if (!hits.hit[i]) continue;
+            const Vec3 L = s.rs.light.to_light(hits.position[i]);
+            if (glm::dot(hits.normal[i], L) <= 0) continue;
+            origins.push_back(hits.position[i] + caster.shadow_ray_offset(hits.position[i]) * hits.normal[i]);
+            dirs.push_back(L);
+            tfar.push_back(INFINITY);
+          }
+    const Timing t_truth = time_loop(loop, [] {}, [&] { (void)caster.lit_by(hits, s.rs.light); });
+    const Timing t_raw = time_loop(loop, [] {}, [&] { (void)caster.occluded(origins, dirs, tfar); });
+    const double rays = double(origins.size());
+    rows.push_back({{"scene", s.label}, {"threads", th}, {"image", {hits.width, hits.height}},
+                    {"rays", origins.size()}, {"truth_s", t_truth.median}, {"raw_s", t_raw.median},
+                    {"truth_mrays_per_s", rays / t_truth.median / 1e6},
+                    {"raw_mrays_per_s", rays / t_raw.median / 1e6},
+                    {"truth_over_raw", t_raw.median / t_truth.median}});
+  }
+  return rows;
+}
+
+Json exp_unit(const BenchOptions& o, const Loop& loop) {
+  const int n = o.quick ? 1 << 18 : 1 << 21;
+  const hw::Warp warp = log_warp_k999();
+  Json rows = Json::array();
+  for (const hw::ExpMode mode : {hw::ExpMode::exact, hw::ExpMode::table, hw::ExpMode::table_lerp}) {
+    hw::ExpUnitConfig config;
+    config.mode = mode;
+    const std::unique_ptr<hw::ExpUnit> unit = hw::make_exp_unit(config);
+    double sink = 0;
+    const Timing t = time_loop(loop, [] {}, [&] {
+      for (int i = 0; i < n; ++i) sink += unit->inverse_warp(warp, (i + 0.5) / n);
+    });
+    const Timing rows4096 =
+        time_loop(loop, [] {}, [&] { (void)hw::build_log_row_positions(*unit, warp, 4096, 40); });
+    rows.push_back({{"mode", mode == hw::ExpMode::exact ? "exact" : mode == hw::ExpMode::table ? "table" : "table_lerp"},
+                    {"evaluations", n}, {"ns_per_evaluation", t.median / n * 1e9},
+                    {"row_table_4096_us", rows4096.median * 1e6}, {"checksum", sink}});
+  }
+  return rows;
+}
+
+// ---- targets ----
+
+const Json* find_row(const Json& rows, const std::function<bool(const Json&)>& pred) {
+  if (!rows.is_array()) return nullptr;
+  for (const Json& r : rows)
+    if (pred(r)) return &r;
+  return nullptr;
+}
+
+struct Target {
+  std::string what, target, measured;
+  std::string verdict;  // "met", "missed", "n/a"
+};
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+std::vector<Target> targets(const Json& w) {
+  std::vector<Target> t;
+  const auto fr = [&](int leg, int th, const char* mode) {
+    return find_row(w.value("fill_rate", Json()), [&](const Json& r) {
+      return r["leg"] == leg && r["threads"] == th && r["mode"] == mode;
+    });
+  };
+  const auto verdict = [](bool ok) { return std::string(ok ? "met" : "missed"); };
+  if (w.contains("log_ratio"))
+    for (const Json& r : w["log_ratio"]) {
+      const double v = r["log_over_linear"];
+      t.push_back({"log / linear raster time, " + r["scene"].get<std::string>() + " " +
+                       std::to_string(r["res"].get<int>()) + "^2, " +
+                       std::to_string(r["threads"].get<int>()) + " thread(s)",
+                   "<= 1.10", fmt("%.3f", v), verdict(v <= 1.10)});
+    }
+  for (const auto& [leg, need] : std::vector<std::pair<int, double>>{{10, 5.0}, {50, 1.5}})
+    if (const Json* r = fr(leg, 1, "linear")) {
+      const double v = (*r)["mtris_per_s"];
+      t.push_back({"fill rate, " + std::to_string(leg) + "-texel legs, 1 thread, linear",
+                   ">= " + fmt("%.1f", need) + " MTris/s", fmt("%.2f MTris/s", v), verdict(v >= need)});
+    }
+  for (const int leg : {250, 500})
+    if (const Json* r = fr(leg, 1, "linear")) {
+      const double v = (*r)["gtexels_per_s"];
+      t.push_back({"fill rate, " + std::to_string(leg) + "-texel legs, 1 thread, linear",
+                   ">= 1 Gtexel/s", fmt("%.2f Gtexels/s", v), verdict(v >= 1.0)});
+    }
+  for (const int leg : {50, 100, 250, 500})
+    if (const Json* a = fr(leg, 1, "linear"))
+      if (const Json* b = fr(leg, 2, "linear")) {
+        const double v = (*a)["median_s"].get<double>() / (*b)["median_s"].get<double>();
+        t.push_back({"2 threads / 1 thread, " + std::to_string(leg) + "-texel legs, linear",
+                     ">= 1.7x", fmt("%.2fx", v), verdict(v >= 1.7)});
+      }
+  if (const Json* r = fr(10, 1, "linear"))
+    t.push_back({"llvmpipe: ~1.3 MTris/s at 10-texel legs (beat it at every leg)", "> 1.3 MTris/s",
+                 fmt("%.2f MTris/s", (*r)["mtris_per_s"].get<double>()),
+                 verdict((*r)["mtris_per_s"].get<double>() > 1.3)});
+  t.push_back({"binning <= 25% of raster time, 10-texel legs", "<= 25%",
+               "not measurable: the public rasterizer API has no per-stage timer", "n/a"});
+  if (const Json* r = find_row(w.value("scene_map", Json()), [](const Json& x) {
+        return x["res"] == 2048 && x["threads"] == 1 &&
+               x["scene"].get<std::string>().find("2CylinderEngine") != std::string::npos;
+      })) {
+    const double ms = (*r)["median_s"].get<double>() * 1e3;
+    t.push_back({"engine 2048^2 orthographic map, 1 thread (llvmpipe ~105 ms)", "<= 50 ms",
+                 fmt("%.1f ms", ms), verdict(ms <= 50)});
+  }
+  if (w.contains("truth"))
+    for (const Json& r : w["truth"]) {
+      const double v = r["truth_over_raw"];
+      t.push_back({"Embree truth / raw occlusion, " + r["scene"].get<std::string>() + ", " +
+                       std::to_string(r["threads"].get<int>()) + " thread(s)",
+                   ">= 80%", fmt("%.0f%%", 100 * v), verdict(v >= 0.8)});
+    }
+  t.push_back({"default `logpsm render` frame", "< 10 s", "run `time logpsm render --out DIR`",
+               "n/a"});
+  return t;
+}
+
+void print_tables(const Json& doc) {
+  const Json& w = doc["workloads"];
+  std::printf("logpsm bench: %d hardware threads%s\n", doc["machine"]["hardware_threads"].get<int>(),
+              doc["quick"].get<bool>() ? " (quick run: indicative only)" : "");
+  if (w.contains("fill_rate")) {
+    std::printf("\nfill rate: right-isosceles triangles, random rotation, back to front, 2048^2 map\n");
+    std::printf("%5s %-7s %7s %9s %10s %9s %10s %12s\n", "leg", "mode", "threads", "tris",
+                "median ms", "MTris/s", "Gtexels/s", "covered/tri");
+    for (const Json& r : w["fill_rate"])
+      std::printf("%5d %-7s %7d %9d %10.3f %9.3f %10.3f %12.1f\n", r["leg"].get<int>(),
+                  r["mode"].get<std::string>().c_str(), r["threads"].get<int>(),
+                  r["triangles"].get<int>(), r["median_s"].get<double>() * 1e3,
+                  r["mtris_per_s"].get<double>(), r["gtexels_per_s"].get<double>(),
+                  r["covered_texels_per_triangle"].get<double>());
+  }
+  if (w.contains("scene_map")) {
+    std::printf("\nscene maps: uniform orthographic depth map of the bounding box\n");
+    std::printf("%-22s %6s %7s %9s %10s %9s\n", "scene", "res", "threads", "tris", "median ms", "MTris/s");
+    for (const Json& r : w["scene_map"])
+      std::printf("%-22s %6d %7d %9zu %10.2f %9.3f\n", r["scene"].get<std::string>().c_str(),
+                  r["res"].get<int>(), r["threads"].get<int>(), r["triangles"].get<size_t>(),
+                  r["median_s"].get<double>() * 1e3, r["mtris_per_s"].get<double>());
+  }
+  if (w.contains("log_ratio")) {
+    std::printf("\nlog against linear at equal work (plan's map; linear = vertex-warped triangles)\n");
+    std::printf("%-22s %6s %7s %10s %10s %8s\n", "scene", "res", "threads", "log ms", "linear ms", "ratio");
+    for (const Json& r : w["log_ratio"])
+      std::printf("%-22s %6d %7d %10.2f %10.2f %8.3f\n", r["scene"].get<std::string>().c_str(),
+                  r["res"].get<int>(), r["threads"].get<int>(), r["log_s"].get<double>() * 1e3,
+                  r["linear_s"].get<double>() * 1e3, r["log_over_linear"].get<double>());
+  }
+  if (w.contains("lookup")) {
+    const Json& r = w["lookup"];
+    std::printf("\nlookup pass: %s %s, %llu visible pixels: %.2f ms, %.2f Mpixels/s\n",
+                r["scene"].get<std::string>().c_str(), r["algorithm"].get<std::string>().c_str(),
+                (unsigned long long)r["visible_pixels"].get<uint64_t>(),
+                r["lookup_s"].get<double>() * 1e3, r["pixels_per_s"].get<double>() / 1e6);
+  }
+  if (w.contains("truth")) {
+    std::printf("\nEmbree truth (lit_by) against raw occlusion (RayCaster::occluded, same rays)\n");
+    std::printf("%-22s %7s %9s %12s %12s %8s\n", "scene", "threads", "rays", "truth Mray/s",
+                "raw Mray/s", "ratio");
+    for (const Json& r : w["truth"])
+      std::printf("%-22s %7d %9zu %12.2f %12.2f %7.0f%%\n", r["scene"].get<std::string>().c_str(),
+                  r["threads"].get<int>(), r["rays"].get<size_t>(),
+                  r["truth_mrays_per_s"].get<double>(), r["raw_mrays_per_s"].get<double>(),
+                  100 * r["truth_over_raw"].get<double>());
+  }
+  if (w.contains("exp_unit")) {
+    std::printf("\nexp unit: p = W^-1(t), k = 999\n%-11s %14s %18s\n", "mode", "ns/evaluation",
+                "4096-row table us");
+    for (const Json& r : w["exp_unit"])
+      std::printf("%-11s %14.2f %18.1f\n", r["mode"].get<std::string>().c_str(),
+                  r["ns_per_evaluation"].get<double>(), r["row_table_4096_us"].get<double>());
+  }
+  std::printf("\nperformance targets (issue 5; reported, never asserted)\n");
+  for (const Json& t : doc["targets"])
+    std::printf("  %-7s %-62s target %-16s measured %s\n", t["verdict"].get<std::string>().c_str(),
+                t["what"].get<std::string>().c_str(), t["target"].get<std::string>().c_str(),
+                t["measured"].get<std::string>().c_str());
+}
+
+}  // namespace
+
+int run_bench(const BenchOptions& o) {
+  Loop loop;
+  if (o.quick) {
+    loop.min_reps = 2;
+    loop.min_time = 0.02;
+    loop.max_reps = 20;
+  }
+  if (o.min_reps > 0) loop.min_reps = o.min_reps;
+  if (o.min_time_s >= 0) loop.min_time = o.min_time_s;
+  for (const int t : o.threads)
+    if (t < 1 || t > 256) throw InputError("--threads: " + std::to_string(t) + " is not in 1..256");
+  const std::vector<std::string> all = {"fill-rate", "scene-map", "log-ratio", "lookup", "truth", "exp-unit"};
+  if (!o.workload.empty() && std::find(all.begin(), all.end(), o.workload) == all.end())
+    throw InputError("--workload: '" + o.workload +
+                     "' is not one of fill-rate, scene-map, log-ratio, lookup, truth, exp-unit");
+  const auto want = [&](const char* w) { return o.workload.empty() || o.workload == w; };
+  BenchOptions quick_o = o;
+  if (o.quick && o.workload.empty()) {
+    // A smoke run of everything: the small maps only.
+    if (quick_o.res.empty()) quick_o.res = {2048};
+  }
+  Json doc;
+  doc["tool"] = "logpsm bench";
+  doc["machine"] = {{"hardware_threads", int(std::thread::hardware_concurrency())}};
+  doc["quick"] = o.quick;
+  doc["timing"] = {{"statistic", "median"}, {"min_reps", loop.min_reps}, {"min_time_s", loop.min_time}};
+  Json& w = doc["workloads"];
+  w = Json::object();
+  if (want("fill-rate")) w["fill_rate"] = fill_rate(quick_o, loop);
+  if (want("scene-map")) w["scene_map"] = scene_map(quick_o, loop);
+  if (want("log-ratio")) w["log_ratio"] = log_ratio(quick_o, loop);
+  if (want("lookup")) w["lookup"] = lookup(quick_o, loop);
+  if (want("truth")) w["truth"] = truth(quick_o, loop);
+  if (want("exp-unit")) w["exp_unit"] = exp_unit(quick_o, loop);
+  // The headline ratio: the largest-map, single-thread log/linear of the first scene.
+  if (w.contains("log_ratio") && !w["log_ratio"].empty()) {
+    double ratio = w["log_ratio"][0]["log_over_linear"];
+    for (const Json& r : w["log_ratio"])
+      if (r["scene"] == w["log_ratio"][0]["scene"] && r["threads"] == 1) ratio = r["log_over_linear"];
+    doc["log_over_linear"] = ratio;
+  } else if (want("log-ratio")) {
+    doc["log_over_linear"] = nullptr;
+  }
+  Json tj = Json::array();
+  for (const Target& t : targets(w))
+    tj.push_back({{"what", t.what}, {"target", t.target}, {"measured", t.measured}, {"verdict", t.verdict}});
+  doc["targets"] = tj;
+  if (o.json) std::printf("%s\n", doc.dump(2).c_str());
+  else print_tables(doc);
+  return 0;
+}
+
+}  // namespace logpsm::app

@@ -1,0 +1,110 @@
+#include "sweep_command.h"
+
+#include "cli_common.h"
+#include "core/error.h"
+#include "sweep/csv.h"
+#include "sweep/html_report.h"
+#include "sweep/plots.h"
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include <unistd.h>
+
+namespace logpsm::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string clock_text(double s) {
+  if (!std::isfinite(s) || s < 0) return "--:--";
+  const long t = long(std::lround(s));
+  char b[32];
+  if (t >= 3600) std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  return b;
+}
+
+// A one-line bar redrawn in place; only on a terminal, so logs and pipes get no control codes.
+void draw_progress(const sweep::SweepProgress& p) {
+  constexpr int kWidth = 30;
+  const double f = p.total ? double(p.done) / double(p.total) : 1.0;
+  const int filled = int(f * kWidth);
+  const double eta = p.done ? p.elapsed_s / double(p.done) * double(p.total - p.done) : NAN;
+  std::printf("\r[%s%s] %zu/%zu runs (%zu already done)  elapsed %s  ETA %s ",
+              std::string(size_t(filled), '#').c_str(), std::string(size_t(kWidth - filled), '.').c_str(),
+              p.done, p.total, p.skipped, clock_text(p.elapsed_s).c_str(),
+              p.done ? clock_text(eta).c_str() : "--:--");
+  std::fflush(stdout);
+}
+
+void print_table(const fs::path& dir) {
+  const std::vector<sweep::RunAggregate> agg = sweep::aggregate_runs(sweep::read_csv(dir / "runs.csv"));
+  std::printf("%-12s %-12s %-11s %10s %6s %10s %9s %10s %11s %10s\n", "scene", "view", "algorithm",
+              "texels", "lights", "mismatch%", "max m_d", "r+l s", "atlas MB", "DRAM MB");
+  for (const sweep::RunAggregate& g : agg)
+    std::printf("%-12s %-12s %-11s %10llu %6zu %10.3f %9.3g %10.4f %11.2f %10.2f\n",
+                g.scene.c_str(), g.view.c_str(), g.algorithm.c_str(),
+                (unsigned long long)g.texels, g.lights, g.mismatch_percent_mean, g.m_d_max_median,
+                g.raster_lookup_s_median, g.atlas_bytes_mean / 1e6, g.dram_bytes_mean / 1e6);
+}
+
+}  // namespace
+
+int run_sweep_command(const SweepOptions& o) {
+  if (o.scenes.empty()) throw InputError("--scene names no scene");
+  sweep::SweepConfig config = o.config;
+  // Each (scene, view) pair is resolved like `logpsm render` would (scene file camera, view
+  // file, --image); the scene itself is loaded once per name.
+  std::vector<ResolvedScene> resolved;
+  resolved.reserve(o.scenes.size() * std::max<size_t>(1, o.views.size()));
+  std::vector<std::pair<size_t, std::string>> pairs;  // (scene index, view label)
+  std::vector<std::unique_ptr<Scene>> scenes;
+  for (const std::string& name : o.scenes) {
+    const std::vector<std::string> views = o.views.empty() ? std::vector<std::string>{""} : o.views;
+    std::unique_ptr<Scene> shared;
+    for (const std::string& view : views) {
+      SceneFlags flags;
+      flags.scene = name;
+      flags.seed = o.scene_seed;
+      flags.view_file = view;
+      flags.image = o.image;
+      ResolvedScene rs = resolve_scene(to_scene_options(flags));
+      if (!shared) shared = std::make_unique<Scene>(std::move(rs.scene));
+      sweep::SweepCase c;
+      c.scene_label = rs.label;
+      c.view_label = view.empty() ? "default" : fs::path(view).stem().string();
+      c.scene = shared.get();
+      c.view = rs.view;
+      config.cases.push_back(c);
+    }
+    scenes.push_back(std::move(shared));
+  }
+  const bool tty = !o.quiet && isatty(STDOUT_FILENO);
+  const sweep::SweepSummary s =
+      sweep::run_sweep(config, tty ? std::function<void(const sweep::SweepProgress&)>(draw_progress)
+                                   : std::function<void(const sweep::SweepProgress&)>());
+  if (tty) std::printf("\n");
+  if (!o.quiet) {
+    std::printf("sweep: %zu runs in all, %zu run now (%zu failed), %zu already in runs.csv; "
+                "%.1f s\n",
+                s.rows, s.run, s.failed, s.skipped, s.seconds);
+    print_table(config.out);
+    std::printf("wrote runs.csv, histograms.csv, cdf.csv, curve.csv, plots/*.svg in the --out "
+                "folder; `logpsm report --from DIR --out DIR/report` makes the HTML page\n");
+  }
+  return 0;
+}
+
+int run_report_command(const ReportOptions& o) {
+  if (o.from.empty()) throw InputError("report: --from DIR is required");
+  if (o.out.empty()) throw InputError("report: --out DIR is required");
+  const sweep::ReportSummary s = sweep::write_html_report(o.from, o.out);
+  std::printf("report: %zu sweep runs, %zu plots, %zu render outputs -> %s\n", s.sweep_rows,
+              s.plots, s.render_outputs, (o.out.filename().string() + "/index.html").c_str());
+  return 0;
+}
+
+}  // namespace logpsm::app

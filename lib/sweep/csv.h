@@ -1,0 +1,51 @@
+#pragma once
+// Plain CSV as the sweep writes it: one header line, comma separated, no quoting (writers keep
+// commas and newlines out of fields, csv_field()), '\n' line ends.
+#include <filesystem>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace logpsm::sweep {
+
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  // Index of a column; -1 when absent.
+  int column(const std::string& name) const;
+  // The column's index; InputError naming `origin` when absent.
+  size_t require(const std::string& name, const std::string& origin) const;
+};
+
+std::vector<std::string> split_csv_line(const std::string& line);
+// Replaces commas, CR and LF with ';' and ' ' so that free text fits in one field.
+std::string csv_field(const std::string& text);
+std::string join_csv(const std::vector<std::string>& fields);
+
+// Reads a whole file. A last line without '\n' (an interrupted append) is ignored; a complete
+// line with the wrong number of fields is an InputError naming the file and the line.
+CsvTable read_csv(const std::filesystem::path& path);
+
+// An append-only CSV that survives being killed: each row is one write(2) of a complete line
+// followed by fsync, so after a crash the file holds whole rows plus at most one partial line,
+// which open() cuts off. Thread-safe appends.
+class CsvAppender {
+ public:
+  // Creates the file with `header` if it does not exist (atomically: a reader never sees a file
+  // without its header), otherwise checks that its header equals `header` (InputError naming
+  // the file otherwise) and truncates a partial last line. Returns the rows already there.
+  CsvTable open(const std::filesystem::path& path, const std::vector<std::string>& header);
+  void append(const std::vector<std::string>& fields);
+  ~CsvAppender();
+  CsvAppender() = default;
+  CsvAppender(const CsvAppender&) = delete;
+  CsvAppender& operator=(const CsvAppender&) = delete;
+
+ private:
+  std::filesystem::path path_;
+  size_t columns_ = 0;
+  int fd_ = -1;
+  std::mutex mutex_;
+};
+
+}  // namespace logpsm::sweep

@@ -1,0 +1,398 @@
+#include "sweep/plots.h"
+
+#include "analysis/svg_plot.h"
+#include "core/error.h"
+#include "io/atomic_file.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+namespace logpsm::sweep {
+
+namespace fs = std::filesystem;
+using analysis::xml_escape;
+
+namespace {
+
+const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+                          "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+
+std::string fmt(double v, const char* f = "%.4g") {
+  char b[40];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+// An axis maps data to pixels and proposes ticks: decades (with 2 and 5 when the range is
+// short) on a log axis, 1-2-5 steps on a linear one.
+struct Axis {
+  bool log = false;
+  double lo = 0, hi = 1;
+  double a = 0, b = 1;  // pixel positions of lo and hi
+
+  double u(double v) const { return log ? std::log10(v) : v; }
+  double px(double v) const { return a + (u(v) - u(lo)) / (u(hi) - u(lo)) * (b - a); }
+
+  void fit(double mn, double mx) {
+    if (log) {
+      lo = std::pow(10.0, std::floor(std::log10(mn)));
+      hi = std::pow(10.0, std::ceil(std::log10(mx)));
+      if (hi <= lo) hi = lo * 10;
+    } else {
+      if (mx <= mn) {
+        mx = mn + (mn == 0 ? 1 : std::fabs(mn) * 0.1);
+      }
+      const double step = nice_step(mx - mn);
+      lo = std::floor(mn / step) * step;
+      hi = std::ceil(mx / step) * step;
+      if (mn >= 0 && lo < 0) lo = 0;
+    }
+  }
+  static double nice_step(double range) {
+    const double raw = range / 5.0;
+    const double p = std::pow(10.0, std::floor(std::log10(raw)));
+    for (double m : {1.0, 2.0, 5.0, 10.0})
+      if (m * p >= raw) return m * p;
+    return 10 * p;
+  }
+  std::vector<double> ticks() const {
+    std::vector<double> t;
+    if (log) {
+      const int d0 = int(std::lround(std::log10(lo))), d1 = int(std::lround(std::log10(hi)));
+      const bool fine = d1 - d0 <= 2;
+      for (int d = d0; d <= d1; ++d)
+        for (double m : fine ? std::vector<double>{1, 2, 5} : std::vector<double>{1}) {
+          const double v = m * std::pow(10.0, d);
+          if (v >= lo * 0.999 && v <= hi * 1.001) t.push_back(v);
+        }
+    } else {
+      const double step = nice_step(hi - lo);
+      for (double v = lo; v <= hi + step * 1e-6; v += step) t.push_back(std::fabs(v) < step * 1e-9 ? 0 : v);
+    }
+    return t;
+  }
+};
+
+bool usable(double v, bool log) { return std::isfinite(v) && (!log || v > 0); }
+
+}  // namespace
+
+std::string svg_xy_plot(const XYPlot& p, const std::vector<XYSeries>& series) {
+  const double left = 80, right = 190, top = 40, bottom = 60;
+  Axis ax{p.log_x}, ay{p.log_y};
+  ax.a = left;
+  ax.b = p.width - right;
+  ay.a = p.height - bottom;
+  ay.b = top;
+  double xmn = INFINITY, xmx = -INFINITY, ymn = INFINITY, ymx = -INFINITY;
+  for (const XYSeries& s : series)
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+      if (usable(s.x[i], p.log_x) && usable(s.y[i], p.log_y)) {
+        xmn = std::min(xmn, s.x[i]);
+        xmx = std::max(xmx, s.x[i]);
+        ymn = std::min(ymn, s.y[i]);
+        ymx = std::max(ymx, s.y[i]);
+      }
+  std::string svg;
+  const std::string w = std::to_string(p.width), h = std::to_string(p.height);
+  svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + w + "\" height=\"" + h +
+         "\" viewBox=\"0 0 " + w + " " + h + "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  svg += "<text x=\"" + fmt(p.width / 2.0) + "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" +
+         xml_escape(p.title) + "</text>\n";
+  if (!std::isfinite(xmn)) {
+    svg += "<text x=\"" + fmt(p.width / 2.0) + "\" y=\"" + fmt(p.height / 2.0) +
+           "\" text-anchor=\"middle\">no data</text>\n</svg>\n";
+    return svg;
+  }
+  ax.fit(xmn, xmx);
+  ay.fit(ymn, ymx);
+  // Frame, grid and ticks.
+  svg += "<g stroke=\"#ddd\" stroke-width=\"1\">\n";
+  for (double t : ax.ticks())
+    svg += "<line x1=\"" + fmt(ax.px(t)) + "\" y1=\"" + fmt(ay.a) + "\" x2=\"" + fmt(ax.px(t)) +
+           "\" y2=\"" + fmt(ay.b) + "\"/>\n";
+  for (double t : ay.ticks())
+    svg += "<line x1=\"" + fmt(ax.a) + "\" y1=\"" + fmt(ay.px(t)) + "\" x2=\"" + fmt(ax.b) +
+           "\" y2=\"" + fmt(ay.px(t)) + "\"/>\n";
+  svg += "</g>\n<rect x=\"" + fmt(ax.a) + "\" y=\"" + fmt(ay.b) + "\" width=\"" +
+         fmt(ax.b - ax.a) + "\" height=\"" + fmt(ay.a - ay.b) +
+         "\" fill=\"none\" stroke=\"black\"/>\n";
+  for (double t : ax.ticks())
+    svg += "<text x=\"" + fmt(ax.px(t)) + "\" y=\"" + fmt(ay.a + 16) +
+           "\" text-anchor=\"middle\">" + fmt(t, "%.3g") + "</text>\n";
+  for (double t : ay.ticks())
+    svg += "<text x=\"" + fmt(ax.a - 6) + "\" y=\"" + fmt(ay.px(t) + 4) +
+           "\" text-anchor=\"end\">" + fmt(t, "%.3g") + "</text>\n";
+  svg += "<text x=\"" + fmt((ax.a + ax.b) / 2) + "\" y=\"" + fmt(p.height - 18.0) +
+         "\" text-anchor=\"middle\">" + xml_escape(p.x_label) + "</text>\n";
+  svg += "<text transform=\"translate(18," + fmt((ay.a + ay.b) / 2) +
+         ") rotate(-90)\" text-anchor=\"middle\">" + xml_escape(p.y_label) + "</text>\n";
+  // Series.
+  for (size_t k = 0; k < series.size(); ++k) {
+    const XYSeries& s = series[k];
+    const std::string colour = kColours[k % std::size(kColours)];
+    std::string path;
+    std::string marks;
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!usable(s.x[i], p.log_x) || !usable(s.y[i], p.log_y)) continue;
+      const std::string x = fmt(ax.px(s.x[i]), "%.2f"), y = fmt(ay.px(s.y[i]), "%.2f");
+      path += (path.empty() ? "M" : " L") + x + " " + y;
+      if (p.markers) {
+        marks += "<circle cx=\"" + x + "\" cy=\"" + y + "\" r=\"3.5\" fill=\"" + colour + "\"/>\n";
+        if (i < s.point_labels.size() && !s.point_labels[i].empty())
+          marks += "<text x=\"" + fmt(ax.px(s.x[i]) + 5, "%.2f") + "\" y=\"" +
+                   fmt(ay.px(s.y[i]) - 5, "%.2f") + "\" font-size=\"10\" fill=\"" + colour +
+                   "\">" + xml_escape(s.point_labels[i]) + "</text>\n";
+      }
+    }
+    if (p.lines && !path.empty())
+      svg += "<path d=\"" + path + "\" fill=\"none\" stroke=\"" + colour +
+             "\" stroke-width=\"1.8\"/>\n";
+    svg += marks;
+    const double ly = top + 10 + 18.0 * double(k);
+    svg += "<line x1=\"" + fmt(ax.b + 15) + "\" y1=\"" + fmt(ly) + "\" x2=\"" + fmt(ax.b + 40) +
+           "\" y2=\"" + fmt(ly) + "\" stroke=\"" + colour + "\" stroke-width=\"2.5\"/>\n";
+    svg += "<text x=\"" + fmt(ax.b + 46) + "\" y=\"" + fmt(ly + 4) + "\">" + xml_escape(s.label) +
+           "</text>\n";
+  }
+  svg += "</svg>\n";
+  return svg;
+}
+
+namespace {
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  size_t n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) {
+      s += x;
+      ++n;
+    }
+  return n ? s / double(n) : NAN;
+}
+
+double to_double(const std::string& s) {
+  if (s.empty()) return NAN;
+  try {
+    return std::stod(s);
+  } catch (const std::exception&) {
+    return NAN;
+  }
+}
+
+std::string texel_label(uint64_t t) {
+  const double side = std::sqrt(double(t));
+  if (std::fabs(side - std::round(side)) < 1e-9) return fmt(side, "%.0f") + "^2";
+  return std::to_string(t);
+}
+
+std::string safe_name(std::string s) {
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  return s;
+}
+
+}  // namespace
+
+std::vector<RunAggregate> aggregate_runs(const CsvTable& runs) {
+  const std::string o = "runs.csv";
+  const size_t st = runs.require("status", o), mis = runs.require("mismatch_fraction", o),
+               mdx = runs.require("m_d_max", o), mdm = runs.require("m_d_mean", o),
+               mam = runs.require("m_a_mean", o), rl = runs.require("raster_lookup_s", o),
+               ab = runs.require("atlas_bytes", o), db = runs.require("dram_bytes", o),
+               bt = runs.require("beyond_one_texel", o), vp = runs.require("visible_pixels", o);
+  struct Acc {
+    size_t failed = 0;
+    std::vector<double> mis, mdx, mdm, mam, rl, ab, db, bt;
+  };
+  std::map<std::tuple<std::string, std::string, std::string, uint64_t>, Acc> groups;
+  for (const auto& r : runs.rows) {
+    Acc& a = groups[{r[0], r[1], r[3], std::stoull(r[4])}];
+    if (r[st] != "ok") {
+      ++a.failed;
+      continue;
+    }
+    a.mis.push_back(100 * to_double(r[mis]));
+    a.mdx.push_back(to_double(r[mdx]));
+    a.mdm.push_back(to_double(r[mdm]));
+    a.mam.push_back(to_double(r[mam]));
+    a.rl.push_back(to_double(r[rl]));
+    a.ab.push_back(to_double(r[ab]));
+    a.db.push_back(to_double(r[db]));
+    const double pixels = to_double(r[vp]);
+    a.bt.push_back(pixels > 0 ? 100 * to_double(r[bt]) / pixels : NAN);
+  }
+  std::vector<RunAggregate> out;
+  for (const auto& [k, a] : groups) {
+    RunAggregate g;
+    std::tie(g.scene, g.view, g.algorithm, g.texels) = k;
+    g.lights = a.mis.size();
+    g.failed = a.failed;
+    g.mismatch_percent_mean = mean(a.mis);
+    g.m_d_max_median = median(a.mdx);
+    g.m_d_mean_mean = mean(a.mdm);
+    g.m_a_mean_mean = mean(a.mam);
+    g.raster_lookup_s_median = median(a.rl);
+    g.atlas_bytes_mean = mean(a.ab);
+    g.dram_bytes_mean = mean(a.db);
+    g.beyond_one_texel_mean = mean(a.bt);
+    out.push_back(g);
+  }
+  return out;
+}
+
+std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plots_dir) {
+  std::vector<PlotFile> plots;
+  fs::create_directories(plots_dir);
+  const auto emit = [&](const std::string& file, const std::string& title,
+                        const std::string& caption, const std::string& svg) {
+    write_text_atomically(plots_dir / file, svg);
+    plots.push_back({file, title, caption});
+  };
+  if (fs::exists(dir / "runs.csv")) {
+    const CsvTable runs = read_csv(dir / "runs.csv");
+    const std::vector<RunAggregate> agg = aggregate_runs(runs);
+    // Algorithms in the order they first appear in runs.csv, so colours follow the command line.
+    std::vector<std::string> order;
+    for (const auto& r : runs.rows)
+      if (std::find(order.begin(), order.end(), r[3]) == order.end()) order.push_back(r[3]);
+    std::set<std::pair<std::string, std::string>> scene_views;
+    for (const RunAggregate& g : agg) scene_views.insert({g.scene, g.view});
+    for (const auto& [scene, view] : scene_views) {
+      const std::string sv = scene + " / " + view;
+      const auto series = [&](auto x_of, auto y_of) {
+        std::vector<XYSeries> out;
+        for (const std::string& algo : order) {
+          XYSeries s;
+          s.label = algo;
+          for (const RunAggregate& g : agg)
+            if (g.scene == scene && g.view == view && g.algorithm == algo && g.lights > 0) {
+              s.x.push_back(x_of(g));
+              s.y.push_back(y_of(g));
+              s.point_labels.push_back(texel_label(g.texels));
+            }
+          if (!s.x.empty()) out.push_back(std::move(s));
+        }
+        return out;
+      };
+      const auto secs = [](const RunAggregate& g) { return g.raster_lookup_s_median; };
+      const auto mis = [](const RunAggregate& g) { return g.mismatch_percent_mean; };
+      const auto mdx = [](const RunAggregate& g) { return g.m_d_max_median; };
+      const std::string base = safe_name(scene + "-" + view);
+      XYPlot p;
+      p.log_x = true;
+      p.log_y = true;
+      p.title = "Speed against error: " + sv;
+      p.x_label = "raster + lookup seconds (median over lights)";
+      p.y_label = "mismatch % (mean over lights)";
+      emit("pareto_mismatch_" + base + ".svg", p.title + " (mismatch)",
+           "Mismatch against ray-traced truth, against the time of shadow-map generation and "
+           "lookup; one line per algorithm, one point per texel budget (labels).",
+           svg_xy_plot(p, series(secs, mis)));
+      p.y_label = "max m_d, pixels (median over lights)";
+      emit("pareto_md_" + base + ".svg", p.title + " (max m_d)",
+           "The largest projected texel diagonal m_d (Eq. 85) in the frame, median over the "
+           "lights, against raster + lookup seconds.",
+           svg_xy_plot(p, series(secs, mdx)));
+      p.title = "Error against storage: " + sv;
+      p.x_label = "atlas bytes (4 per texel)";
+      p.y_label = "mismatch % (mean over lights)";
+      emit("storage_" + base + ".svg", p.title,
+           "Mismatch against the bytes of the texel atlas holding every partition's map.",
+           svg_xy_plot(p, series([](const RunAggregate& g) { return g.atlas_bytes_mean; }, mis)));
+      p.title = "Error against DRAM traffic: " + sv;
+      p.x_label = "DRAM bytes: depth generation + lookup fetches (hardware model)";
+      emit("dram_" + base + ".svg", p.title,
+           "Mismatch against the memory model's DRAM bytes (depth tile cache with compression, "
+           "lookup texture cache), mean over the lights.",
+           svg_xy_plot(p, series([](const RunAggregate& g) { return g.dram_bytes_mean; }, mis)));
+    }
+  }
+  if (fs::exists(dir / "cdf.csv")) {
+    const CsvTable cdf = read_csv(dir / "cdf.csv");
+    // (scene, view, metric) -> per (algorithm, texels) series; one plot per texel budget.
+    std::map<std::tuple<std::string, std::string, std::string, uint64_t>,
+             std::map<std::string, XYSeries>>
+        groups;
+    std::vector<std::string> order;
+    for (const auto& r : cdf.rows) {
+      XYSeries& s = groups[{r[0], r[1], r[4], std::stoull(r[3])}][r[2]];
+      s.label = r[2];
+      s.x.push_back(to_double(r[5]));
+      s.y.push_back(to_double(r[6]));
+      if (std::find(order.begin(), order.end(), r[2]) == order.end()) order.push_back(r[2]);
+    }
+    for (auto& [k, by_algo] : groups) {
+      const auto& [scene, view, metric, texels] = k;
+      std::vector<XYSeries> series;
+      for (const std::string& a : order)
+        if (by_algo.count(a)) {
+          XYSeries s = by_algo[a];
+          if (metric != "mismatch_percent") {
+            // Drop the flat tails so the axis covers where the distribution changes.
+            size_t first = 0, last = s.y.size();
+            while (first + 1 < s.y.size() && s.y[first + 1] <= 0) ++first;
+            while (last > first + 1 && s.y[last - 2] >= 1) --last;
+            s.x = std::vector<double>(s.x.begin() + long(first), s.x.begin() + long(last));
+            s.y = std::vector<double>(s.y.begin() + long(first), s.y.begin() + long(last));
+          }
+          series.push_back(std::move(s));
+        }
+      XYPlot p;
+      p.markers = metric == "mismatch_percent";
+      p.log_x = metric != "mismatch_percent";
+      const std::string sv = scene + " / " + view + ", " + texel_label(texels) + " texels";
+      p.title = (metric == "mismatch_percent" ? std::string("Mismatch % over lights: ")
+                                              : "Per-pixel " + metric + " CDF: ") + sv;
+      p.x_label = metric == "mismatch_percent" ? "mismatch % of the frame"
+                                               : metric + " (pixels; Eq. " +
+                                                     (metric == "m_a" ? "83" : "85") + ")";
+      p.y_label = metric == "mismatch_percent" ? "fraction of lights" : "fraction of pixels";
+      emit("cdf_" + metric + "_" + safe_name(scene + "-" + view) + "_" + std::to_string(texels) +
+               ".svg",
+           p.title,
+           metric == "mismatch_percent"
+               ? "Distribution over the sweep's light directions of the frame's mismatch "
+                 "percentage (Fig. 18 in spirit)."
+               : "Cumulative distribution of per-pixel " + metric +
+                     " pooled over every visible pixel of every light direction (Fig. 18 in "
+                     "spirit).",
+           svg_xy_plot(p, series));
+    }
+  }
+  if (fs::exists(dir / "curve.csv")) {
+    const CsvTable curve = read_csv(dir / "curve.csv");
+    const size_t ca = curve.require("algorithm", "curve.csv"),
+                 cg = curve.require("gamma_deg", "curve.csv"), cs = curve.require("S", "curve.csv");
+    std::vector<analysis::PlotSeries> series;
+    for (const auto& r : curve.rows) {
+      if (series.empty() || series.back().label != r[ca]) series.push_back({r[ca], {}, {}});
+      series.back().x.push_back(to_double(r[cg]));
+      series.back().y.push_back(to_double(r[cs]));
+    }
+    analysis::PlotSpec spec;
+    spec.title = "Storage factor S against gamma (analysis, the view's f/n and field of view)";
+    spec.x_label = "gamma (degrees)";
+    spec.y_label = "S (without 1/cos^2(theta))";
+    emit("curve_S_gamma.svg", "S against gamma",
+         "The analytic storage factor S of each algorithm as the light turns from the view "
+         "direction (gamma 0) to behind the eye (180), azimuth 0 (logpsm analyze curve).",
+         analysis::svg_log_plot(spec, series));
+  }
+  return plots;
+}
+
+}  // namespace logpsm::sweep
