@@ -371,8 +371,10 @@ std::string fmt(const char* f, double v) {
 
 std::vector<Target> targets(const Json& w) {
   std::vector<Target> t;
+  const Json none = Json::array();
+  const auto rows_of = [&](const char* key) -> const Json& { return w.contains(key) ? w[key] : none; };
   const auto fr = [&](int leg, int th, const char* mode) {
-    return find_row(w.value("fill_rate", Json()), [&](const Json& r) {
+    return find_row(rows_of("fill_rate"), [&](const Json& r) {
       return r["leg"] == leg && r["threads"] == th && r["mode"] == mode;
     });
   };
@@ -410,7 +412,7 @@ std::vector<Target> targets(const Json& w) {
                  verdict((*r)["mtris_per_s"].get<double>() > 1.3)});
   t.push_back({"binning <= 25% of raster time, 10-texel legs", "<= 25%",
                "not measurable: the public rasterizer API has no per-stage timer", "n/a"});
-  if (const Json* r = find_row(w.value("scene_map", Json()), [](const Json& x) {
+  if (const Json* r = find_row(rows_of("scene_map"), [](const Json& x) {
         return x["res"] == 2048 && x["threads"] == 1 &&
                x["scene"].get<std::string>().find("2CylinderEngine") != std::string::npos;
       })) {

@@ -1,0 +1,310 @@
+// lib/sweep: light sampling, resumable CSV, sweeps and the HTML report.
+#include "core/error.h"
+#include "scene/procedural.h"
+#include "sweep/csv.h"
+#include "sweep/html_report.h"
+#include "sweep/sampling.h"
+#include "sweep/sweep.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace logpsm::sweep {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() /
+                     ("logpsm_sweep_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(HemisphereLights, DeterministicAndPrefixStable) {
+  const auto a = hemisphere_lights(42, 100), b = hemisphere_lights(42, 100);
+  const auto c = hemisphere_lights(43, 100), d = hemisphere_lights(42, 10);
+  ASSERT_EQ(a.size(), 100u);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i], b[i]);
+    EXPECT_NEAR(glm::length(a[i]), 1.0, 1e-12);
+    EXPECT_GT(a[i].y, 0.0);
+  }
+  for (size_t i = 0; i < d.size(); ++i) EXPECT_EQ(a[i], d[i]);  // adding lights keeps the first
+  EXPECT_NE(a[0], c[0]);
+}
+
+// Uniform in solid angle on the upper hemisphere: y uniform on (0, 1], azimuth uniform, so the
+// mean of y is 1/2 (sd 1/sqrt(12 n)), the means of x and z are 0 (sd 1/sqrt(3 n)), and each of
+// 10 equal-solid-angle height bands and 8 azimuth sectors holds n/10 and n/8 directions.
+// Tolerance: 5 standard deviations for the means; chi-square below the 0.999 quantile
+// (27.9 for 9 degrees of freedom, 24.3 for 7). A fixed seed makes the test deterministic; the
+// bounds are what a correct sampler passes with probability > 0.99 for any seed.
+TEST(HemisphereLights, UniformOnTheHemisphere) {
+  const int n = 40000;
+  const auto v = hemisphere_lights(7, n);
+  double mx = 0, my = 0, mz = 0;
+  std::vector<double> bands(10, 0), sectors(8, 0);
+  for (const Vec3& d : v) {
+    mx += d.x;
+    my += d.y;
+    mz += d.z;
+    bands[size_t(std::min(9, int(d.y * 10)))] += 1;
+    const double phi = std::atan2(d.z, d.x) + M_PI;
+    sectors[size_t(std::min(7, int(phi / (2 * M_PI) * 8)))] += 1;
+  }
+  mx /= n;
+  my /= n;
+  mz /= n;
+  EXPECT_NEAR(my, 0.5, 5 / std::sqrt(12.0 * n));
+  EXPECT_NEAR(mx, 0.0, 5 / std::sqrt(3.0 * n));
+  EXPECT_NEAR(mz, 0.0, 5 / std::sqrt(3.0 * n));
+  const auto chi2 = [](const std::vector<double>& counts, double expected) {
+    double s = 0;
+    for (double c : counts) s += (c - expected) * (c - expected) / expected;
+    return s;
+  };
+  EXPECT_LT(chi2(bands, n / 10.0), 27.9);
+  EXPECT_LT(chi2(sectors, n / 8.0), 24.3);
+}
+
+TEST(HemisphereLights, GammaConventionMatchesTheView) {
+  const View view = default_view("plane-poles");
+  EXPECT_NEAR(gamma_deg_of(view, light_from_gamma(view, 0, 0)), 0.0, 1e-9);
+  EXPECT_NEAR(gamma_deg_of(view, light_from_gamma(view, 60, 30)), 60.0, 1e-9);
+  EXPECT_NEAR(gamma_deg_of(view, light_from_gamma(view, 180, 0)), 180.0, 1e-6);
+}
+
+TEST(Histogram, BinsCoverEveryValue) {
+  EXPECT_EQ(histogram_bin(0.0), 0);
+  EXPECT_EQ(histogram_bin(NAN), 0);
+  EXPECT_EQ(histogram_bin(1e9), kHistogramBins - 1);
+  for (double v : {1e-3, 0.5, 1.0, 3.0, 999.0, 9.9e5}) {
+    const int b = histogram_bin(v);
+    EXPECT_GE(b, 1);
+    EXPECT_LE(v, histogram_bin_upper(b) * (1 + 1e-12));
+    EXPECT_GT(v, histogram_bin_upper(b - 1) * (1 - 1e-12));
+  }
+}
+
+TEST(CsvAppender, TruncatesAPartialLastLineAndChecksTheHeader) {
+  const fs::path d = fresh_dir("csv");
+  const fs::path f = d / "x.csv";
+  {
+    CsvAppender a;
+    EXPECT_TRUE(a.open(f, {"a", "b"}).rows.empty());
+    a.append({"1", "2"});
+    a.append({"3", "4"});
+  }
+  { std::ofstream(f, std::ios::app) << "5,"; }  // a kill in the middle of a write
+  {
+    CsvAppender a;
+    const CsvTable t = a.open(f, {"a", "b"});
+    ASSERT_EQ(t.rows.size(), 2u);
+    a.append({"5", "6"});
+  }
+  EXPECT_EQ(slurp(f), "a,b\n1,2\n3,4\n5,6\n");
+  CsvAppender other;
+  EXPECT_THROW(other.open(f, {"a", "c"}), InputError);
+  fs::remove_all(d);
+}
+
+SweepConfig small_config(const Scene& scene, const fs::path& out) {
+  SweepConfig c;
+  SweepCase sc;
+  sc.scene_label = "plane-poles";
+  sc.view_label = "default";
+  sc.scene = &scene;
+  sc.view = default_view("plane-poles");
+  sc.view.width = sc.view.height = 48;
+  c.cases = {sc};
+  c.algorithms = {"standard", "logp"};
+  c.texels = {4096, 16384};
+  c.lights = 3;
+  c.seed = 11;
+  c.settings.raster.threads = 2;
+  c.out = out;
+  return c;
+}
+
+// (key, results) per row, sorted: timings excluded (they differ between runs).
+std::vector<std::string> results(const fs::path& csv) {
+  const CsvTable t = read_csv(csv);
+  std::vector<std::string> rows;
+  const std::vector<std::string> keep = {"scene", "view", "light", "algorithm", "texels",
+                                         "status", "light_x", "texels_covered", "dram_bytes",
+                                         "mismatch_fraction", "m_a_max", "m_d_mean", "m_d_p95"};
+  for (const auto& r : t.rows) {
+    std::string s;
+    for (const std::string& k : keep) s += r[t.require(k, "runs.csv")] + ",";
+    rows.push_back(s);
+  }
+  std::sort(rows.begin(), rows.end());
+  return rows;
+}
+
+TEST(Sweep, WellFormedCsvAndResumeAfterAPartialLineGivesTheSameTotals) {
+  const Scene scene = make_plane_poles(1);
+  const fs::path whole = fresh_dir("whole"), cut = fresh_dir("cut");
+  const SweepSummary s1 = run_sweep(small_config(scene, whole));
+  EXPECT_EQ(s1.rows, 12u);
+  EXPECT_EQ(s1.run, 12u);
+  EXPECT_EQ(s1.failed, 0u);
+  // Well-formed: a header, one row per run, every row as wide as the header, unique keys.
+  const CsvTable t = read_csv(whole / "runs.csv");
+  EXPECT_EQ(t.header, run_columns());
+  ASSERT_EQ(t.rows.size(), 12u);
+  std::set<std::string> keys;
+  for (const auto& r : t.rows) {
+    ASSERT_EQ(r.size(), t.header.size());
+    EXPECT_EQ(r[5], "ok");
+    keys.insert(r[0] + r[1] + r[2] + r[3] + r[4]);
+    const double mis = std::stod(r[t.require("mismatch_fraction", "")]);
+    EXPECT_GE(mis, 0.0);
+    EXPECT_LE(mis, 1.0);
+    EXPECT_GT(std::stod(r[t.require("atlas_bytes", "")]), 0.0);
+  }
+  EXPECT_EQ(keys.size(), 12u);
+  const std::string text = slurp(whole / "runs.csv");
+  EXPECT_EQ(text.back(), '\n');
+
+  // An interrupted run: the first 5 rows whole, the 6th cut mid-line, its histograms partly
+  // written. The rerun must drop the partial line, skip 5 rows and run 7.
+  const SweepConfig cc = small_config(scene, cut);
+  run_sweep(cc);
+  {
+    std::vector<std::string> lines;
+    std::istringstream ss(slurp(cut / "runs.csv"));
+    for (std::string l; std::getline(ss, l);) lines.push_back(l);
+    std::ofstream f(cut / "runs.csv", std::ios::binary | std::ios::trunc);
+    for (int i = 0; i < 6; ++i) f << lines[size_t(i)] << '\n';
+    f << lines[6].substr(0, lines[6].size() / 2);
+  }
+  const SweepSummary s2 = run_sweep(cc);
+  EXPECT_EQ(s2.skipped, 5u);
+  EXPECT_EQ(s2.run, 7u);
+  EXPECT_EQ(results(whole / "runs.csv"), results(cut / "runs.csv"));
+  // The CDFs pool the same pixels, whatever histogram lines the interruption left behind.
+  EXPECT_EQ(slurp(whole / "cdf.csv"), slurp(cut / "cdf.csv"));
+  // A third run has nothing left to do.
+  const SweepSummary s3 = run_sweep(cc);
+  EXPECT_EQ(s3.run, 0u);
+  EXPECT_EQ(s3.skipped, 12u);
+  // Other light settings in the same folder are refused.
+  SweepConfig other = cc;
+  other.seed = 12;
+  EXPECT_THROW(run_sweep(other), InputError);
+  fs::remove_all(whole);
+  fs::remove_all(cut);
+}
+
+TEST(Sweep, LightsInParallelGiveTheSameResults) {
+  const Scene scene = make_plane_poles(1);
+  const fs::path a = fresh_dir("serial"), b = fresh_dir("parallel");
+  SweepConfig ca = small_config(scene, a), cb = small_config(scene, b);
+  ca.texels = cb.texels = {4096};
+  ca.images = cb.images = false;
+  cb.jobs = 2;
+  run_sweep(ca);
+  run_sweep(cb);
+  EXPECT_EQ(results(a / "runs.csv"), results(b / "runs.csv"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(Sweep, BadConfigurationsAreInputErrors) {
+  const Scene scene = make_plane_poles(1);
+  const fs::path d = fresh_dir("bad");
+  SweepConfig c = small_config(scene, d);
+  c.algorithms = {"nonsense"};
+  EXPECT_THROW(run_sweep(c), InputError);
+  c = small_config(scene, d);
+  c.gammas_deg = {30};  // both --lights and --gamma
+  EXPECT_THROW(run_sweep(c), InputError);
+  c = small_config(scene, d);
+  c.lights = 0;
+  EXPECT_THROW(run_sweep(c), InputError);
+  c = small_config(scene, d);
+  c.lights = 0;
+  c.gammas_deg = {200};
+  EXPECT_THROW(run_sweep(c), InputError);
+  fs::remove_all(d);
+}
+
+TEST(Report, ReferencesOnlyFilesThatExist) {
+  const Scene scene = make_plane_poles(1);
+  const fs::path d = fresh_dir("report");
+  SweepConfig c = small_config(scene, d / "sweep");
+  c.lights = 0;
+  c.gammas_deg = {30, 60};
+  run_sweep(c);
+  const ReportSummary r = write_html_report(d / "sweep", d / "html");
+  EXPECT_GE(r.plots, 5u);
+  EXPECT_EQ(r.render_outputs, 1u);
+  EXPECT_EQ(r.sweep_rows, 8u);
+  const std::string html = slurp(r.html);
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
+  // Every src/href is a data URI, an in-page anchor, or a file next to the page; no network.
+  const std::regex ref(R"((?:src|href)=\"([^\"]*)\")");
+  size_t files = 0;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), ref); it != std::sregex_iterator();
+       ++it) {
+    const std::string target = (*it)[1];
+    if (target.rfind("data:", 0) == 0 || target.rfind("#", 0) == 0) continue;
+    EXPECT_EQ(target.find("://"), std::string::npos) << target;
+    EXPECT_TRUE(fs::exists(d / "html" / target)) << target;
+    ++files;
+  }
+  EXPECT_GE(files, 5u);
+  EXPECT_THROW(write_html_report(d / "missing", d / "html2"), InputError);
+  fs::remove_all(d);
+}
+
+// `logpsm bench --quick --json` produces the documented keys. The CLI is a separate target: the
+// test finds it next to this executable's folder (build/apps/logpsm) and skips when not built.
+TEST(Bench, QuickJsonHasTheKeys) {
+  const fs::path self = fs::read_symlink("/proc/self/exe");
+  const fs::path cli = self.parent_path().parent_path() / "apps" / "logpsm";
+  if (!fs::exists(cli)) GTEST_SKIP() << "logpsm CLI not built";
+  const fs::path d = fresh_dir("bench");
+  const fs::path out = d / "bench.json";
+  // The smallest workloads: the JSON's shape is under test, not the speed.
+  const std::string cmd = "\"" + cli.string() +
+                          "\" bench --quick --json --workload exp-unit --min-reps 1 --min-time 0 > \"" +
+                          out.string() + "\"";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string text = slurp(out);
+  for (const char* key : {"\"machine\"", "\"hardware_threads\"", "\"workloads\"", "\"exp_unit\"",
+                          "\"ns_per_evaluation\"", "\"targets\"", "\"quick\""})
+    EXPECT_NE(text.find(key), std::string::npos) << key;
+  const std::string cmd2 = "\"" + cli.string() +
+                           "\" bench --quick --json --workload log-ratio --scene plane-poles "
+                           "--res 256 --min-reps 1 --min-time 0 > \"" + out.string() + "\"";
+  ASSERT_EQ(std::system(cmd2.c_str()), 0);
+  const std::string text2 = slurp(out);
+  for (const char* key : {"\"log_over_linear\"", "\"log_ratio\"", "\"linear_s\"", "\"log_s\""})
+    EXPECT_NE(text2.find(key), std::string::npos) << key;
+  const std::string bad = "\"" + cli.string() + "\" bench --workload nonsense > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace logpsm::sweep
