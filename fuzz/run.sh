@@ -2,7 +2,7 @@
 # Runs one libFuzzer target for a bounded time on its seed corpus.
 # Usage: fuzz/run.sh BUILD_DIR TARGET SECONDS [ARTIFACT_DIR]
 #   TARGET: gltf_loader_fuzz or view_spec_fuzz (built by the `fuzz` preset).
-# Seeds (read only): fuzz/corpus/<kind>/, tests/fuzz_regressions/<kind>/, and for the glTF loader
+# Dictionary: fuzz/<kind>.dict. Seeds (read only): fuzz/corpus/<kind>/, tests/fuzz_regressions/<kind>/, and for the glTF loader
 # the glTF files of Debian's assimp-testmodels (/usr/share/assimp/models/glTF2), for the view
 # specs data/views/. New corpus entries go to a temporary folder that is removed afterwards.
 # A crash, sanitizer error, leak, timeout (> 10 s on one input) or memory blow-up (> 2 GB) ends
@@ -25,7 +25,8 @@ trap 'rm -rf "$work"' EXIT
 mkdir -p "$artifacts"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-"$build/fuzz/$target" -max_total_time="$seconds" -max_len=262144 -timeout=10 \
+dict="$root/fuzz/${kind}.dict"
+"$build/fuzz/$target" -max_total_time="$seconds" -max_len=262144 -timeout=10 -dict="$dict" \
   -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$artifacts/$target-" \
   "$work" "${seeds[@]}" >"$work.log" 2>&1
 status=$?
