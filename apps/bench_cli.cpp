@@ -13,14 +13,16 @@ namespace logpsm::app {
 CommandHandle add_bench_command(CLI::App& cli) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* cmd = cli.add_subcommand(
-      "bench", "benchmarks: fill rate, scene maps, lookup, Embree truth, exp unit, with the "
-               "performance targets next to the measured numbers");
+      "bench",
+      "benchmarks: fill rate, scene maps, lookup, Embree truth, exp unit, with the "
+      "performance targets next to the measured numbers");
   cmd->add_flag("--json", o->json, "print JSON instead of tables");
   cmd->add_flag("--quick", o->quick, "a short run (fewer repetitions, smaller workloads)");
   cmd->add_option("--workload", o->workload,
                   "run one workload: fill-rate, scene-map, log-ratio, lookup, truth, exp-unit");
-  cmd->add_option("--scene", o->scene, "scene-map, log-ratio, lookup, truth: town, plane-poles "
-                                       "or FILE.glb");
+  cmd->add_option("--scene", o->scene,
+                  "scene-map, log-ratio, lookup, truth: town, plane-poles "
+                  "or FILE.glb");
   cmd->add_option("--light-dir", o->light_dir, "scene-map: the direction the light travels X,Y,Z");
   cmd->add_option("--res", o->res, "scene-map, log-ratio: map sizes (e.g. 2048 4096)");
   cmd->add_option("--threads", o->threads, "thread counts (e.g. 1 2)");

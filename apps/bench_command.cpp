@@ -49,7 +49,8 @@ template <class Prepare, class Work>
 Timing time_loop(const Loop& loop, Prepare&& prepare, Work&& work) {
   std::vector<double> t;
   double total = 0;
-  while ((int(t.size()) < loop.min_reps || total < loop.min_time) && int(t.size()) < loop.max_reps) {
+  while ((int(t.size()) < loop.min_reps || total < loop.min_time) &&
+         int(t.size()) < loop.max_reps) {
     prepare();
     const auto start = Clock::now();
     work();
@@ -99,7 +100,8 @@ std::vector<hw::ClipTriangle> fill_triangles(int map, double leg, int count, con
 }
 
 Json fill_rate(const BenchOptions& o, const Loop& loop) {
-  const std::vector<int> legs = o.legs.empty() ? std::vector<int>{10, 25, 50, 100, 250, 500} : o.legs;
+  const std::vector<int> legs =
+      o.legs.empty() ? std::vector<int>{10, 25, 50, 100, 250, 500} : o.legs;
   const std::vector<int> threads = o.threads.empty() ? std::vector<int>{1, 2} : o.threads;
   std::vector<bool> modes;
   if (o.mode.empty() || o.mode == "linear") modes.push_back(false);
@@ -109,7 +111,8 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
   const double texel_target = o.quick ? 2e6 : 16e6;  // texels drawn per repetition
   Json rows = Json::array();
   for (const int leg : legs) {
-    if (leg < 1 || leg > 1400) throw InputError("--leg: " + std::to_string(leg) + " is not in 1..1400");
+    if (leg < 1 || leg > 1400)
+      throw InputError("--leg: " + std::to_string(leg) + " is not in 1..1400");
     const double per_tri = 0.5 * leg * leg;
     const int count = int(std::clamp(texel_target / per_tri, 64.0, 200000.0));
     for (const bool log : modes) {
@@ -119,10 +122,15 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
         hw::RasterConfig config;
         config.threads = th;
         hw::ShadowMapRasterizer raster(config, target);
-        const Timing t = time_loop(loop, [&] { raster.clear(); }, [&] { raster.draw(tris); });
+        const Timing t = time_loop(
+            loop, [&] { raster.clear(); }, [&] { raster.draw(tris); });
         const double covered = double(counter(raster.counters(), "traversal.texels_covered"));
-        rows.push_back({{"leg", leg}, {"mode", log ? "log" : "linear"}, {"threads", th},
-                        {"triangles", count}, {"median_s", t.median}, {"reps", t.reps},
+        rows.push_back({{"leg", leg},
+                        {"mode", log ? "log" : "linear"},
+                        {"threads", th},
+                        {"triangles", count},
+                        {"median_s", t.median},
+                        {"reps", t.reps},
                         {"mtris_per_s", count / t.median / 1e6},
                         {"gtexels_per_s", count * per_tri / t.median / 1e9},
                         {"covered_texels_per_triangle", covered / count}});
@@ -191,18 +199,25 @@ Json scene_map(const BenchOptions& o, const Loop& loop) {
   Json rows = Json::array();
   for (const std::string& name : bench_scenes(o)) {
     const LoadedScene s = load(name);
-    const Vec3 dir = o.light_dir.empty() ? s.rs.light.direction : parse_vec3(o.light_dir, "--light-dir");
+    const Vec3 dir =
+        o.light_dir.empty() ? s.rs.light.direction : parse_vec3(o.light_dir, "--light-dir");
     if (glm::length(dir) == 0) throw InputError("--light-dir must not be the zero vector");
     const std::vector<hw::ClipTriangle> tris = orthographic_triangles(s.rs.scene, dir);
     for (const int r : res) {
-      if (r < 16 || r > 16384) throw InputError("--res: " + std::to_string(r) + " is not in 16..16384");
+      if (r < 16 || r > 16384)
+        throw InputError("--res: " + std::to_string(r) + " is not in 16..16384");
       for (const int th : threads) {
         hw::RasterConfig config;
         config.threads = th;
         hw::ShadowMapRasterizer raster(config, hw::MapTarget{r, r, {}});
-        const Timing t = time_loop(loop, [&] { raster.clear(); }, [&] { raster.draw(tris); });
-        rows.push_back({{"scene", s.label}, {"res", r}, {"threads", th},
-                        {"triangles", tris.size()}, {"median_s", t.median}, {"reps", t.reps},
+        const Timing t = time_loop(
+            loop, [&] { raster.clear(); }, [&] { raster.draw(tris); });
+        rows.push_back({{"scene", s.label},
+                        {"res", r},
+                        {"threads", th},
+                        {"triangles", tris.size()},
+                        {"median_s", t.median},
+                        {"reps", t.reps},
                         {"mtris_per_s", double(tris.size()) / t.median / 1e6},
                         {"texels_covered", counter(raster.counters(), "traversal.texels_covered")},
                         {"light_dir", {dir.x, dir.y, dir.z}}});
@@ -259,13 +274,21 @@ Json log_ratio(const BenchOptions& o, const Loop& loop) {
         log_target.width = log_target.height = r;
         hw::MapTarget lin_target{r, r, {}};
         hw::ShadowMapRasterizer log_raster(config, log_target), lin_raster(config, lin_target);
-        const Timing tl = time_loop(loop, [&] { log_raster.clear(); }, [&] { log_raster.draw(tris); });
-        const Timing tn = time_loop(loop, [&] { lin_raster.clear(); }, [&] { lin_raster.draw(warped); });
-        rows.push_back({{"scene", s.label}, {"algorithm", o.algorithm}, {"res", r},
-                        {"threads", th}, {"log_s", tl.median}, {"linear_s", tn.median},
-                        {"log_over_linear", tl.median / tn.median},
-                        {"log_texels_covered", counter(log_raster.counters(), "traversal.texels_covered")},
-                        {"linear_texels_covered", counter(lin_raster.counters(), "traversal.texels_covered")}});
+        const Timing tl = time_loop(
+            loop, [&] { log_raster.clear(); }, [&] { log_raster.draw(tris); });
+        const Timing tn = time_loop(
+            loop, [&] { lin_raster.clear(); }, [&] { lin_raster.draw(warped); });
+        rows.push_back(
+            {{"scene", s.label},
+             {"algorithm", o.algorithm},
+             {"res", r},
+             {"threads", th},
+             {"log_s", tl.median},
+             {"linear_s", tn.median},
+             {"log_over_linear", tl.median / tn.median},
+             {"log_texels_covered", counter(log_raster.counters(), "traversal.texels_covered")},
+             {"linear_texels_covered",
+              counter(lin_raster.counters(), "traversal.texels_covered")}});
       }
   }
   return rows;
@@ -280,20 +303,27 @@ Json lookup(const BenchOptions& o, const Loop& loop) {
   ShadowSettings settings;
   std::vector<double> lookups, totals;
   AlgorithmFrame last;
-  time_loop(loop, [] {}, [&] {
-    last = render_algorithm(o.algorithm, s.rs.scene, eye, settings);
-    lookups.push_back(last.seconds.lookup);
-  });
+  time_loop(
+      loop, [] {},
+      [&] {
+        last = render_algorithm(o.algorithm, s.rs.scene, eye, settings);
+        lookups.push_back(last.seconds.lookup);
+      });
   std::sort(lookups.begin(), lookups.end());
   const double med = lookups[lookups.size() / 2];
-  return {{"scene", s.label}, {"algorithm", o.algorithm}, {"image", {eye.view.width, eye.view.height}},
-          {"visible_pixels", eye.visible_pixels}, {"lookup_s", med}, {"reps", lookups.size()},
+  return {{"scene", s.label},
+          {"algorithm", o.algorithm},
+          {"image", {eye.view.width, eye.view.height}},
+          {"visible_pixels", eye.visible_pixels},
+          {"lookup_s", med},
+          {"reps", lookups.size()},
           {"pixels_per_s", double(eye.visible_pixels) / med}};
 }
 
 Json truth(const BenchOptions& o, const Loop& loop) {
-  const std::string name =
-      !o.scene.empty() ? o.scene : std::filesystem::exists(kEngineModel) ? kEngineModel : "town";
+  const std::string name = !o.scene.empty()                        ? o.scene
+                           : std::filesystem::exists(kEngineModel) ? kEngineModel
+                                                                   : "town";
   const LoadedScene s = load(name);
   const std::vector<int> threads = o.threads.empty() ? std::vector<int>{1, 2} : o.threads;
   Json rows = Json::array();
@@ -312,15 +342,22 @@ Json truth(const BenchOptions& o, const Loop& loop) {
             if (!hits.hit[i]) continue;
             const Vec3 L = s.rs.light.to_light(hits.position[i]);
             if (glm::dot(hits.normal[i], L) <= 0) continue;
-            origins.push_back(hits.position[i] + caster.shadow_ray_offset(hits.position[i]) * hits.normal[i]);
+            origins.push_back(hits.position[i] +
+                              caster.shadow_ray_offset(hits.position[i]) * hits.normal[i]);
             dirs.push_back(L);
             tfar.push_back(INFINITY);
           }
-    const Timing t_truth = time_loop(loop, [] {}, [&] { (void)caster.lit_by(hits, s.rs.light); });
-    const Timing t_raw = time_loop(loop, [] {}, [&] { (void)caster.occluded(origins, dirs, tfar); });
+    const Timing t_truth = time_loop(
+        loop, [] {}, [&] { (void)caster.lit_by(hits, s.rs.light); });
+    const Timing t_raw = time_loop(
+        loop, [] {}, [&] { (void)caster.occluded(origins, dirs, tfar); });
     const double rays = double(origins.size());
-    rows.push_back({{"scene", s.label}, {"threads", th}, {"image", {hits.width, hits.height}},
-                    {"rays", origins.size()}, {"truth_s", t_truth.median}, {"raw_s", t_raw.median},
+    rows.push_back({{"scene", s.label},
+                    {"threads", th},
+                    {"image", {hits.width, hits.height}},
+                    {"rays", origins.size()},
+                    {"truth_s", t_truth.median},
+                    {"raw_s", t_raw.median},
                     {"truth_mrays_per_s", rays / t_truth.median / 1e6},
                     {"raw_mrays_per_s", rays / t_raw.median / 1e6},
                     {"truth_over_raw", t_raw.median / t_truth.median}});
@@ -337,14 +374,20 @@ Json exp_unit(const BenchOptions& o, const Loop& loop) {
     config.mode = mode;
     const std::unique_ptr<hw::ExpUnit> unit = hw::make_exp_unit(config);
     double sink = 0;
-    const Timing t = time_loop(loop, [] {}, [&] {
-      for (int i = 0; i < n; ++i) sink += unit->inverse_warp(warp, (i + 0.5) / n);
-    });
-    const Timing rows4096 =
-        time_loop(loop, [] {}, [&] { (void)hw::build_log_row_positions(*unit, warp, 4096, 40); });
-    rows.push_back({{"mode", mode == hw::ExpMode::exact ? "exact" : mode == hw::ExpMode::table ? "table" : "table_lerp"},
-                    {"evaluations", n}, {"ns_per_evaluation", t.median / n * 1e9},
-                    {"row_table_4096_us", rows4096.median * 1e6}, {"checksum", sink}});
+    const Timing t = time_loop(
+        loop, [] {},
+        [&] {
+          for (int i = 0; i < n; ++i) sink += unit->inverse_warp(warp, (i + 0.5) / n);
+        });
+    const Timing rows4096 = time_loop(
+        loop, [] {}, [&] { (void)hw::build_log_row_positions(*unit, warp, 4096, 40); });
+    rows.push_back({{"mode", mode == hw::ExpMode::exact   ? "exact"
+                             : mode == hw::ExpMode::table ? "table"
+                                                          : "table_lerp"},
+                    {"evaluations", n},
+                    {"ns_per_evaluation", t.median / n * 1e9},
+                    {"row_table_4096_us", rows4096.median * 1e6},
+                    {"checksum", sink}});
   }
   return rows;
 }
@@ -372,7 +415,9 @@ std::string fmt(const char* f, double v) {
 std::vector<Target> targets(const Json& w) {
   std::vector<Target> t;
   const Json none = Json::array();
-  const auto rows_of = [&](const char* key) -> const Json& { return w.contains(key) ? w[key] : none; };
+  const auto rows_of = [&](const char* key) -> const Json& {
+    return w.contains(key) ? w[key] : none;
+  };
   const auto fr = [&](int leg, int th, const char* mode) {
     return find_row(rows_of("fill_rate"), [&](const Json& r) {
       return r["leg"] == leg && r["threads"] == th && r["mode"] == mode;
@@ -391,7 +436,8 @@ std::vector<Target> targets(const Json& w) {
     if (const Json* r = fr(leg, 1, "linear")) {
       const double v = (*r)["mtris_per_s"];
       t.push_back({"fill rate, " + std::to_string(leg) + "-texel legs, 1 thread, linear",
-                   ">= " + fmt("%.1f", need) + " MTris/s", fmt("%.2f MTris/s", v), verdict(v >= need)});
+                   ">= " + fmt("%.1f", need) + " MTris/s", fmt("%.2f MTris/s", v),
+                   verdict(v >= need)});
     }
   for (const int leg : {250, 500})
     if (const Json* r = fr(leg, 1, "linear")) {
@@ -427,17 +473,19 @@ std::vector<Target> targets(const Json& w) {
                        std::to_string(r["threads"].get<int>()) + " thread(s)",
                    ">= 80%", fmt("%.0f%%", 100 * v), verdict(v >= 0.8)});
     }
-  t.push_back({"default `logpsm render` frame", "< 10 s", "run `time logpsm render --out DIR`",
-               "n/a"});
+  t.push_back(
+      {"default `logpsm render` frame", "< 10 s", "run `time logpsm render --out DIR`", "n/a"});
   return t;
 }
 
 void print_tables(const Json& doc) {
   const Json& w = doc["workloads"];
-  std::printf("logpsm bench: %d hardware threads%s\n", doc["machine"]["hardware_threads"].get<int>(),
+  std::printf("logpsm bench: %d hardware threads%s\n",
+              doc["machine"]["hardware_threads"].get<int>(),
               doc["quick"].get<bool>() ? " (quick run: indicative only)" : "");
   if (w.contains("fill_rate")) {
-    std::printf("\nfill rate: right-isosceles triangles, random rotation, back to front, 2048^2 map\n");
+    std::printf(
+        "\nfill rate: right-isosceles triangles, random rotation, back to front, 2048^2 map\n");
     std::printf("%5s %-7s %7s %9s %10s %9s %10s %12s\n", "leg", "mode", "threads", "tris",
                 "median ms", "MTris/s", "Gtexels/s", "covered/tri");
     for (const Json& r : w["fill_rate"])
@@ -449,15 +497,18 @@ void print_tables(const Json& doc) {
   }
   if (w.contains("scene_map")) {
     std::printf("\nscene maps: uniform orthographic depth map of the bounding box\n");
-    std::printf("%-22s %6s %7s %9s %10s %9s\n", "scene", "res", "threads", "tris", "median ms", "MTris/s");
+    std::printf("%-22s %6s %7s %9s %10s %9s\n", "scene", "res", "threads", "tris", "median ms",
+                "MTris/s");
     for (const Json& r : w["scene_map"])
       std::printf("%-22s %6d %7d %9zu %10.2f %9.3f\n", r["scene"].get<std::string>().c_str(),
                   r["res"].get<int>(), r["threads"].get<int>(), r["triangles"].get<size_t>(),
                   r["median_s"].get<double>() * 1e3, r["mtris_per_s"].get<double>());
   }
   if (w.contains("log_ratio")) {
-    std::printf("\nlog against linear at equal work (plan's map; linear = vertex-warped triangles)\n");
-    std::printf("%-22s %6s %7s %10s %10s %8s\n", "scene", "res", "threads", "log ms", "linear ms", "ratio");
+    std::printf(
+        "\nlog against linear at equal work (plan's map; linear = vertex-warped triangles)\n");
+    std::printf("%-22s %6s %7s %10s %10s %8s\n", "scene", "res", "threads", "log ms", "linear ms",
+                "ratio");
     for (const Json& r : w["log_ratio"])
       std::printf("%-22s %6d %7d %10.2f %10.2f %8.3f\n", r["scene"].get<std::string>().c_str(),
                   r["res"].get<int>(), r["threads"].get<int>(), r["log_s"].get<double>() * 1e3,
@@ -507,7 +558,8 @@ int run_bench(const BenchOptions& o) {
   if (o.min_time_s >= 0) loop.min_time = o.min_time_s;
   for (const int t : o.threads)
     if (t < 1 || t > 256) throw InputError("--threads: " + std::to_string(t) + " is not in 1..256");
-  const std::vector<std::string> all = {"fill-rate", "scene-map", "log-ratio", "lookup", "truth", "exp-unit"};
+  const std::vector<std::string> all = {"fill-rate", "scene-map", "log-ratio",
+                                        "lookup",    "truth",     "exp-unit"};
   if (!o.workload.empty() && std::find(all.begin(), all.end(), o.workload) == all.end())
     throw InputError("--workload: '" + o.workload +
                      "' is not one of fill-rate, scene-map, log-ratio, lookup, truth, exp-unit");
@@ -521,7 +573,8 @@ int run_bench(const BenchOptions& o) {
   doc["tool"] = "logpsm bench";
   doc["machine"] = {{"hardware_threads", int(std::thread::hardware_concurrency())}};
   doc["quick"] = o.quick;
-  doc["timing"] = {{"statistic", "median"}, {"min_reps", loop.min_reps}, {"min_time_s", loop.min_time}};
+  doc["timing"] = {
+      {"statistic", "median"}, {"min_reps", loop.min_reps}, {"min_time_s", loop.min_time}};
   Json& w = doc["workloads"];
   w = Json::object();
   if (want("fill-rate")) w["fill_rate"] = fill_rate(quick_o, loop);
@@ -534,17 +587,21 @@ int run_bench(const BenchOptions& o) {
   if (w.contains("log_ratio") && !w["log_ratio"].empty()) {
     double ratio = w["log_ratio"][0]["log_over_linear"];
     for (const Json& r : w["log_ratio"])
-      if (r["scene"] == w["log_ratio"][0]["scene"] && r["threads"] == 1) ratio = r["log_over_linear"];
+      if (r["scene"] == w["log_ratio"][0]["scene"] && r["threads"] == 1)
+        ratio = r["log_over_linear"];
     doc["log_over_linear"] = ratio;
   } else if (want("log-ratio")) {
     doc["log_over_linear"] = nullptr;
   }
   Json tj = Json::array();
   for (const Target& t : targets(w))
-    tj.push_back({{"what", t.what}, {"target", t.target}, {"measured", t.measured}, {"verdict", t.verdict}});
+    tj.push_back(
+        {{"what", t.what}, {"target", t.target}, {"measured", t.measured}, {"verdict", t.verdict}});
   doc["targets"] = tj;
-  if (o.json) std::printf("%s\n", doc.dump(2).c_str());
-  else print_tables(doc);
+  if (o.json)
+    std::printf("%s\n", doc.dump(2).c_str());
+  else
+    print_tables(doc);
   return 0;
 }
 

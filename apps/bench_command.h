@@ -12,15 +12,15 @@ namespace logpsm::app {
 
 struct BenchOptions {
   bool json = false;
-  bool quick = false;  // fewer repetitions and smaller workloads: a smoke run
+  bool quick = false;    // fewer repetitions and smaller workloads: a smoke run
   std::string workload;  // empty: all; fill-rate, scene-map, log-ratio, lookup, truth, exp-unit
   // Parameters of a single workload (defaults: the full suite's values).
   std::string scene;      // scene-map, log-ratio, lookup, truth
   std::string light_dir;  // scene-map: X,Y,Z the light travels
   std::vector<int> res;   // scene-map, log-ratio: map sizes
   std::vector<int> threads;
-  std::vector<int> legs;  // fill-rate
-  std::string mode;       // fill-rate: linear | log (default both)
+  std::vector<int> legs;           // fill-rate
+  std::string mode;                // fill-rate: linear | log (default both)
   std::string algorithm = "logp";  // lookup, log-ratio
   int min_reps = 0;                // 0: 5 (quick: 2)
   double min_time_s = -1;          // < 0: 0.5 s (quick: 0.02 s)

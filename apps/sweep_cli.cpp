@@ -13,8 +13,8 @@ namespace logpsm::app {
 
 namespace {
 struct SweepFlags {
-  std::string scenes = "town", views, algos = "standard,p,logp", texels = "1024x1024", gammas,
-              out, exp_mode = "table_lerp";
+  std::string scenes = "town", views, algos = "standard,p,logp", texels = "1024x1024", gammas, out,
+              exp_mode = "table_lerp";
   bool no_dram = false, no_images = false;
   SweepOptions options;
 };
@@ -33,8 +33,9 @@ CommandHandle add_sweep_command(CLI::App& cli) {
   SweepOptions& so = f->options;
   sweep::SweepConfig& sc = so.config;
   CLI::App* cmd = cli.add_subcommand(
-      "sweep", "speed against error: scenes x views x lights x algorithms x texel budgets "
-               "against ray-traced truth, one resumable CSV row per run");
+      "sweep",
+      "speed against error: scenes x views x lights x algorithms x texel budgets "
+      "against ray-traced truth, one resumable CSV row per run");
   cmd->add_option("--scene", f->scenes, "scenes, comma separated: town, plane-poles, FILE.glb")
       ->capture_default_str();
   cmd->add_option("--scene-seed", so.scene_seed, "seed of the procedural scenes")
@@ -45,14 +46,17 @@ CommandHandle add_sweep_command(CLI::App& cli) {
       ->capture_default_str();
   cmd->add_option("--lights", sc.lights, "K light directions uniform on the upper hemisphere");
   cmd->add_option("--seed", sc.seed, "seed of the light directions")->capture_default_str();
-  cmd->add_option("--gamma", f->gammas, "instead of --lights: gamma values in degrees, comma "
-                                        "separated (the view's convention)");
-  cmd->add_option("--azimuth", sc.azimuth_deg, "azimuth for --gamma, degrees")->capture_default_str();
+  cmd->add_option("--gamma", f->gammas,
+                  "instead of --lights: gamma values in degrees, comma "
+                  "separated (the view's convention)");
+  cmd->add_option("--azimuth", sc.azimuth_deg, "azimuth for --gamma, degrees")
+      ->capture_default_str();
   cmd->add_option("--image", so.image, "image size WxH of every view");
   cmd->add_option("--jobs", sc.jobs, "lights rendered at once (1: each light uses every core)")
       ->capture_default_str();
-  cmd->add_option("--threads", sc.settings.raster.threads, "threads of ray caster and rasterizer, "
-                                                           "0 = all cores")
+  cmd->add_option("--threads", sc.settings.raster.threads,
+                  "threads of ray caster and rasterizer, "
+                  "0 = all cores")
       ->capture_default_str();
   cmd->add_option("--alpha", sc.settings.alpha, "Eq. 81 resolution bias")->capture_default_str();
   cmd->add_flag("--pseudo-near", sc.settings.pseudo_near, "fit plans to the visible depth range");

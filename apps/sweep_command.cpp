@@ -22,8 +22,10 @@ std::string clock_text(double s) {
   if (!std::isfinite(s) || s < 0) return "--:--";
   const long t = long(std::lround(s));
   char b[32];
-  if (t >= 3600) std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-  else std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  if (t >= 3600)
+    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else
+    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
   return b;
 }
 
@@ -34,21 +36,22 @@ void draw_progress(const sweep::SweepProgress& p) {
   const int filled = int(f * kWidth);
   const double eta = p.done ? p.elapsed_s / double(p.done) * double(p.total - p.done) : NAN;
   std::printf("\r[%s%s] %zu/%zu runs (%zu already done)  elapsed %s  ETA %s ",
-              std::string(size_t(filled), '#').c_str(), std::string(size_t(kWidth - filled), '.').c_str(),
-              p.done, p.total, p.skipped, clock_text(p.elapsed_s).c_str(),
-              p.done ? clock_text(eta).c_str() : "--:--");
+              std::string(size_t(filled), '#').c_str(),
+              std::string(size_t(kWidth - filled), '.').c_str(), p.done, p.total, p.skipped,
+              clock_text(p.elapsed_s).c_str(), p.done ? clock_text(eta).c_str() : "--:--");
   std::fflush(stdout);
 }
 
 void print_table(const fs::path& dir) {
-  const std::vector<sweep::RunAggregate> agg = sweep::aggregate_runs(sweep::read_csv(dir / "runs.csv"));
+  const std::vector<sweep::RunAggregate> agg =
+      sweep::aggregate_runs(sweep::read_csv(dir / "runs.csv"));
   std::printf("%-12s %-12s %-11s %10s %6s %10s %9s %10s %11s %10s\n", "scene", "view", "algorithm",
               "texels", "lights", "mismatch%", "max m_d", "r+l s", "atlas MB", "DRAM MB");
   for (const sweep::RunAggregate& g : agg)
     std::printf("%-12s %-12s %-11s %10llu %6zu %10.3f %9.3g %10.4f %11.2f %10.2f\n",
-                g.scene.c_str(), g.view.c_str(), g.algorithm.c_str(),
-                (unsigned long long)g.texels, g.lights, g.mismatch_percent_mean, g.m_d_max_median,
-                g.raster_lookup_s_median, g.atlas_bytes_mean / 1e6, g.dram_bytes_mean / 1e6);
+                g.scene.c_str(), g.view.c_str(), g.algorithm.c_str(), (unsigned long long)g.texels,
+                g.lights, g.mismatch_percent_mean, g.m_d_max_median, g.raster_lookup_s_median,
+                g.atlas_bytes_mean / 1e6, g.dram_bytes_mean / 1e6);
 }
 
 }  // namespace
@@ -88,12 +91,14 @@ int run_sweep_command(const SweepOptions& o) {
                                    : std::function<void(const sweep::SweepProgress&)>());
   if (tty) std::printf("\n");
   if (!o.quiet) {
-    std::printf("sweep: %zu runs in all, %zu run now (%zu failed), %zu already in runs.csv; "
-                "%.1f s\n",
-                s.rows, s.run, s.failed, s.skipped, s.seconds);
+    std::printf(
+        "sweep: %zu runs in all, %zu run now (%zu failed), %zu already in runs.csv; "
+        "%.1f s\n",
+        s.rows, s.run, s.failed, s.skipped, s.seconds);
     print_table(config.out);
-    std::printf("wrote runs.csv, histograms.csv, cdf.csv, curve.csv, plots/*.svg in the --out "
-                "folder; `logpsm report --from DIR --out DIR/report` makes the HTML page\n");
+    std::printf(
+        "wrote runs.csv, histograms.csv, cdf.csv, curve.csv, plots/*.svg in the --out "
+        "folder; `logpsm report --from DIR --out DIR/report` makes the HTML page\n");
   }
   return 0;
 }

@@ -14,7 +14,7 @@ struct SweepOptions {
   std::vector<std::string> scenes{"town"};
   std::vector<std::string> views;  // view files; empty: each scene's default view
   uint64_t scene_seed = 1;
-  std::string image;  // WxH override of every view's image size
+  std::string image;          // WxH override of every view's image size
   sweep::SweepConfig config;  // cases are filled from scenes and views
   bool quiet = false;
 };

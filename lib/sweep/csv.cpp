@@ -32,7 +32,8 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   size_t start = 0;
   while (true) {
     const size_t comma = line.find(',', start);
-    out.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    out.push_back(
+        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -112,19 +113,19 @@ CsvTable CsvAppender::open(const fs::path& path, const std::vector<std::string>&
   CsvTable table = parse_lines(lines, origin);
   if (table.header != header)
     throw InputError(origin + ": its columns differ from this version's (" +
-                     std::to_string(table.header.size()) + " vs " +
-                     std::to_string(header.size()) +
+                     std::to_string(table.header.size()) + " vs " + std::to_string(header.size()) +
                      "): write the sweep to a new --out folder");
   if (fs::file_size(path) != bytes) fs::resize_file(path, bytes);  // drop a partial last line
   fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd_ < 0) throw InputError(origin + ": cannot be opened for appending: " + std::strerror(errno));
+  if (fd_ < 0)
+    throw InputError(origin + ": cannot be opened for appending: " + std::strerror(errno));
   return table;
 }
 
 void CsvAppender::append(const std::vector<std::string>& fields) {
   if (fields.size() != columns_)
-    throw std::logic_error("CsvAppender: row of " + std::to_string(fields.size()) +
-                           " fields for " + std::to_string(columns_) + " columns");
+    throw std::logic_error("CsvAppender: row of " + std::to_string(fields.size()) + " fields for " +
+                           std::to_string(columns_) + " columns");
   const std::string line = join_csv(fields) + "\n";
   const std::lock_guard<std::mutex> lock(mutex_);
   size_t done = 0;

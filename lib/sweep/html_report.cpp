@@ -119,8 +119,9 @@ std::string render_section(const fs::path& dir, const fs::path& from, size_t& im
     h += "<tr><td class=l>" + xml_escape(a.value("algorithm", std::string("?"))) + "</td><td>" +
          fmt(num(a, "texels_total"), "%.0f") + "</td><td>" + fmt(num(a, "storage_factor")) +
          "</td><td>" + std::to_string(a.value("partitions", json::array()).size()) + "</td><td>" +
-         fmt(100 * num(mis, "fraction"), "%.3f") + "</td><td>" + fmt(num(mis, "near_edge"), "%.0f") +
-         "</td><td>" + fmt(num(mis, "away_from_edge"), "%.0f") + "</td><td>" +
+         fmt(100 * num(mis, "fraction"), "%.3f") + "</td><td>" +
+         fmt(num(mis, "near_edge"), "%.0f") + "</td><td>" +
+         fmt(num(mis, "away_from_edge"), "%.0f") + "</td><td>" +
          fmt(num(mis, "beyond_one_texel"), "%.0f") + "</td><td>" + fmt(num(md, "max")) +
          "</td><td>" + fmt(num(md, "mean")) + "</td><td>" + fmt(num(md, "p95")) + "</td><td>" +
          fmt(num(ma, "max")) + "</td><td>" + fmt(num(t, "transform") + num(t, "raster"), "%.3f") +
@@ -138,8 +139,8 @@ std::string render_section(const fs::path& dir, const fs::path& from, size_t& im
       const fs::path png = dir / algo / kind[0];
       if (algo.empty() || !fs::exists(png)) continue;
       row += "<figure><img alt=\"" + xml_escape(algo + " " + kind[0]) +
-             "\" src=\"data:image/png;base64," + base64(read_file(png)) +
-             "\"><figcaption>" + xml_escape(algo) + "</figcaption></figure>\n";
+             "\" src=\"data:image/png;base64," + base64(read_file(png)) + "\"><figcaption>" +
+             xml_escape(algo) + "</figcaption></figure>\n";
       ++images;
     }
     if (!row.empty())
@@ -159,10 +160,11 @@ std::string sweep_table(const std::vector<RunAggregate>& agg) {
          "</td><td class=l>" + xml_escape(g.algorithm) + "</td><td>" + std::to_string(g.texels) +
          "</td><td>" + std::to_string(g.lights) + "</td><td>" + std::to_string(g.failed) +
          "</td><td>" + fmt(g.mismatch_percent_mean, "%.3f") + "</td><td>" +
-         fmt(g.beyond_one_texel_mean, "%.4f") + "</td><td>" + fmt(g.m_d_max_median) +
-         "</td><td>" + fmt(g.m_d_mean_mean) + "</td><td>" + fmt(g.m_a_mean_mean) + "</td><td>" +
-         fmt(g.raster_lookup_s_median, "%.4f") + "</td><td>" + fmt(g.atlas_bytes_mean / 1e6, "%.2f") +
-         "</td><td>" + fmt(g.dram_bytes_mean / 1e6, "%.2f") + "</td></tr>\n";
+         fmt(g.beyond_one_texel_mean, "%.4f") + "</td><td>" + fmt(g.m_d_max_median) + "</td><td>" +
+         fmt(g.m_d_mean_mean) + "</td><td>" + fmt(g.m_a_mean_mean) + "</td><td>" +
+         fmt(g.raster_lookup_s_median, "%.4f") + "</td><td>" +
+         fmt(g.atlas_bytes_mean / 1e6, "%.2f") + "</td><td>" +
+         fmt(g.dram_bytes_mean / 1e6, "%.2f") + "</td></tr>\n";
   return h + "</table>\n";
 }
 
@@ -191,8 +193,8 @@ ReportSummary write_html_report(const fs::path& from, const fs::path& out) {
     body += "<h2>Plots</h2>\n";
     for (const PlotFile& p : plots) {
       std::string svg = read_file(out / "plots" / p.file);
-      body += "<div class=plot><h3>" + xml_escape(p.title) + "</h3>\n" + svg +
-              "<figcaption>" + xml_escape(p.caption) + " <a href=\"plots/" + xml_escape(p.file) +
+      body += "<div class=plot><h3>" + xml_escape(p.title) + "</h3>\n" + svg + "<figcaption>" +
+              xml_escape(p.caption) + " <a href=\"plots/" + xml_escape(p.file) +
               "\">SVG</a></figcaption></div>\n";
     }
   }

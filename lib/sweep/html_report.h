@@ -19,6 +19,7 @@ struct ReportSummary {
 // folder (report.json plus <algorithm>/*.png) found under it up to three levels deep. Writes
 // out/index.html and out/plots/*.svg. InputError when `from` does not exist or holds nothing
 // a report can show.
-ReportSummary write_html_report(const std::filesystem::path& from, const std::filesystem::path& out);
+ReportSummary write_html_report(const std::filesystem::path& from,
+                                const std::filesystem::path& out);
 
 }  // namespace logpsm::sweep

@@ -38,9 +38,22 @@ struct Axis {
 
   void fit(double mn, double mx) {
     if (log) {
-      lo = std::pow(10.0, std::floor(std::log10(mn)));
-      hi = std::pow(10.0, std::ceil(std::log10(mx)));
-      if (hi <= lo) hi = lo * 10;
+      // The nearest 1-2-5 values around the data, so a short range is not padded to decades.
+      const auto below = [](double v) {
+        const double d = std::pow(10.0, std::floor(std::log10(v)));
+        for (double m : {5.0, 2.0, 1.0})
+          if (m * d <= v * (1 + 1e-12)) return m * d;
+        return d;
+      };
+      const auto above = [](double v) {
+        const double d = std::pow(10.0, std::floor(std::log10(v)));
+        for (double m : {1.0, 2.0, 5.0, 10.0})
+          if (m * d >= v * (1 - 1e-12)) return m * d;
+        return 10 * d;
+      };
+      lo = below(mn);
+      hi = above(mx);
+      if (hi <= lo) hi = lo * 2;
     } else {
       if (mx <= mn) {
         mx = mn + (mn == 0 ? 1 : std::fabs(mn) * 0.1);
@@ -61,7 +74,8 @@ struct Axis {
   std::vector<double> ticks() const {
     std::vector<double> t;
     if (log) {
-      const int d0 = int(std::lround(std::log10(lo))), d1 = int(std::lround(std::log10(hi)));
+      const int d0 = int(std::floor(std::log10(lo) + 1e-9)),
+                d1 = int(std::floor(std::log10(hi) + 1e-9));
       const bool fine = d1 - d0 <= 2;
       for (int d = d0; d <= d1; ++d)
         for (double m : fine ? std::vector<double>{1, 2, 5} : std::vector<double>{1}) {
@@ -70,13 +84,16 @@ struct Axis {
         }
     } else {
       const double step = nice_step(hi - lo);
-      for (double v = lo; v <= hi + step * 1e-6; v += step) t.push_back(std::fabs(v) < step * 1e-9 ? 0 : v);
+      for (double v = lo; v <= hi + step * 1e-6; v += step)
+        t.push_back(std::fabs(v) < step * 1e-9 ? 0 : v);
     }
     return t;
   }
 };
 
-bool usable(double v, bool log) { return std::isfinite(v) && (!log || v > 0); }
+bool usable(double v, bool log) {
+  return std::isfinite(v) && (!log || v > 0);
+}
 
 }  // namespace
 
@@ -101,8 +118,8 @@ std::string svg_xy_plot(const XYPlot& p, const std::vector<XYSeries>& series) {
   svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + w + "\" height=\"" + h +
          "\" viewBox=\"0 0 " + w + " " + h + "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  svg += "<text x=\"" + fmt(p.width / 2.0) + "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" +
-         xml_escape(p.title) + "</text>\n";
+  svg += "<text x=\"" + fmt(p.width / 2.0) +
+         "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" + xml_escape(p.title) + "</text>\n";
   if (!std::isfinite(xmn)) {
     svg += "<text x=\"" + fmt(p.width / 2.0) + "\" y=\"" + fmt(p.height / 2.0) +
            "\" text-anchor=\"middle\">no data</text>\n</svg>\n";
@@ -118,9 +135,8 @@ std::string svg_xy_plot(const XYPlot& p, const std::vector<XYSeries>& series) {
   for (double t : ay.ticks())
     svg += "<line x1=\"" + fmt(ax.a) + "\" y1=\"" + fmt(ay.px(t)) + "\" x2=\"" + fmt(ax.b) +
            "\" y2=\"" + fmt(ay.px(t)) + "\"/>\n";
-  svg += "</g>\n<rect x=\"" + fmt(ax.a) + "\" y=\"" + fmt(ay.b) + "\" width=\"" +
-         fmt(ax.b - ax.a) + "\" height=\"" + fmt(ay.a - ay.b) +
-         "\" fill=\"none\" stroke=\"black\"/>\n";
+  svg += "</g>\n<rect x=\"" + fmt(ax.a) + "\" y=\"" + fmt(ay.b) + "\" width=\"" + fmt(ax.b - ax.a) +
+         "\" height=\"" + fmt(ay.a - ay.b) + "\" fill=\"none\" stroke=\"black\"/>\n";
   for (double t : ax.ticks())
     svg += "<text x=\"" + fmt(ax.px(t)) + "\" y=\"" + fmt(ay.a + 16) +
            "\" text-anchor=\"middle\">" + fmt(t, "%.3g") + "</text>\n";
@@ -145,8 +161,8 @@ std::string svg_xy_plot(const XYPlot& p, const std::vector<XYSeries>& series) {
         marks += "<circle cx=\"" + x + "\" cy=\"" + y + "\" r=\"3.5\" fill=\"" + colour + "\"/>\n";
         if (i < s.point_labels.size() && !s.point_labels[i].empty())
           marks += "<text x=\"" + fmt(ax.px(s.x[i]) + 5, "%.2f") + "\" y=\"" +
-                   fmt(ay.px(s.y[i]) - 5, "%.2f") + "\" font-size=\"10\" fill=\"" + colour +
-                   "\">" + xml_escape(s.point_labels[i]) + "</text>\n";
+                   fmt(ay.px(s.y[i]) - 5, "%.2f") + "\" font-size=\"10\" fill=\"" + colour + "\">" +
+                   xml_escape(s.point_labels[i]) + "</text>\n";
       }
     }
     if (p.lines && !path.empty())
@@ -262,11 +278,12 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
     write_text_atomically(plots_dir / file, svg);
     plots.push_back({file, title, caption});
   };
+  // Algorithms in the order they first appear in runs.csv, so that colours follow the command
+  // line and are the same in every plot.
+  std::vector<std::string> order;
   if (fs::exists(dir / "runs.csv")) {
     const CsvTable runs = read_csv(dir / "runs.csv");
     const std::vector<RunAggregate> agg = aggregate_runs(runs);
-    // Algorithms in the order they first appear in runs.csv, so colours follow the command line.
-    std::vector<std::string> order;
     for (const auto& r : runs.rows)
       if (std::find(order.begin(), order.end(), r[3]) == order.end()) order.push_back(r[3]);
     std::set<std::pair<std::string, std::string>> scene_views;
@@ -327,7 +344,6 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
     std::map<std::tuple<std::string, std::string, std::string, uint64_t>,
              std::map<std::string, XYSeries>>
         groups;
-    std::vector<std::string> order;
     for (const auto& r : cdf.rows) {
       XYSeries& s = groups[{r[0], r[1], r[4], std::stoull(r[3])}][r[2]];
       s.label = r[2];
@@ -356,10 +372,11 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
       p.log_x = metric != "mismatch_percent";
       const std::string sv = scene + " / " + view + ", " + texel_label(texels) + " texels";
       p.title = (metric == "mismatch_percent" ? std::string("Mismatch % over lights: ")
-                                              : "Per-pixel " + metric + " CDF: ") + sv;
-      p.x_label = metric == "mismatch_percent" ? "mismatch % of the frame"
-                                               : metric + " (pixels; Eq. " +
-                                                     (metric == "m_a" ? "83" : "85") + ")";
+                                              : "Per-pixel " + metric + " CDF: ") +
+                sv;
+      p.x_label = metric == "mismatch_percent"
+                      ? "mismatch % of the frame"
+                      : metric + " (pixels; Eq. " + (metric == "m_a" ? "83" : "85") + ")";
       p.y_label = metric == "mismatch_percent" ? "fraction of lights" : "fraction of pixels";
       emit("cdf_" + metric + "_" + safe_name(scene + "-" + view) + "_" + std::to_string(texels) +
                ".svg",

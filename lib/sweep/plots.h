@@ -19,7 +19,7 @@ struct XYSeries {
 struct XYPlot {
   std::string title, x_label, y_label;
   bool log_x = false, log_y = false;
-  bool lines = true;    // connect the points of a series (in the order given)
+  bool lines = true;  // connect the points of a series (in the order given)
   bool markers = true;
   int width = 760, height = 480;
 };

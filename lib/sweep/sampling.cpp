@@ -10,7 +10,9 @@
 namespace logpsm::sweep {
 
 namespace {
-double unit_double(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
+double unit_double(std::mt19937_64& rng) {
+  return double(rng() >> 11) * 0x1.0p-53;
+}
 }  // namespace
 
 std::vector<Vec3> hemisphere_lights(uint64_t seed, int count) {
@@ -32,8 +34,8 @@ Vec3 light_from_gamma(const View& view, double gamma_deg, double azimuth_deg) {
 }
 
 double gamma_deg_of(const View& view, const Vec3& to_light) {
-  const double c = std::clamp(glm::dot(glm::normalize(view.forward), glm::normalize(to_light)),
-                              -1.0, 1.0);
+  const double c =
+      std::clamp(glm::dot(glm::normalize(view.forward), glm::normalize(to_light)), -1.0, 1.0);
   return std::acos(c) * 180.0 / std::numbers::pi;
 }
 

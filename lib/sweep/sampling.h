@@ -12,7 +12,8 @@ namespace logpsm::sweep {
 // `count` unit vectors towards the light (to_light, not the direction the light travels),
 // uniform in solid angle on the hemisphere y > 0 (world up, glTF): by Archimedes' hat-box
 // theorem the height y of a uniform point on the sphere is uniform, so
-//   y = 1 - u1 in (0, 1],  phi = 2 pi u2,  to_light = (sqrt(1 - y^2) cos phi, y, sqrt(1 - y^2) sin phi)
+//   y = 1 - u1 in (0, 1],  phi = 2 pi u2,  to_light = (sqrt(1 - y^2) cos phi, y, sqrt(1 - y^2) sin
+//   phi)
 // with u1, u2 in [0, 1) the top 53 bits of consecutive std::mt19937_64 outputs (the standard
 // fixes that engine's sequence; std::uniform_real_distribution is not portable). The i-th
 // direction depends only on (seed, i), so adding lights to a sweep keeps the earlier ones.

@@ -17,9 +17,9 @@
 #include "sweep/plots.h"
 #include "sweep/sampling.h"
 
-#include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -45,7 +45,9 @@ std::string num(double v) {
   std::snprintf(b, sizeof b, "%.6g", v);
   return b;
 }
-std::string num(uint64_t v) { return std::to_string(v); }
+std::string num(uint64_t v) {
+  return std::to_string(v);
+}
 
 std::string row_key(const std::string& scene, const std::string& view, const std::string& light,
                     const std::string& algo, const std::string& texels) {
@@ -81,7 +83,8 @@ DramBytes dram_bytes(const Scene& scene, const EyeFrame& eye, const AlgorithmFra
     std::vector<uint32_t> tile_bytes;
     hw::compress_depth_map(raster, config.compression.tile_size, config.compression.compressor,
                            config.memory.burst_bytes, &tile_bytes);
-    out.depth += hw::simulate_depth_traffic(*raster.trace(), tile_bytes, config.memory).total_bytes();
+    out.depth +=
+        hw::simulate_depth_traffic(*raster.trace(), tile_bytes, config.memory).total_bytes();
   }
   hw::TextureCacheModel cache(config.memory, widths);
   const EyeHits& hits = eye.hits;
@@ -94,8 +97,8 @@ DramBytes dram_bytes(const Scene& scene, const EyeFrame& eye, const AlgorithmFra
     const auto texel = [](double u, int n) {
       return int32_t(std::clamp(std::floor(u * double(n)), 0.0, double(n - 1)));
     };
-    cache.fetch({uint32_t(pi), texel(m.s, part.res_s),
-                 texel(part.logarithmic() ? m.t : m.p, part.res_t)});
+    cache.fetch(
+        {uint32_t(pi), texel(m.s, part.res_s), texel(part.logarithmic() ? m.t : m.p, part.res_t)});
   }
   out.lookup = cache.report().dram_bytes;
   return out;
@@ -215,19 +218,59 @@ std::vector<std::string> histogram_line(const std::vector<std::string>& key, con
 }  // namespace
 
 std::vector<std::string> run_columns() {
-  return {"scene", "view", "light", "algorithm", "texels", "status",
-          "light_x", "light_y", "light_z", "gamma_deg", "elevation_deg",
-          "image_w", "image_h", "visible_pixels", "partitions", "texels_allocated",
-          "atlas_w", "atlas_h", "atlas_bytes", "storage_factor",
-          "eye_s", "truth_s", "plan_s", "transform_s", "raster_s", "lookup_s", "metrics_s",
+  return {"scene",
+          "view",
+          "light",
+          "algorithm",
+          "texels",
+          "status",
+          "light_x",
+          "light_y",
+          "light_z",
+          "gamma_deg",
+          "elevation_deg",
+          "image_w",
+          "image_h",
+          "visible_pixels",
+          "partitions",
+          "texels_allocated",
+          "atlas_w",
+          "atlas_h",
+          "atlas_bytes",
+          "storage_factor",
+          "eye_s",
+          "truth_s",
+          "plan_s",
+          "transform_s",
+          "raster_s",
+          "lookup_s",
+          "metrics_s",
           "raster_lookup_s",
-          "triangles_sent", "triangles_culled", "triangles_set_up", "tile_entries",
-          "texels_tested", "texels_covered",
-          "depth_dram_bytes", "lookup_dram_bytes", "dram_bytes",
-          "mismatch_fraction", "mismatch_pixels", "false_lit", "false_shadow", "near_edge",
-          "away_from_edge", "beyond_one_texel",
-          "m_a_max", "m_a_mean", "m_a_p95", "m_d_max", "m_d_mean", "m_d_p95",
-          "degenerate_pixels", "outside_map_pixels", "message"};
+          "triangles_sent",
+          "triangles_culled",
+          "triangles_set_up",
+          "tile_entries",
+          "texels_tested",
+          "texels_covered",
+          "depth_dram_bytes",
+          "lookup_dram_bytes",
+          "dram_bytes",
+          "mismatch_fraction",
+          "mismatch_pixels",
+          "false_lit",
+          "false_shadow",
+          "near_edge",
+          "away_from_edge",
+          "beyond_one_texel",
+          "m_a_max",
+          "m_a_mean",
+          "m_a_p95",
+          "m_d_max",
+          "m_d_mean",
+          "m_d_p95",
+          "degenerate_pixels",
+          "outside_map_pixels",
+          "message"};
 }
 
 std::vector<std::string> histogram_columns() {
@@ -268,8 +311,9 @@ SweepSummary run_sweep(const SweepConfig& c,
       LightJob job;
       job.case_index = ci;
       job.light = l;
-      job.to_light = c.lights > 0 ? random_lights[size_t(l)]
-                                  : light_from_gamma(sc.view, c.gammas_deg[size_t(l)], c.azimuth_deg);
+      job.to_light = c.lights > 0
+                         ? random_lights[size_t(l)]
+                         : light_from_gamma(sc.view, c.gammas_deg[size_t(l)], c.azimuth_deg);
       for (size_t a = 0; a < c.algorithms.size(); ++a)
         for (size_t t = 0; t < c.texels.size(); ++t) {
           ++summary.rows;
@@ -300,7 +344,8 @@ SweepSummary run_sweep(const SweepConfig& c,
     const std::lock_guard<std::mutex> lock(progress_mutex);
     ++prog.done;
     if (!ok) ++failed;
-    prog.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    prog.elapsed_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (progress) progress(prog);
   };
   if (progress) progress(prog);
@@ -356,7 +401,8 @@ SweepSummary run_sweep(const SweepConfig& c,
       }
       const AlgorithmFrame& f = *frame;
       uint64_t allocated = 0, sent = 0, culled = 0;
-      for (const Partition& p : f.plan.partitions) allocated += uint64_t(p.res_s) * uint64_t(p.res_t);
+      for (const Partition& p : f.plan.partitions)
+        allocated += uint64_t(p.res_s) * uint64_t(p.res_t);
       for (uint64_t v : f.triangles_sent) sent += v;
       for (uint64_t v : f.triangles_culled) culled += v;
       add(num(uint64_t(f.plan.partitions.size())));
@@ -432,9 +478,8 @@ SweepSummary run_sweep(const SweepConfig& c,
     for (const LightJob& job : jobs) run_job(job);
   } else {
     tbb::task_arena arena(c.jobs);
-    arena.execute([&] {
-      tbb::parallel_for(size_t(0), jobs.size(), [&](size_t i) { run_job(jobs[i]); });
-    });
+    arena.execute(
+        [&] { tbb::parallel_for(size_t(0), jobs.size(), [&](size_t i) { run_job(jobs[i]); }); });
   }
   summary.run = prog.done;
   summary.failed = failed;
@@ -464,7 +509,8 @@ void write_cdf_csv(const fs::path& dir) {
   const std::string origin = "runs.csv";
   const size_t c_status = runs.require("status", origin);
   const size_t c_mis = runs.require("mismatch_fraction", origin);
-  using Group = std::tuple<std::string, std::string, std::string, uint64_t>;  // scene view algo texels
+  using Group =
+      std::tuple<std::string, std::string, std::string, uint64_t>;  // scene view algo texels
   std::set<std::string> ok_keys;
   std::map<Group, std::vector<double>> mismatch;
   for (const auto& r : runs.rows) {
@@ -486,8 +532,9 @@ void write_cdf_csv(const fs::path& dir) {
     std::istringstream ss((*h)[6]);
     for (int b = 0; b < kHistogramBins; ++b) {
       uint64_t v = 0;
-      if (!(ss >> v)) throw InputError("histograms.csv: a counts field has fewer than " +
-                                       std::to_string(kHistogramBins) + " bins");
+      if (!(ss >> v))
+        throw InputError("histograms.csv: a counts field has fewer than " +
+                         std::to_string(kHistogramBins) + " bins");
       acc[size_t(b)] += v;
     }
   }
@@ -504,7 +551,8 @@ void write_cdf_csv(const fs::path& dir) {
     for (int b = 0; b < kHistogramBins; ++b) {
       acc += counts[size_t(b)];
       const double x = b == kHistogramBins - 1 ? 1e9 : histogram_bin_upper(b);
-      out += prefix(gm.first) + gm.second + "," + num(x) + "," + num(double(acc) / double(total)) + "\n";
+      out += prefix(gm.first) + gm.second + "," + num(x) + "," + num(double(acc) / double(total)) +
+             "\n";
     }
   }
   for (auto& [g, values] : mismatch) {

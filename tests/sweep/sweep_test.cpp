@@ -1,10 +1,10 @@
 // lib/sweep: light sampling, resumable CSV, sweeps and the HTML report.
+#include "sweep/sweep.h"
 #include "core/error.h"
 #include "scene/procedural.h"
 #include "sweep/csv.h"
 #include "sweep/html_report.h"
 #include "sweep/sampling.h"
-#include "sweep/sweep.h"
 
 #include <gtest/gtest.h>
 
@@ -23,8 +23,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("logpsm_sweep_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("logpsm_sweep_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -147,9 +147,10 @@ SweepConfig small_config(const Scene& scene, const fs::path& out) {
 std::vector<std::string> results(const fs::path& csv) {
   const CsvTable t = read_csv(csv);
   std::vector<std::string> rows;
-  const std::vector<std::string> keep = {"scene", "view", "light", "algorithm", "texels",
-                                         "status", "light_x", "texels_covered", "dram_bytes",
-                                         "mismatch_fraction", "m_a_max", "m_d_mean", "m_d_p95"};
+  const std::vector<std::string> keep = {
+      "scene",   "view",     "light",          "algorithm",  "texels",
+      "status",  "light_x",  "texels_covered", "dram_bytes", "mismatch_fraction",
+      "m_a_max", "m_d_mean", "m_d_p95"};
   for (const auto& r : t.rows) {
     std::string s;
     for (const std::string& k : keep) s += r[t.require(k, "runs.csv")] + ",";
@@ -286,9 +287,10 @@ TEST(Bench, QuickJsonHasTheKeys) {
   const fs::path d = fresh_dir("bench");
   const fs::path out = d / "bench.json";
   // The smallest workloads: the JSON's shape is under test, not the speed.
-  const std::string cmd = "\"" + cli.string() +
-                          "\" bench --quick --json --workload exp-unit --min-reps 1 --min-time 0 > \"" +
-                          out.string() + "\"";
+  const std::string cmd =
+      "\"" + cli.string() +
+      "\" bench --quick --json --workload exp-unit --min-reps 1 --min-time 0 > \"" + out.string() +
+      "\"";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const std::string text = slurp(out);
   for (const char* key : {"\"machine\"", "\"hardware_threads\"", "\"workloads\"", "\"exp_unit\"",
@@ -296,7 +298,8 @@ TEST(Bench, QuickJsonHasTheKeys) {
     EXPECT_NE(text.find(key), std::string::npos) << key;
   const std::string cmd2 = "\"" + cli.string() +
                            "\" bench --quick --json --workload log-ratio --scene plane-poles "
-                           "--res 256 --min-reps 1 --min-time 0 > \"" + out.string() + "\"";
+                           "--res 256 --min-reps 1 --min-time 0 > \"" +
+                           out.string() + "\"";
   ASSERT_EQ(std::system(cmd2.c_str()), 0);
   const std::string text2 = slurp(out);
   for (const char* key : {"\"log_over_linear\"", "\"log_ratio\"", "\"linear_s\"", "\"log_s\""})
