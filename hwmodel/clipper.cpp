@@ -72,7 +72,11 @@ int clip_triangle(const ClipTriangle& triangle, double w_epsilon,
   if (lexicographically_less(v[2], v[first])) first = 2;
   int second = (first + 1) % 3, third = (first + 2) % 3;
   if (lexicographically_less(v[third], v[second])) std::swap(second, third);
-  ClipVertex polygon[kMaxClippedVertices] = {v[first], v[second], v[third]};
+  // (Only the first `count` entries are ever read: no need to zero the rest.)
+  ClipVertex polygon[kMaxClippedVertices];
+  polygon[0] = v[first];
+  polygon[1] = v[second];
+  polygon[2] = v[third];
   int count = 3;
 
   unsigned outside_mask[3] = {0, 0, 0};

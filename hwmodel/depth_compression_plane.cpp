@@ -2,7 +2,7 @@
 // clear value counts as a constant plane) is stored as those planes plus, for two, a 1-bit
 // selection mask per texel; decoding evaluates the planes per texel. Two models:
 //
-//   plane_sy (warp-aware): z(i, j) = q(z_col0 + dz_dP (Y[j] - P0) + dz_di i), Y[j] = P_j from
+//   plane_sy (warp-aware): z(i, j) = q(base(Y[j]) + (i - col_ref) dZi), Y[j] = P_j from
 //     the row table: the depth unit's own evaluation (setup.h, DepthPlane), so every tile
 //     written by <= 2 triangles reproduces exactly, linear or log.
 //   plane_st (linear hardware): the plane must be planar in the tile's (i, j). In a log map
@@ -13,8 +13,11 @@
 //     2^53) and the mode equals plane_sy; in a log map it fails wherever the curvature of the
 //     warp across the tile moves the depth by half an LSB or more, which is the point of the
 //     warp-aware mode.
-// q is the depth unit's quantizer (quantize_depth). The encoder verifies every texel.
+// q is the depth unit's fixed-point quantizer (setup.h, DepthFormat). The encoder verifies
+// every texel.
 #include "hwmodel/depth_compression.h"
+
+#include <cmath>
 
 namespace logpsm::hw {
 namespace {
@@ -59,6 +62,7 @@ class PlaneCompressor final : public DepthCompressor {
   void decode(const DepthTile& tile, const EncodedTile& e, uint32_t* out) const override {
     const int j0 = tile.y0, j1 = tile.y0 + tile.height - 1;
     const double Y0 = double(tile.rows[j0]), Y1 = double(tile.rows[j1]);
+    const DepthFormat format(uint32_t(tile.depth_max));
     for (int j = 0; j < tile.height; ++j) {
       const int row = tile.y0 + j;
       // The row position the plane is evaluated at (see the file comment).
@@ -74,10 +78,11 @@ class PlaneCompressor final : public DepthCompressor {
           z = tile.clear_value;
         } else {
           const DepthPlane& plane = tile.planes[size_t(id - 1)];
-          // plane_sy: exactly the depth unit's row_base; plane_st: the same form at Y_st.
-          const double base = warp_aware_ ? plane.row_base(tile.rows[row])
-                                          : plane.z_col0 + plane.dz_dP * (Y - double(plane.P0));
-          z = quantize_depth(plane.at(base, tile.x0 + i), tile.depth_max);
+          // plane_sy: exactly the depth unit's row_base; plane_st: the same form at Y_st
+          // (rounded to the P grid, whose unit is far below a row).
+          const int64_t base = warp_aware_ ? plane.row_base(tile.rows[row])
+                                           : plane.row_base(std::llround(Y));
+          z = format.quantize(plane.at(base, tile.x0 + i));
         }
         out[size_t(j) * size_t(tile.width) + size_t(i)] = z;
       }

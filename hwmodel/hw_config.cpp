@@ -89,6 +89,11 @@ const std::vector<Field>& fields() {
                           &HwConfig::raster, &R::sub_block_size));
     f.push_back(int_field("raster.threads", "threads", "worker threads, 0 = all cores (results do not depend on it)",
                           &HwConfig::raster, &R::threads));
+    f.push_back(Field{"raster.counters", "", "keep the traversal and depth counters (false measures their cost)",
+                      [](HwConfig& c, const std::string& v) {
+                        c.raster.count_events = parse_bool("raster.counters", v);
+                      },
+                      [](const HwConfig& c) { return std::string(c.raster.count_events ? "true" : "false"); }});
     f.push_back(int_field("setup.subtexel_bits", "bits", "fraction bits of S (and of linear P), [1, 16]",
                           &HwConfig::raster, &R::subtexel_bits));
     f.push_back(int_field("setup.p_fraction_bits", "bits",

@@ -158,6 +158,7 @@ struct ShadowMapRasterizer::Impl {
     traversal_target.depth = depth.texels.data();
     traversal_target.coverage = count_coverage ? coverage.data() : nullptr;
     traversal_target.depth_max = double(depth.max_value());
+    traversal_target.count_events = config.count_events;
     const int tile_count = bins.tiles_x * bins.tiles_y;
     if (trace) {
       traversal_target.writer = trace->writer.data();
@@ -177,13 +178,28 @@ struct ShadowMapRasterizer::Impl {
         tbb::blocked_range<int>(0, tile_count), [&](const tbb::blocked_range<int>& r) {
           TraversalCounts local;
           TraversalScratch& local_scratch = scratch.local();
-          for (int t = r.begin(); t != r.end(); ++t) {
+          // The next non-empty bin of this range is prefetched while the current one is
+          // traversed (traversal.h, prefetch_bin).
+          auto next_bin = [&](int from) {
+            while (from != r.end() && bins.offsets[size_t(from)] == bins.offsets[size_t(from) + 1]) {
+              ++from;
+            }
+            return from;
+          };
+          int t = next_bin(r.begin());
+          if (t != r.end()) prefetch_bin(layout, depth.texels.data(), t % bins.tiles_x, t / bins.tiles_x);
+          for (; t != r.end();) {
+            const int following = next_bin(t + 1);
+            if (following != r.end()) {
+              prefetch_bin(layout, depth.texels.data(), following % bins.tiles_x,
+                           following / bins.tiles_x);
+            }
             const uint32_t begin = bins.offsets[size_t(t)], end = bins.offsets[size_t(t) + 1];
-            if (begin == end) continue;
             traverse_tile(layout, rows.data(), triangles,
                           std::span<const uint32_t>(bins.entries.data() + begin, end - begin),
                           t % bins.tiles_x, t / bins.tiles_x, traversal_target, local,
                           local_scratch, trace ? &bin_accesses[size_t(t)] : nullptr);
+            t = following;
           }
           per_thread.local().add(local);
         });
@@ -288,12 +304,20 @@ struct ShadowMapRasterizer::Impl {
     level("sub_blocks", "sub-block", traversal_counts.sub_blocks);
     traversal.counters.push_back(
         counter("direct_sub_block", "triangles",
-                "bin entries whose texel box lies in one sub-block (texel tests at once)",
+                "bin entries whose texel rectangle lies in one sub-block (texel tests at once)",
                 traversal_counts.direct_sub_block));
     traversal.counters.push_back(
         counter("direct_block", "triangles",
-                "bin entries whose texel box lies in one block (classified from sub-blocks on)",
+                "bin entries whose texel rectangle is at most a block wide and high (texel "
+                "tests row by row at once)",
                 traversal_counts.direct_block));
+    traversal.counters.push_back(
+        counter("triangles_step64", "triangles",
+                "bin entries of triangles with |A| T > 2^30 (edge steps need 64-bit lanes)",
+                traversal_counts.triangles_step64));
+    traversal.counters.push_back(counter("step64_rects", "rectangles",
+                                         "texel-tested rectangles stepped with 64-bit lanes",
+                                         traversal_counts.step64_rects));
     traversal.counters.push_back(counter("texels_tested", "texels",
                                          "texel centres edge-tested in partial leaves",
                                          traversal_counts.texels_tested));

@@ -66,6 +66,9 @@ struct RasterConfig {
   int threads = 0;  // 0 = all available (TBB default)
   // Added: the near clip plane is w >= clip_w_epsilon (w in the units of M_s's last row).
   double clip_w_epsilon = 1e-6;
+  // Added: the traversal and depth counters (texels, per-level classes) are kept when true.
+  // They never change the map; false measures their cost (docs/hardware-model.md, "Measured").
+  bool count_events = true;
 };
 
 // Depth stored as unsigned fixed point with depth_bits bits; cleared to the maximum value.

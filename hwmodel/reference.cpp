@@ -32,6 +32,10 @@ void write_depth(DepthMap& map, int i, int j, double z) {
   const uint32_t q = map.quantize(z);
   if (q < texel) texel = q;
 }
+void write_depth(DepthMap& map, int i, int j, uint32_t q) {
+  uint32_t& texel = map.texels[size_t(j) * size_t(map.width) + size_t(i)];
+  if (q < texel) texel = q;
+}
 
 // snapped = true: model vertices and rows; edge products in long double (exact: each product
 // is an integer below 2^62 by the bit budget, the significand has 64 bits).
@@ -43,9 +47,10 @@ void rasterize_snapped(const MapLayout& layout, const std::vector<int64_t>& rows
                           snap_vertex(layout, polygon[k])};
     if (!orient_counter_clockwise(v)) continue;
     const DepthPlane plane = make_depth_plane(layout, v);
+    const DepthFormat format(map.max_value());
     for (int j = 0; j < layout.height; ++j) {
       const int64_t P = rows[size_t(j)];
-      const double base = plane.row_base(P);
+      const int64_t base = plane.row_base(P);
       for (int i = 0; i < layout.width; ++i) {
         const int64_t S = (int64_t(i) << layout.subtexel_bits) + layout.s_half;
         bool inside = true;
@@ -56,7 +61,7 @@ void rasterize_snapped(const MapLayout& layout, const std::vector<int64_t>& rows
           inside = inside_edge<Real>(Real(b.S - a.S), Real(b.P - a.P), Real(a.S), Real(a.P),
                                      Real(S), Real(P));
         }
-        if (inside) write_depth(map, i, j, plane.at(base, i));
+        if (inside) write_depth(map, i, j, format.quantize(plane.at(base, i)));
       }
     }
   }

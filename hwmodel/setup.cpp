@@ -145,18 +145,39 @@ bool orient_counter_clockwise(SnappedVertex v[3]) {
 }
 
 DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]) {
-  // Solve [dS1 dP1; dS2 dP2] [a; b] = [dz1; dz2] by Cramer's rule; det = twice the area.
+  // The depth unit's input range: vertex depths saturate at +-2^16 (setup.h).
+  const auto zin = [](double z) {
+    return std::clamp(z, -kDepthVertexLimit, kDepthVertexLimit);
+  };
+  const double z0 = zin(v[0].z), z1 = zin(v[1].z), z2 = zin(v[2].z);
+  // Solve [dS1 dP1; dS2 dP2] [a; b] = [dz1; dz2] by Cramer's rule; det = twice the area
+  // (an integer >= 1, so a and b are finite).
   const double dS1 = double(v[1].S - v[0].S), dP1 = double(v[1].P - v[0].P);
   const double dS2 = double(v[2].S - v[0].S), dP2 = double(v[2].P - v[0].P);
-  const double dz1 = v[1].z - v[0].z, dz2 = v[2].z - v[0].z;
+  const double dz1 = z1 - z0, dz2 = z2 - z0;
   const double det = double(doubled_area(v[0], v[1], v[2]));
-  const double a = (dz1 * dP2 - dz2 * dP1) / det;
-  const double b = (dS1 * dz2 - dS2 * dz1) / det;
+  const DepthFormat format(layout.depth_bits >= 32 ? 0xFFFFFFFFu
+                                                   : (1u << layout.depth_bits) - 1u);
+  const double z_scale = std::ldexp(double(format.z_max >> format.guard_bits), format.guard_bits);
+  const double a = (dz1 * dP2 - dz2 * dP1) / det * z_scale;  // dZ/dS
+  const double b = (dS1 * dz2 - dS2 * dz1) / det * z_scale;  // dZ/dP
+  // Normalisation: the largest shift <= 62 with |a|, |b| 2^shift < 2^61.
+  const double largest = std::max(std::fabs(a), std::fabs(b));
+  int shift = 62;
+  if (largest > 0.0) shift = std::clamp(60 - std::ilogb(largest), 0, 62);
   DepthPlane plane;
-  plane.z_col0 = v[0].z + a * double(layout.s_half - v[0].S);
-  plane.dz_dP = b;
-  plane.dz_di = a * double(layout.s_one);
+  plane.Z0 = std::llround(z0 * z_scale);
+  plane.QS = std::llround(std::ldexp(a, shift));
+  plane.QP = std::llround(std::ldexp(b, shift));
+  plane.shift = shift;
+  plane.S0 = v[0].S;
   plane.P0 = v[0].P;
+  const int sb = layout.subtexel_bits;
+  plane.col_ref = int(v[0].S >> sb);  // floor; S in [-Sw, 2Sw] so the column fits in int
+  const int64_t S_ref = (int64_t(plane.col_ref) << sb) + layout.s_half;
+  const Int128 round = shift > 0 ? Int128(1) << (shift - 1) : 0;
+  plane.RS = Int128(plane.QS) * Int128(S_ref - plane.S0) + round;
+  plane.dZi = int64_t(((Int128(plane.QS) << sb) + round) >> shift);
   return plane;
 }
 
@@ -177,6 +198,10 @@ SetupTriangle setup_triangle(const MapLayout& layout, const SnappedVertex v[3]) 
   tri.P_min = std::min({v[0].P, v[1].P, v[2].P});
   tri.P_max = std::max({v[0].P, v[1].P, v[2].P});
   tri.depth = make_depth_plane(layout, v);
+  // 32-bit stepping budget (traversal.cpp): |A_k| T <= 2^30 for every edge.
+  const int64_t limit = (int64_t{1} << 30) / layout.tile_size;
+  tri.steps32 = std::abs(tri.A[0]) <= limit && std::abs(tri.A[1]) <= limit &&
+                std::abs(tri.A[2]) <= limit;
   return tri;
 }
 

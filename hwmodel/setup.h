@@ -3,6 +3,7 @@
 // functions with the top-left rule, and the depth plane. Bit budgets: see raster.h.
 #include "hwmodel/raster.h"
 
+#include <bit>
 #include <cstdint>
 
 namespace logpsm::hw {
@@ -51,16 +52,61 @@ struct SnappedVertex {
 // leaves them within it up to rounding of the cut points).
 SnappedVertex snap_vertex(const MapLayout& layout, const ScreenVertex& v);
 
-// Depth plane z = z0 + a (S - S0) + b (P - P0) evaluated in a fixed order, so the model and the
-// reference produce bit-identical depths: per row base = z_col0 + dz_dP (P_j - P0), per texel
-// z = base + dz_di i, where z_col0 = z0 + a (s_half - S0) is z at column 0 on P = P0.
+// The depth unit's fixed point (docs/hardware-model.md, "Depth unit"). Depth is carried as
+// Z = z * max_value * 2^G with G = kDepthFixedBits - depth_bits guard bits (G >= 14), so that
+// one stored LSB is 2^G units and the quantizer is a shift: q = (clamp(Z, 0, Zmax) + 2^(G-1)) >> G
+// = floor(clamp(z, 0, 1) max_value + 0.5), the rounding of DepthMap::quantize. Vertex depths
+// saturate at +-kDepthVertexLimit (the unit's input range), so |Z| < 2^62 at every covered texel
+// (a covered texel's depth is a convex combination of the vertices').
+inline constexpr int kDepthFixedBits = 46;
+// The row multiplier's 128-bit product (GCC/Clang extension; __extension__ keeps -Wpedantic quiet).
+__extension__ typedef __int128 Int128;
+inline constexpr double kDepthVertexLimit = 65536.0;  // 2^16: 2^16 * 2^46 = 2^62
+
+struct DepthFormat {
+  int guard_bits = 22;  // G
+  int64_t z_max = 0;    // Zmax = max_value 2^G (z = 1)
+  int64_t half = 0;     // 2^(G-1)
+  explicit DepthFormat(uint32_t max_value = 0xFFFFFFu)
+      : guard_bits(kDepthFixedBits - int(std::bit_width(max_value))),
+        z_max(int64_t(max_value) << guard_bits),
+        half(int64_t{1} << (guard_bits - 1)) {}
+  // Stored value of a fixed-point depth (branch-free: two selects and a shift).
+  uint32_t quantize(int64_t Z) const {
+    Z = Z < 0 ? 0 : Z;
+    Z = Z > z_max ? z_max : Z;
+    return uint32_t((Z + half) >> guard_bits);
+  }
+};
+
+// Depth plane in fixed point: the P*s + Q*Y[row] + R, evaluated from the row table.
+//   Z(S, P) = Z0 + round((QS (S - S0) + QP (P - P0)) / 2^shift),
+// with QS, QP = dZ/dS, dZ/dP scaled by 2^shift (a per-triangle normalisation, as a float's
+// exponent: the largest shift <= 62 with |QS|, |QP| < 2^61, so the products with |S - S0|,
+// |P - P0| < 2^32 stay below 2^94 in the 128-bit row multiplier). Per row (once per row of a
+// (triangle, bin) pair, from the row table's P_j, never a running sum across rows or bins):
+//   base(P_j) = Z(S_ref, P_j) at the reference column col_ref = floor(S0 / 2^sb), S_ref its centre,
+// and per texel z(i, j) = base(P_j) + (i - col_ref) dZi, dZi = round(QS 2^sb / 2^shift): the
+// per-column step, so stepping and direct evaluation are the same integer. All adds are
+// modulo 2^64 (uint64): far outside the triangle the plane may leave int64, but at a covered
+// texel the exact value is below 2^62 and the modular result equals it.
+// Error against the double plane: <= 0.5 (Z0) + 2^(32-shift) (QP) + 0.5 + 0.5 |i - col_ref|
+// (dZi) units, i.e. below 2^13 units = 2^(13-G) LSB for |i - col_ref| < 2^14: within one step.
 struct DepthPlane {
-  double z_col0 = 0;
-  double dz_dP = 0;
-  double dz_di = 0;  // a 2^sb: change per column
-  int64_t P0 = 0;
-  double row_base(int64_t row_P) const { return z_col0 + dz_dP * double(row_P - P0); }
-  double at(double base, int column) const { return base + dz_di * double(column); }
+  int64_t Z0 = 0;
+  int64_t QS = 0, QP = 0;
+  int shift = 0;
+  int64_t S0 = 0, P0 = 0;
+  int col_ref = 0;
+  int64_t dZi = 0;
+  Int128 RS = 0;  // QS (S_ref - S0) + 2^(shift-1): the row-independent part of base()
+  int64_t row_base(int64_t row_P) const {
+    const Int128 t = (RS + Int128(QP) * Int128(row_P - P0)) >> shift;
+    return int64_t(uint64_t(Z0) + uint64_t(int64_t(t)));  // int128 -> int64 is modular in C++20
+  }
+  int64_t at(int64_t base, int column) const {
+    return int64_t(uint64_t(base) + uint64_t(int64_t(column) - col_ref) * uint64_t(dZi));
+  }
 };
 
 // Oriented (counter-clockwise) snapped triangle with biased edge functions: a texel centre
@@ -69,6 +115,9 @@ struct SetupTriangle {
   int64_t A[3], B[3], C[3];
   int64_t S_min, S_max, P_min, P_max;  // vertex box in fixed point
   DepthPlane depth;
+  // Every |A_k| T <= 2^30 (T = bin size): the edge steps of a row inside a bin fit in 32 bits
+  // (traversal.cpp, "32-bit stepping"); otherwise the triangle steps in 64 bits.
+  bool steps32 = true;
   // Texel box (filled by the binner): columns/rows whose centres lie in the vertex box.
   int col0 = 0, col1 = -1, row0 = 0, row1 = -1;
 };

@@ -25,9 +25,12 @@ struct LevelCounts {
 
 struct TraversalCounts {
   LevelCounts bins, blocks, sub_blocks;
-  // Triangles whose texel box lies inside one sub-block (tested texel by texel at once) or one
-  // block (classified from the sub-block level on); they skip the levels above.
+  // Bin entries whose texel rectangle lies inside one aligned sub-block, or is at most a block
+  // wide and high: tested row by row at once, skipping the levels above.
   uint64_t direct_sub_block = 0, direct_block = 0;
+  // 32-bit stepping budget (traversal.cpp): bin entries of triangles over it, and the partial
+  // rectangles they tested with 64-bit lanes.
+  uint64_t triangles_step64 = 0, step64_rects = 0;
   uint64_t texels_tested = 0;   // edge tests in partial leaves
   uint64_t texels_covered = 0;  // = depth tests
   uint64_t depth_passed = 0;    // LESS passed (each pass is a write)
@@ -37,6 +40,8 @@ struct TraversalCounts {
     sub_blocks.add(o.sub_blocks);
     direct_sub_block += o.direct_sub_block;
     direct_block += o.direct_block;
+    triangles_step64 += o.triangles_step64;
+    step64_rects += o.step64_rects;
     texels_tested += o.texels_tested;
     texels_covered += o.texels_covered;
     depth_passed += o.depth_passed;
@@ -47,6 +52,7 @@ struct TraversalTarget {
   uint32_t* depth = nullptr;     // row-major width x height
   uint32_t* coverage = nullptr;  // optional per-texel coverage counts (nullptr: off)
   double depth_max = 0;          // DepthMap::max_value()
+  bool count_events = true;      // false: the traversal counters stay 0 (RasterConfig)
   // Tracing (trace.h); all off when writer == nullptr.
   uint32_t* writer = nullptr;    // per texel: writer_base + triangle index + 1 on a depth pass
   uint32_t writer_base = 0;
@@ -59,6 +65,12 @@ struct TraversalScratch {
   std::vector<uint32_t> stamp;
   uint32_t next_stamp = 0;
 };
+
+// Prefetches the depth texels of bin (tile_x, tile_y) for writing. The map is row-major, so a
+// bin's rows are T separate 4 T-byte runs, each in its own 4 KiB page for maps >= 1024 wide:
+// the hardware prefetchers do not follow them and the first touch of every row would wait for
+// DRAM. Issued for the next bin while the current one is processed (raster.cpp).
+void prefetch_bin(const MapLayout& layout, const uint32_t* depth, int tile_x, int tile_y);
 
 // Processes bin (tile_x, tile_y) for the triangles listed in `entries` (submission order).
 // With tracing, appends the bin's depth-tile accesses to `accesses` (trace.h).

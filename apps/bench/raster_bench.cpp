@@ -74,6 +74,10 @@ void BM_RasterDraw(benchmark::State& state) {
   const CounterGroup counters = raster.counters();
   state.counters["texels/tri"] =
       double(counters.find("traversal.texels_covered")->value) / double(kTriangles);
+  for (const char* name : {"traversal.texels_tested", "traversal.sub_blocks_partial",
+                           "traversal.blocks_partial", "binner.tile_entries", "depth.passed"}) {
+    state.counters[name] = double(counters.find(name)->value) / double(kTriangles);
+  }
   state.SetLabel(logarithmic ? "log k=999" : "linear");
 }
 BENCHMARK(BM_RasterDraw)

@@ -1,0 +1,356 @@
+// The traversal kernel (included twice by traversal.cpp, once per instruction set, inside a
+// namespace of its own; LOGPSM_HW_LANES is the chunk width). See traversal.cpp for the math.
+// NOLINT(build/header_guard): deliberately no include guard.
+// GCC/Clang vector extensions: portable SIMD, kLanes lanes per chunk (LOGPSM_HW_LANES: 8 for
+// the AVX2 copy, 4 for the baseline SSE2 copy, whose registers hold 4 int32).
+constexpr int kLanes = LOGPSM_HW_LANES;
+using I32x8 = int32_t __attribute__((vector_size(4 * kLanes)));
+using U32x8 = uint32_t __attribute__((vector_size(4 * kLanes)));
+using I64x8 = int64_t __attribute__((vector_size(8 * kLanes)));
+using U64x8 = uint64_t __attribute__((vector_size(8 * kLanes)));
+
+
+// Walks one triangle through one bin. kInstrumented adds coverage counting and the tracing of
+// trace.h (writer ids, tile accesses), each when its buffer is given; kCounted keeps the
+// traversal counters (texels and per-level classes). The plain instantiations compile the rest
+// away.
+template <bool kInstrumented, bool kCounted>
+class TriangleWalker {
+ public:
+  TriangleWalker(const MapLayout& layout, const int64_t* rows, const TraversalTarget& target,
+                 TraversalCounts& counts, TraversalScratch& scratch,
+                 std::vector<uint32_t>* accesses, int bin_col0, int bin_col1, int bin_row0)
+      : layout_(layout),
+        rows_(rows),
+        target_(target),
+        counts_(counts),
+        scratch_(scratch),
+        accesses_(accesses),
+        format_(uint32_t(target.depth_max)),
+        bin_col0_(bin_col0),
+        bin_col1_(bin_col1),
+        bin_row0_(bin_row0) {
+    for (int k = 0; k < kLanes; ++k) lane_[k] = k;
+  }
+
+  void walk(const SetupTriangle& tri, uint32_t writer, Rect bin_rect) {
+    tri_ = &tri;
+    writer_ = writer;
+    ++walk_id_;
+    if (walk_id_ == 0) {  // wrapped: forget every row stamp
+      std::fill(std::begin(row_stamp_), std::end(row_stamp_), 0u);
+      walk_id_ = 1;
+    }
+    if constexpr (kCounted) {
+      covered_acc_ = I32x8{};
+      passed_acc_ = I32x8{};
+    }
+    // Per-lane steps of this triangle, once per walk: A_k lane (32-bit when the budget holds)
+    // and dZi lane (64-bit, modulo 2^64).
+    for (int k = 0; k < kLanes; ++k) {
+      for (int e = 0; e < 3; ++e) {
+        step32_[e][k] = tri.steps32 ? int32_t(tri.A[e] * k) : 0;
+        step64_[e][k] = tri.A[e] * k;
+      }
+      zstep_[k] = int64_t(uint64_t(tri.depth.dZi) * uint64_t(k));
+    }
+    if (kInstrumented && target_.writer != nullptr) begin_access_stamps();
+    const int sub = layout_.sub_block_size, block = layout_.block_size;
+    const int width = bin_rect.c1 - bin_rect.c0 + 1, height = bin_rect.r1 - bin_rect.r0 + 1;
+    // Direct paths (rectangles no larger than a block skip the classification above them):
+    // a rectangle inside one aligned sub-block is tested at once; one whose width and height are
+    // at most a block (aligned or not) is tested row by row, 8 lanes at a time, because a
+    // block's rows are two chunks, cheaper than classifying its sub-blocks.
+    if (sub < block && bin_rect.c0 / sub == bin_rect.c1 / sub &&
+        bin_rect.r0 / sub == bin_rect.r1 / sub) {
+      if constexpr (kCounted) ++counts_.direct_sub_block;
+      test_texels(bin_rect);
+    } else if (block < layout_.tile_size && width <= block && height <= block) {
+      if constexpr (kCounted) ++counts_.direct_block;
+      test_texels(bin_rect);
+    } else {
+      visit(bin_rect, 0);
+    }
+    if constexpr (kCounted) {
+      counts_.texels_covered += uint64_t(-reduce(covered_acc_));
+      counts_.depth_passed += uint64_t(-reduce(passed_acc_));
+    }
+  }
+
+ private:
+  static int64_t reduce(I32x8 v) {
+    int64_t sum = 0;
+    for (int k = 0; k < kLanes; ++k) sum += v[k];
+    return sum;
+  }
+
+  // Row terms of row j (r_k(j) of the file comment, and the depth base at col_ref), computed on
+  // first use per walk.
+  void ensure_row(int j) {
+    const int slot = j - bin_row0_;
+    if (row_stamp_[slot] == walk_id_) return;
+    row_stamp_[slot] = walk_id_;
+    const SetupTriangle& tri = *tri_;
+    const int sb = layout_.subtexel_bits;
+    const int64_t P = rows_[j], half = layout_.s_half;
+    for (int k = 0; k < 3; ++k) row_e_[k][slot] = (tri.A[k] * half + tri.B[k] * P + tri.C[k]) >> sb;
+    row_z_[slot] = tri.depth.row_base(P);
+  }
+  void ensure_rows(int r0, int r1) {
+    for (int j = r0; j <= r1; ++j) ensure_row(j);
+  }
+
+  // Corner tests on e (exact, see the file comment): over the rectangle max e_k = A_k c_(A>0 ?
+  // hi : lo) + r_k(B > 0 ? hi : lo), min e_k the opposite.
+  BlockClass classify(const Rect& r) {
+    ensure_row(r.r0);
+    ensure_row(r.r1);
+    const int s0 = r.r0 - bin_row0_, s1 = r.r1 - bin_row0_;
+    bool accept = true;
+    for (int k = 0; k < 3; ++k) {
+      const int64_t A = tri_->A[k], B = tri_->B[k];
+      const int64_t r_hi = B > 0 ? row_e_[k][s1] : row_e_[k][s0];
+      const int64_t r_lo = B > 0 ? row_e_[k][s0] : row_e_[k][s1];
+      const int64_t e_max = A * (A > 0 ? r.c1 : r.c0) + r_hi;
+      if (e_max < 0) return BlockClass::empty;
+      const int64_t e_min = A * (A > 0 ? r.c0 : r.c1) + r_lo;
+      accept &= e_min >= 0;
+    }
+    return accept ? BlockClass::full : BlockClass::partial;
+  }
+
+  LevelCounts& level_counts(int level) {
+    return level == 0 ? counts_.bins : level == 1 ? counts_.blocks : counts_.sub_blocks;
+  }
+  // Block size of a level; a level whose size equals its parent's is skipped.
+  int level_size(int level) const {
+    return level == 0 ? layout_.tile_size : level == 1 ? layout_.block_size : layout_.sub_block_size;
+  }
+
+  void visit(const Rect& r, int level) {
+    switch (classify(r)) {
+      case BlockClass::empty:
+        if constexpr (kCounted) ++level_counts(level).empty;
+        return;
+      case BlockClass::full:
+        if constexpr (kCounted) ++level_counts(level).full;
+        fill(r);
+        return;
+      case BlockClass::partial:
+        if constexpr (kCounted) ++level_counts(level).partial;
+        descend(r, level + 1);
+        return;
+    }
+  }
+
+  // r is partial at the level above `level`: split it into the blocks of `level` (skipping
+  // levels no smaller than their parent), or test texel by texel below the last level.
+  void descend(const Rect& r, int level) {
+    while (level <= 2 && level_size(level) >= level_size(level - 1)) ++level;
+    if (level > 2) {
+      test_texels(r);
+      return;
+    }
+    const int size = level_size(level);
+    for (int by = r.r0 / size; by <= r.r1 / size; ++by) {
+      const int r0 = std::max(r.r0, by * size), r1 = std::min(r.r1, by * size + size - 1);
+      for (int bx = r.c0 / size; bx <= r.c1 / size; ++bx) {
+        const int c0 = std::max(r.c0, bx * size), c1 = std::min(r.c1, bx * size + size - 1);
+        visit(Rect{c0, c1, r0, r1}, level);
+      }
+    }
+  }
+
+  // Trivially accepted rectangle: every texel is covered (depth only).
+  void fill(const Rect& r) {
+    ensure_rows(r.r0, r.r1);
+    for (int j = r.r0; j <= r.r1; ++j) row<false, int32_t>(j, r.c0, r.c1);
+  }
+
+  void test_texels(const Rect& r) {
+    if constexpr (kCounted) {
+      counts_.texels_tested += uint64_t(r.c1 - r.c0 + 1) * uint64_t(r.r1 - r.r0 + 1);
+    }
+    ensure_rows(r.r0, r.r1);
+    if (tri_->steps32) {
+      for (int j = r.r0; j <= r.r1; ++j) row<true, int32_t>(j, r.c0, r.c1);
+    } else {
+      if constexpr (kCounted) ++counts_.step64_rects;
+      for (int j = r.r0; j <= r.r1; ++j) row<true, int64_t>(j, r.c0, r.c1);
+    }
+  }
+
+  // One row segment [c0, c1] of row j in chunks of 8 lanes inside the bin.
+  template <bool kEdges, class Lane>
+  void row(int j, int c0, int c1) {
+    const int slot = j - bin_row0_;
+    uint32_t* depth_row = target_.depth + size_t(j) * size_t(layout_.width);
+    const bool chunks_fit = bin_col1_ - bin_col0_ + 1 >= kLanes;
+    for (int b = c0; b <= c1; b += kLanes) {
+      // The chunk [start, start + 8) lies in the bin; lanes outside [b, c1] are masked.
+      const int start = chunks_fit ? std::min(b, bin_col1_ - kLanes + 1) : b;
+      chunk<kEdges, Lane>(j, slot, depth_row, start, b, std::min(c1, b + kLanes - 1),
+                          chunks_fit);
+    }
+  }
+
+  template <bool kEdges, class Lane>
+  [[gnu::always_inline]] inline void chunk(int j, int slot, uint32_t* depth_row, int start,
+                                           int lo, int hi, bool full_chunk) {
+    using LaneVec = std::conditional_t<sizeof(Lane) == 4, I32x8, I64x8>;
+    const SetupTriangle& tri = *tri_;
+    // Lanes in [lo, hi]: all of them for an interior chunk (no compares), else from the column.
+    I32x8 mask;
+    if (start == lo && hi == start + kLanes - 1) {
+      mask = I32x8{} - 1;
+    } else {
+      const I32x8 column = lane_ + start;
+      mask = (column >= lo) & (column <= hi);
+    }
+    if constexpr (kEdges) {
+      LaneVec any = LaneVec{};
+      for (int e = 0; e < 3; ++e) {
+        const int64_t start_value = tri.A[e] * start + row_e_[e][slot];
+        if constexpr (sizeof(Lane) == 4) {
+          any |= int32_t(std::clamp<int64_t>(start_value, -kSaturate32, kSaturate32)) + step32_[e];
+        } else {
+          any |= start_value + step64_[e];
+        }
+      }
+      // All three non-negative iff the OR has a clear sign bit.
+      if constexpr (sizeof(Lane) == 4) {
+        mask &= any >= 0;
+      } else {
+        mask &= __builtin_convertvector(any >= 0, I32x8);
+      }
+    }
+    // Depth plane lanes: z = base + dZi (column - col_ref), modulo 2^64 (setup.h).
+    const DepthPlane& plane = tri.depth;
+    const uint64_t z_start =
+        uint64_t(row_z_[slot]) + uint64_t(int64_t(start) - plane.col_ref) * uint64_t(plane.dZi);
+    const I64x8 z = I64x8(z_start + U64x8(zstep_));
+    I64x8 zc = z < 0 ? I64x8{} : z;
+    zc = zc > format_.z_max ? I64x8{} + format_.z_max : zc;
+    const U32x8 q = __builtin_convertvector((zc + format_.half) >> format_.guard_bits, U32x8);
+    uint32_t* p = depth_row + start;
+    U32x8 old;
+    if (full_chunk) {
+      std::memcpy(&old, p, sizeof(old));
+    } else {
+      for (int k = 0; k < kLanes; ++k) old[k] = start + k <= hi ? p[k] : 0u;
+    }
+    const I32x8 pass = mask & I32x8(q < old);
+    const U32x8 merged = pass ? q : old;
+    if (full_chunk) {
+      std::memcpy(p, &merged, sizeof(merged));
+    } else {
+      for (int k = 0; k < kLanes; ++k) {
+        if (start + k <= hi) p[k] = merged[k];
+      }
+    }
+    if constexpr (kCounted) {
+      covered_acc_ += mask;
+      passed_acc_ += pass;
+    }
+    if constexpr (kInstrumented) {
+      const bool trace = target_.writer != nullptr;
+      const size_t row = size_t(j) * size_t(layout_.width);
+      for (int k = 0; k < kLanes; ++k) {
+        if (mask[k] == 0) continue;
+        const int i = start + k;
+        if (target_.coverage != nullptr) ++target_.coverage[row + size_t(i)];
+        if (trace) {
+          touch(i, j);
+          if (pass[k] != 0) target_.writer[row + size_t(i)] = writer_;
+        }
+      }
+    }
+  }
+
+  // Tile-access tracing: a stamp per depth tile of the bin, fresh per (triangle, bin), so each
+  // tile is recorded once per triangle in the order first touched.
+  void begin_access_stamps() {
+    const int shift = target_.access_tile_shift;
+    tile_x0_ = bin_col0_ >> shift;
+    tile_y0_ = bin_row0_ >> shift;
+    stamp_stride_ = std::max(1, layout_.tile_size >> shift);
+    const size_t needed = size_t(stamp_stride_) * size_t(stamp_stride_);
+    if (scratch_.stamp.size() < needed) scratch_.stamp.assign(needed, 0);
+    if (++scratch_.next_stamp == 0) {  // wrapped: forget every stamp
+      std::fill(scratch_.stamp.begin(), scratch_.stamp.end(), 0);
+      scratch_.next_stamp = 1;
+    }
+    stamp_ = scratch_.next_stamp;
+  }
+  void touch(int i, int j) {
+    const int shift = target_.access_tile_shift;
+    const int tx = i >> shift, ty = j >> shift;
+    uint32_t& s =
+        scratch_.stamp[size_t(ty - tile_y0_) * size_t(stamp_stride_) + size_t(tx - tile_x0_)];
+    if (s == stamp_) return;
+    s = stamp_;
+    accesses_->push_back(uint32_t(ty) * uint32_t(target_.access_tiles_x) + uint32_t(tx));
+  }
+
+  static constexpr int kMaxBin = 128;
+  const MapLayout& layout_;
+  const int64_t* rows_;
+  const TraversalTarget& target_;
+  TraversalCounts& counts_;
+  TraversalScratch& scratch_;
+  std::vector<uint32_t>* accesses_;
+  const DepthFormat format_;
+  const int bin_col0_, bin_col1_, bin_row0_;
+  I32x8 lane_;
+  const SetupTriangle* tri_ = nullptr;
+  uint32_t writer_ = 0;
+  uint32_t walk_id_ = 0;
+  I32x8 covered_acc_{}, passed_acc_{};
+  I32x8 step32_[3];
+  I64x8 step64_[3];
+  I64x8 zstep_;
+  uint32_t row_stamp_[kMaxBin] = {};
+  int64_t row_e_[3][kMaxBin];
+  int64_t row_z_[kMaxBin];
+  int tile_x0_ = 0, tile_y0_ = 0, stamp_stride_ = 1;
+  uint32_t stamp_ = 0;
+};
+
+template <bool kInstrumented, bool kCounted>
+inline void traverse_tile_impl(
+    const MapLayout& layout, const int64_t* rows, std::span<const SetupTriangle> triangles,
+    std::span<const uint32_t> entries, int tile_x, int tile_y, const TraversalTarget& target,
+    TraversalCounts& counts, TraversalScratch& scratch, std::vector<uint32_t>* accesses) {
+  const int T = layout.tile_size;
+  const int bin_col0 = tile_x * T, bin_col1 = std::min(bin_col0 + T, layout.width) - 1;
+  const int bin_row0 = tile_y * T, bin_row1 = std::min(bin_row0 + T, layout.height) - 1;
+  TriangleWalker<kInstrumented, kCounted> walker(layout, rows, target, counts, scratch, accesses,
+                                                 bin_col0, bin_col1, bin_row0);
+  for (const uint32_t index : entries) {
+    const SetupTriangle& tri = triangles[index];
+    // The texel rectangle: bin intersected with the triangle's texel box.
+    const Rect r{std::max(bin_col0, tri.col0), std::min(bin_col1, tri.col1),
+                 std::max(bin_row0, tri.row0), std::min(bin_row1, tri.row1)};
+    if constexpr (kCounted) {
+      if (!tri.steps32) ++counts.triangles_step64;
+    }
+    walker.walk(tri, target.writer_base + index + 1, r);
+  }
+}
+
+inline void traverse_tile_any(const MapLayout& layout, const int64_t* rows,
+                              std::span<const SetupTriangle> triangles,
+                              std::span<const uint32_t> entries, int tile_x, int tile_y,
+                              const TraversalTarget& target, TraversalCounts& counts,
+                              TraversalScratch& scratch, std::vector<uint32_t>* accesses) {
+  if (target.writer != nullptr || target.coverage != nullptr) {
+    traverse_tile_impl<true, true>(layout, rows, triangles, entries, tile_x, tile_y, target,
+                                   counts, scratch, accesses);
+  } else if (target.count_events) {
+    traverse_tile_impl<false, true>(layout, rows, triangles, entries, tile_x, tile_y, target,
+                                    counts, scratch, nullptr);
+  } else {
+    traverse_tile_impl<false, false>(layout, rows, triangles, entries, tile_x, tile_y, target,
+                                     counts, scratch, nullptr);
+  }
+}
