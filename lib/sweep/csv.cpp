@@ -4,6 +4,7 @@
 #include "io/atomic_file.h"
 
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -56,6 +57,22 @@ std::string join_csv(const std::vector<std::string>& fields) {
     line += fields[i];
   }
   return line;
+}
+
+uint64_t csv_u64(const std::string& text, const std::string& origin) {
+  uint64_t v = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty())
+    throw InputError(origin + ": '" + text + "' is not a whole number");
+  return v;
+}
+
+double csv_double(const std::string& text, const std::string& origin) {
+  double v = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty())
+    throw InputError(origin + ": '" + text + "' is not a number");
+  return v;
 }
 
 namespace {

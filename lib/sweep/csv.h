@@ -1,6 +1,7 @@
 #pragma once
 // Plain CSV as the sweep writes it: one header line, comma separated, no quoting (writers keep
 // commas and newlines out of fields, csv_field()), '\n' line ends.
+#include <cstdint>
 #include <filesystem>
 #include <mutex>
 #include <string>
@@ -21,6 +22,10 @@ std::vector<std::string> split_csv_line(const std::string& line);
 // Replaces commas, CR and LF with ';' and ' ' so that free text fits in one field.
 std::string csv_field(const std::string& text);
 std::string join_csv(const std::vector<std::string>& fields);
+// A whole field as a number; InputError naming `origin` and the text otherwise (a hand-edited
+// or foreign CSV is bad input, not a bug).
+uint64_t csv_u64(const std::string& text, const std::string& origin);
+double csv_double(const std::string& text, const std::string& origin);
 
 // Reads a whole file. A last line without '\n' (an interrupted append) is ignored; a complete
 // line with the wrong number of fields is an InputError naming the file and the line.

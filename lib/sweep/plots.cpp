@@ -236,7 +236,7 @@ std::vector<RunAggregate> aggregate_runs(const CsvTable& runs) {
   };
   std::map<std::tuple<std::string, std::string, std::string, uint64_t>, Acc> groups;
   for (const auto& r : runs.rows) {
-    Acc& a = groups[{r[0], r[1], r[3], std::stoull(r[4])}];
+    Acc& a = groups[{r[0], r[1], r[3], csv_u64(r[4], o)}];
     if (r[st] != "ok") {
       ++a.failed;
       continue;
@@ -345,7 +345,7 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
              std::map<std::string, XYSeries>>
         groups;
     for (const auto& r : cdf.rows) {
-      XYSeries& s = groups[{r[0], r[1], r[4], std::stoull(r[3])}][r[2]];
+      XYSeries& s = groups[{r[0], r[1], r[4], csv_u64(r[3], "cdf.csv")}][r[2]];
       s.label = r[2];
       s.x.push_back(to_double(r[5]));
       s.y.push_back(to_double(r[6]));

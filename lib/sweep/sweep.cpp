@@ -516,7 +516,8 @@ void write_cdf_csv(const fs::path& dir) {
   for (const auto& r : runs.rows) {
     if (r[c_status] != "ok") continue;
     ok_keys.insert(row_key(r[0], r[1], r[2], r[3], r[4]));
-    mismatch[{r[0], r[1], r[3], std::stoull(r[4])}].push_back(100.0 * std::stod(r[c_mis]));
+    mismatch[{r[0], r[1], r[3], csv_u64(r[4], origin)}].push_back(100.0 *
+                                                                  csv_double(r[c_mis], origin));
   }
   // The last histogram line of a finished run wins (a rerun after a kill may repeat one).
   std::map<std::pair<std::string, std::string>, const std::vector<std::string>*> last;
@@ -527,7 +528,7 @@ void write_cdf_csv(const fs::path& dir) {
   std::map<std::pair<Group, std::string>, std::vector<uint64_t>> pooled;
   for (const auto& [k, h] : last) {
     std::vector<uint64_t>& acc =
-        pooled[{Group{(*h)[0], (*h)[1], (*h)[3], std::stoull((*h)[4])}, (*h)[5]}];
+        pooled[{Group{(*h)[0], (*h)[1], (*h)[3], csv_u64((*h)[4], "histograms.csv")}, (*h)[5]}];
     acc.resize(kHistogramBins, 0);
     std::istringstream ss((*h)[6]);
     for (int b = 0; b < kHistogramBins; ++b) {

@@ -125,6 +125,14 @@ TEST(CsvAppender, TruncatesAPartialLastLineAndChecksTheHeader) {
   fs::remove_all(d);
 }
 
+TEST(CsvNumbers, MalformedFieldsAreInputErrors) {
+  EXPECT_EQ(csv_u64("4096", "x"), 4096u);
+  EXPECT_DOUBLE_EQ(csv_double("1e-05", "x"), 1e-5);
+  EXPECT_THROW(csv_u64("12a", "runs.csv"), InputError);
+  EXPECT_THROW(csv_u64("", "runs.csv"), InputError);
+  EXPECT_THROW(csv_double("nan?", "runs.csv"), InputError);
+}
+
 SweepConfig small_config(const Scene& scene, const fs::path& out) {
   SweepConfig c;
   SweepCase sc;
