@@ -11,7 +11,8 @@ namespace logpsm::app {
 namespace {
 struct HwFlags {
   SceneFlags scene;
-  std::string algo = "logp", texels = "1024x1024", hw_config, dump_coverage, out, csv;
+  std::string algo = "logp", texels = "1024x1024", hw_config, dump_coverage, dump_overdraw, dump_tile_visits, out,
+      csv;
   std::vector<std::string> sets, params;
   bool json = false, no_lookup = false;
   double alpha = 0.5;
@@ -29,6 +30,8 @@ HwOptions to_options(const HwFlags& f) {
   o.json = f.json;
   o.lookup = !f.no_lookup;
   if (!f.dump_coverage.empty()) o.dump_coverage = f.dump_coverage;
+  if (!f.dump_overdraw.empty()) o.dump_overdraw = f.dump_overdraw;
+  if (!f.dump_tile_visits.empty()) o.dump_tile_visits = f.dump_tile_visits;
   if (!f.out.empty()) o.out = f.out;
   return o;
 }
@@ -56,6 +59,12 @@ CommandHandle add_hw_command(CLI::App& cli) {
   hw->add_option("--dump-coverage", f->dump_coverage,
                  "EXR with channel 'coverage': fragments passing the coverage test per texel of "
                  "the first partition (log side), before the depth test");
+  hw->add_option("--dump-overdraw", f->dump_overdraw,
+                 "EXR heatmap with channels 'fragments' (coverage passes per texel) and "
+                 "'overdraw' (fragments beyond the first) of the first partition (log side)");
+  hw->add_option("--dump-tile-visits", f->dump_tile_visits,
+                 "EXR heatmap with channel 'visits': (triangle, depth tile) visits per depth tile "
+                 "(one pixel per depth.tile tile) of the first partition (log side)");
   auto sf = std::make_shared<HwFlags>();
   CLI::App* sweep = hw->add_subcommand("sweep", "cross product over HwConfig fields; CSV per point");
   add_common(sweep, *sf);

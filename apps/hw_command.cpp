@@ -41,6 +41,10 @@ struct MapRun {
   hw::DepthMap depth;
   std::vector<uint32_t> coverage;
   std::vector<double> row_p;
+  // Per depth tile (depth.tile texels, row-major, tiles_x x tiles_y): (triangle, tile) visits
+  // of the depth unit, from the trace's access stream (memory model runs only).
+  std::vector<uint32_t> tile_visits;
+  int tiles_x = 0, tiles_y = 0;
 };
 
 // Rasterizes one map twice: untraced for the raster time, then traced (and with coverage
@@ -76,6 +80,11 @@ MapRun run_map(const hw::HwConfig& config, std::span<const hw::ClipTriangle> tri
                              config.memory.burst_bytes, &run.tile_bytes);
     }
     run.traffic = hw::simulate_depth_traffic(*raster.trace(), run.tile_bytes, config.memory);
+    const hw::RasterTrace& trace = *raster.trace();
+    run.tiles_x = trace.tiles_x;
+    run.tiles_y = trace.tiles_y;
+    run.tile_visits.assign(size_t(trace.tiles_x) * size_t(trace.tiles_y), 0);
+    for (const uint32_t tile : trace.tile_accesses) ++run.tile_visits[tile];
     run.storage = hw::map_storage(target.width, target.height, config.compression.tile_size,
                                   run.tile_bytes);
   }
@@ -293,6 +302,25 @@ int run_hw(const HwOptions& o) {
     ExrChannel channel{"coverage", {}};
     channel.data.assign(log.front().coverage.begin(), log.front().coverage.end());
     write_exr(*o.dump_coverage, part.res_s, part.res_t, std::span(&channel, 1));
+  }
+  if (o.dump_overdraw && !log.empty()) {
+    // Overdraw heatmap of the first partition (log side): fragments per texel (coverage-test
+    // passes, depth test not applied) and the overdraw beyond the first fragment.
+    const Partition& part = plan.partitions.front();
+    ExrChannel channels[2] = {{"fragments", {}}, {"overdraw", {}}};
+    for (const uint32_t n : log.front().coverage) {
+      channels[0].data.push_back(float(n));
+      channels[1].data.push_back(float(n > 0 ? n - 1 : 0));
+    }
+    write_exr(*o.dump_overdraw, part.res_s, part.res_t, channels);
+  }
+  if (o.dump_tile_visits && !log.empty()) {
+    // Per depth tile of the first partition (log side): (triangle, tile) visits, one pixel per
+    // tile of depth.tile x depth.tile texels.
+    const MapRun& run = log.front();
+    ExrChannel channel{"visits", {}};
+    channel.data.assign(run.tile_visits.begin(), run.tile_visits.end());
+    write_exr(*o.dump_tile_visits, run.tiles_x, run.tiles_y, std::span(&channel, 1));
   }
 
   Json doc;

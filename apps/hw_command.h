@@ -21,6 +21,8 @@ struct HwOptions {
   bool json = false;
   bool lookup = true;  // trace the eye pass for the texture-cache model
   std::optional<std::filesystem::path> dump_coverage;
+  std::optional<std::filesystem::path> dump_overdraw;     // EXR: fragments, overdraw per texel
+  std::optional<std::filesystem::path> dump_tile_visits;  // EXR: visits per depth tile
   std::optional<std::filesystem::path> out;  // write the JSON report here as well
 };
 int run_hw(const HwOptions& options);

@@ -231,7 +231,9 @@ class TriangleWalker {
     const I64x8 z = I64x8(z_start + U64x8(zstep_));
     I64x8 zc = z < 0 ? I64x8{} : z;
     zc = zc > format_.z_max ? I64x8{} + format_.z_max : zc;
-    const U32x8 q = __builtin_convertvector((zc + format_.half) >> format_.guard_bits, U32x8);
+    // zc >= 0 here, so the shift is logical (AVX2 has no 64-bit arithmetic shift).
+    const U32x8 q =
+        __builtin_convertvector(U64x8(zc + format_.half) >> format_.guard_bits, U32x8);
     uint32_t* p = depth_row + start;
     U32x8 old;
     if (full_chunk) {
