@@ -139,6 +139,14 @@ const std::vector<Field>& fields() {
                       [](const HwConfig& c) { return format_double(c.raster.linear_fallback_c1); }});
     f.push_back(int_field("depth.bits", "bits", "stored depth bits, 24 or 32", &HwConfig::raster,
                           &R::depth_bits));
+    f.push_back(Field{"depth.slope_bias", "1",
+                      "slope-scaled polygon offset in log space: factor of the per-row depth change across a texel, [0, 64] in 1/256 steps",
+                      [](HwConfig& c, const std::string& v) {
+                        c.raster.slope_bias = parse_double("depth.slope_bias", v);
+                      },
+                      [](const HwConfig& c) { return format_double(c.raster.slope_bias); }});
+    f.push_back(int_field("depth.constant_bias", "LSB", "constant polygon offset, [0, 2^20] LSBs",
+                          &HwConfig::raster, &R::constant_bias));
     f.push_back(Field{"depth.compressor", "",
                       "write-back compressor: raw | plane_st | plane_sy | ddpcm | linear_gpu | warp_aware",
                       [](HwConfig& c, const std::string& v) {
@@ -308,6 +316,10 @@ void validate(const HwConfig& c) {
         format_double(r.linear_fallback_c1), "", "must be in [0, 1)");
   check(r.depth_bits == 24 || r.depth_bits == 32, "depth.bits", s(r.depth_bits), "bits",
         "must be 24 or 32");
+  check(r.slope_bias >= 0 && r.slope_bias <= 64, "depth.slope_bias", format_double(r.slope_bias),
+        "", "must be in [0, 64]");
+  check(r.constant_bias >= 0 && r.constant_bias <= (1 << 20), "depth.constant_bias",
+        s(r.constant_bias), "LSB", "must be in [0, 2^20]");
   const int t = c.compression.tile_size;
   check(t == 4 || t == 8 || t == 16, "depth.tile", s(t), "texels", "must be 4, 8 or 16");
   const MemoryConfig& m = c.memory;

@@ -70,6 +70,8 @@ struct ShadowMapRasterizer::Impl {
   MapLayout layout;
   std::unique_ptr<ExpUnit> exp_unit;  // log maps only
   std::vector<int64_t> rows;          // P_j
+  std::vector<int64_t> spacing;       // dY_j (slope-scaled bias)
+  DepthBias bias;
   DepthMap depth;
   bool count_coverage = false;
   std::vector<uint32_t> coverage;
@@ -120,6 +122,7 @@ struct ShadowMapRasterizer::Impl {
       }
       if (target.warp.logarithmic) ++exp_counts.linear_fallbacks;
     }
+    spacing = row_spacings(rows);
   }
 
   // Clip, fan, snap, set up and box the triangles of one chunk.
@@ -159,6 +162,8 @@ struct ShadowMapRasterizer::Impl {
     traversal_target.coverage = count_coverage ? coverage.data() : nullptr;
     traversal_target.depth_max = double(depth.max_value());
     traversal_target.count_events = config.count_events;
+    traversal_target.bias = bias;
+    traversal_target.row_spacing = spacing.data();
     const int tile_count = bins.tiles_x * bins.tiles_y;
     if (trace) {
       traversal_target.writer = trace->writer.data();
@@ -355,6 +360,7 @@ ShadowMapRasterizer::ShadowMapRasterizer(const RasterConfig& config, const MapTa
   impl_->config = config;
   impl_->target = target;
   impl_->layout = make_map_layout(config, target);
+  impl_->bias = make_depth_bias(config);
   if (impl_->layout.logarithmic) impl_->exp_unit = make_exp_unit(config.exp);
   if (config.threads > 0) impl_->arena = std::make_unique<tbb::task_arena>(config.threads);
   impl_->depth.width = target.width;

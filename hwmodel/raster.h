@@ -69,6 +69,13 @@ struct RasterConfig {
   // Added: the traversal and depth counters (texels, per-level classes) are kept when true.
   // They never change the map; false measures their cost (docs/hardware-model.md, "Measured").
   bool count_events = true;
+  // Added: polygon offset in log space (docs/hardware-model.md, "Slope-scaled depth bias"):
+  // every written depth is raised by slope_bias * m_j + constant_bias LSBs, where m_j is the
+  // triangle's depth change across one texel of row j, |dz/ds| + |dz/dp| dY_j with dY_j the
+  // larger row spacing at row j from the row table (the slope along t changes per row in a log
+  // map). slope_bias in [0, 64] is used in 1/256 steps; constant_bias in [0, 2^20] LSBs.
+  double slope_bias = 0.0;
+  int constant_bias = 0;
 };
 
 // Depth stored as unsigned fixed point with depth_bits bits; cleared to the maximum value.

@@ -40,7 +40,9 @@ void write_depth(DepthMap& map, int i, int j, uint32_t q) {
 // snapped = true: model vertices and rows; edge products in long double (exact: each product
 // is an integer below 2^62 by the bit budget, the significand has 64 bits).
 void rasterize_snapped(const MapLayout& layout, const std::vector<int64_t>& rows,
-                       const ScreenVertex* polygon, int count, DepthMap& map) {
+                       const DepthBias& bias, const ScreenVertex* polygon, int count,
+                       DepthMap& map) {
+  const std::vector<int64_t> spacing = row_spacings(rows);
   const SnappedVertex first = snap_vertex(layout, polygon[0]);
   for (int k = 2; k < count; ++k) {
     SnappedVertex v[3] = {first, snap_vertex(layout, polygon[k - 1]),
@@ -50,7 +52,10 @@ void rasterize_snapped(const MapLayout& layout, const std::vector<int64_t>& rows
     const DepthFormat format(map.max_value());
     for (int j = 0; j < layout.height; ++j) {
       const int64_t P = rows[size_t(j)];
-      const int64_t base = plane.row_base(P);
+      int64_t base = plane.row_base(P);
+      if (bias.enabled()) {
+        base = int64_t(uint64_t(base) + uint64_t(depth_bias(plane, spacing[size_t(j)], bias)));
+      }
       for (int i = 0; i < layout.width; ++i) {
         const int64_t S = (int64_t(i) << layout.subtexel_bits) + layout.s_half;
         bool inside = true;
@@ -142,7 +147,7 @@ DepthMap rasterize_reference(const RasterConfig& config, const MapTarget& target
     const int count = clip_triangle(triangle, config.clip_w_epsilon, polygon, counts);
     if (count == 0) continue;
     if (snapped) {
-      rasterize_snapped(layout, rows, polygon, count, map);
+      rasterize_snapped(layout, rows, make_depth_bias(config), polygon, count, map);
     } else {
       rasterize_unsnapped(target, row_p, polygon, count, map);
     }

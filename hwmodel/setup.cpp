@@ -79,6 +79,13 @@ MapLayout make_map_layout(const RasterConfig& config, const MapTarget& target) {
   if (!(config.linear_fallback_c1 >= 0.0)) {
     invalid("exp_unit", "RasterConfig.linear_fallback_c1 must be >= 0");
   }
+  if (!(config.slope_bias >= 0.0 && config.slope_bias <= 64.0)) {
+    invalid("depth", "RasterConfig.slope_bias must be in [0, 64]");
+  }
+  if (config.constant_bias < 0 || config.constant_bias > (1 << 20)) {
+    invalid("depth", "RasterConfig.constant_bias = " + std::to_string(config.constant_bias) +
+                         " LSBs must be in [0, 2^20]");
+  }
   if (config.p_fraction_bits < 0) {
     invalid("setup", "RasterConfig.p_fraction_bits = " + std::to_string(config.p_fraction_bits) +
                          " must be >= 0 (0 = derive from the warp)");
@@ -129,6 +136,24 @@ MapLayout make_map_layout(const RasterConfig& config, const MapTarget& target) {
     invalid("setup", "map size and subtexel_bits exceed the int64 edge-function budget");
   }
   return layout;
+}
+
+std::vector<int64_t> row_spacings(const std::vector<int64_t>& rows) {
+  std::vector<int64_t> out(rows.size(), 0);
+  for (size_t j = 0; j < rows.size(); ++j) {
+    const int64_t up = j + 1 < rows.size() ? rows[j + 1] - rows[j] : 0;
+    const int64_t down = j > 0 ? rows[j] - rows[j - 1] : 0;
+    out[j] = std::max(up, down);
+  }
+  return out;
+}
+
+DepthBias make_depth_bias(const RasterConfig& config) {
+  const DepthFormat format(config.depth_bits >= 32 ? 0xFFFFFFFFu : (1u << config.depth_bits) - 1u);
+  DepthBias bias;
+  bias.factor_q8 = std::llround(config.slope_bias * 256.0);
+  bias.constant = int64_t(config.constant_bias) << format.guard_bits;
+  return bias;
 }
 
 SnappedVertex snap_vertex(const MapLayout& layout, const ScreenVertex& v) {

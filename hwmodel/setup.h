@@ -5,6 +5,7 @@
 
 #include <bit>
 #include <cstdint>
+#include <vector>
 
 namespace logpsm::hw {
 
@@ -108,6 +109,35 @@ struct DepthPlane {
     return int64_t(uint64_t(base) + uint64_t(int64_t(column) - col_ref) * uint64_t(dZi));
   }
 };
+
+// Slope-scaled depth bias in fixed point (RasterConfig::slope_bias, constant_bias). Per row j of
+// a triangle (once per row, like the depth base):
+//   m_j = |dZi| + |QP| dY_j / 2^shift   (Z units: depth change across one texel of row j,
+//          one column plus one row step, dY_j = max(Y[j+1] - Y[j], Y[j] - Y[j-1]))
+//   bias_j = floor(factor_q8 m_j / 256) + constant_bias 2^G,
+// added to the row's depth base before the test. For a receiver point inside texel (i, j) the
+// plane differs from its value at the texel centre by at most m_j / 2 plus the warp's asymmetry
+// (a point half a row away in t is up to dY_j away in p), so factor 1/2 plus a few LSBs is the
+// least bias without acne; docs/hardware-model.md gives the measured margin.
+struct DepthBias {
+  int64_t factor_q8 = 0;  // slope_bias in 1/256 steps
+  int64_t constant = 0;   // constant_bias LSBs in Z units (<< G)
+  bool enabled() const { return factor_q8 != 0 || constant != 0; }
+};
+inline int64_t slope_per_texel(const DepthPlane& plane, int64_t row_spacing) {
+  const Int128 across_rows =
+      (Int128(plane.QP < 0 ? -plane.QP : plane.QP) * Int128(row_spacing)) >> plane.shift;
+  const Int128 m = Int128(plane.dZi < 0 ? -plane.dZi : plane.dZi) + across_rows;
+  return m > Int128(INT64_MAX) ? INT64_MAX : int64_t(m);
+}
+inline int64_t depth_bias(const DepthPlane& plane, int64_t row_spacing, const DepthBias& bias) {
+  const Int128 scaled = (Int128(bias.factor_q8) * Int128(slope_per_texel(plane, row_spacing))) >> 8;
+  const Int128 total = scaled + Int128(bias.constant);
+  return total > Int128(int64_t{1} << 62) ? int64_t{1} << 62 : int64_t(total);
+}
+// dY_j of the row table (the larger neighbouring spacing; a one-row map has spacing 0).
+std::vector<int64_t> row_spacings(const std::vector<int64_t>& rows);
+DepthBias make_depth_bias(const RasterConfig& config);
 
 // Oriented (counter-clockwise) snapped triangle with biased edge functions: a texel centre
 // (S, P) is covered iff A[k] S + B[k] P + C[k] >= 0 for k = 0, 1, 2 (C includes the top-left bias).

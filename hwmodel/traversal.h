@@ -53,6 +53,9 @@ struct TraversalTarget {
   uint32_t* coverage = nullptr;  // optional per-texel coverage counts (nullptr: off)
   double depth_max = 0;          // DepthMap::max_value()
   bool count_events = true;      // false: the traversal counters stay 0 (RasterConfig)
+  // Slope-scaled bias (setup.h, DepthBias); row_spacing[j] = dY_j, used when bias.enabled().
+  DepthBias bias;
+  const int64_t* row_spacing = nullptr;
   // Tracing (trace.h); all off when writer == nullptr.
   uint32_t* writer = nullptr;    // per texel: writer_base + triangle index + 1 on a depth pass
   uint32_t writer_base = 0;

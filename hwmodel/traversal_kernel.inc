@@ -95,6 +95,10 @@ class TriangleWalker {
     const int64_t P = rows_[j], half = layout_.s_half;
     for (int k = 0; k < 3; ++k) row_e_[k][slot] = (tri.A[k] * half + tri.B[k] * P + tri.C[k]) >> sb;
     row_z_[slot] = tri.depth.row_base(P);
+    if (target_.bias.enabled()) {  // polygon offset of row j (setup.h, DepthBias)
+      row_z_[slot] = int64_t(uint64_t(row_z_[slot]) +
+                             uint64_t(depth_bias(tri.depth, target_.row_spacing[j], target_.bias)));
+    }
   }
   void ensure_rows(int r0, int r1) {
     for (int j = r0; j <= r1; ++j) ensure_row(j);

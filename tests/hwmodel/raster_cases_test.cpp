@@ -383,3 +383,66 @@ TEST(RasterTable, DifferenceCountWithinTheTableErrorBound) {
 
 }  // namespace
 }  // namespace logpsm::hw
+
+namespace logpsm::hw {
+namespace {
+
+// Slope-scaled bias in log space against acne: a tilted plane (depth rising along s and t) is
+// rasterized into a log map with the unit's bias and looked up at many points, as the lookup
+// pass does without receiver-plane bias: the receiver's own depth at the point against the
+// stored depth of the nearest texel. Without bias about half the points self-shadow; with
+// slope_bias = 0.6 and 2 LSBs none does, and the applied bias is within a stated factor of the
+// bias the worst point of its row needed.
+TEST(RasterBias, SlopeScaledBiasRemovesAcneOnATiltedPlaneWithinFactorTwo) {
+  const Warp warp = log_warp(1e3);
+  const MapTarget target{256, 256, warp};
+  const auto plane_z = [](double s, double p) { return 0.2 + 0.3 * s + 0.4 * p; };
+  const std::vector<ClipTriangle> quad = {
+      {{{-0.1, -0.1, plane_z(-0.1, -0.1), 1}, {1.1, -0.1, plane_z(1.1, -0.1), 1},
+        {1.1, 1.1, plane_z(1.1, 1.1), 1}}},
+      {{{-0.1, -0.1, plane_z(-0.1, -0.1), 1}, {1.1, 1.1, plane_z(1.1, 1.1), 1},
+        {-0.1, 1.1, plane_z(-0.1, 1.1), 1}}}};
+  const auto render = [&](double slope, int constant) {
+    RasterConfig config;
+    config.exp.mode = ExpMode::exact;
+    config.slope_bias = slope;
+    config.constant_bias = constant;
+    ShadowMapRasterizer raster(config, target);
+    raster.draw(quad);
+    // The bias reaches the reference too (the same per-row arithmetic).
+    EXPECT_EQ(raster.depth().texels, rasterize_reference(config, target, quad, true).texels);
+    return raster.depth();
+  };
+  const DepthMap plain = render(0.0, 0), biased = render(0.6, 2);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double max_value = double(plain.max_value());
+  int64_t acne_plain = 0, acne_biased = 0, points = 0;
+  std::vector<double> needed(256, 0.0);  // per row: the largest receiver - stored (LSB)
+  for (int n = 0; n < 200000; ++n) {
+    const double s = unit(rng), t = unit(rng);
+    const double p = exact_inverse_warp(warp, t);
+    const int i = std::min(255, int(s * 256)), j = std::min(255, int(t * 256));
+    const double receiver = plane_z(s, p) * max_value;  // in LSBs, unquantized
+    const double stored = double(plain.at(i, j));
+    needed[size_t(j)] = std::max(needed[size_t(j)], receiver - stored);
+    acne_plain += receiver > stored + 0.5;
+    acne_biased += receiver > double(biased.at(i, j)) + 0.5;
+    ++points;
+  }
+  EXPECT_GT(acne_plain, points / 4);  // the test sees acne without bias
+  EXPECT_EQ(acne_biased, 0);
+  // Applied bias per row against the worst point's need (+1 LSB of quantization).
+  double worst_ratio = 0;
+  for (int j = 0; j < 256; ++j) {
+    const double applied = double(biased.at(128, j)) - double(plain.at(128, j));
+    worst_ratio = std::max(worst_ratio, applied / (needed[size_t(j)] + 1.0));
+  }
+  RecordProperty("worst_bias_ratio", std::to_string(worst_ratio));
+  RecordProperty("acne_without_bias", std::to_string(acne_plain) + " of " + std::to_string(points));
+  EXPECT_LE(worst_ratio, 2.0) << "bias larger than twice what the worst point needed";
+  EXPECT_GE(worst_ratio, 1.0);
+}
+
+}  // namespace
+}  // namespace logpsm::hw
