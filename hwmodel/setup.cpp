@@ -14,6 +14,21 @@ namespace {
   throw std::invalid_argument(unit + ": " + what);
 }
 
+// std::llround without the libm call (setup runs per vertex): half away from zero; |x| >= 2^52
+// is already an integer (x + 0.5 would round to even there).
+inline int64_t round_half_away(double x) {
+  constexpr double kIntegral = 4503599627370496.0;  // 2^52
+  if (!(std::fabs(x) < kIntegral)) return int64_t(x);
+  const int64_t t = int64_t(x);     // toward zero
+  const double frac = x - double(t);  // exact below 2^52
+  return t + (frac >= 0.5) - (frac <= -0.5);
+}
+
+// 2^e as a double for |e| <= 1022 (exact; instead of the ldexp call).
+inline double power_of_two(int e) {
+  return std::bit_cast<double>(uint64_t(1023 + e) << 52);
+}
+
 int ceil_log2(int value) {
   return int(std::bit_width(unsigned(value - 1)));
 }
@@ -159,7 +174,7 @@ DepthBias make_depth_bias(const RasterConfig& config) {
 SnappedVertex snap_vertex(const MapLayout& layout, const ScreenVertex& v) {
   const double s = std::clamp(v.s, kGuardBandMin, kGuardBandMax);
   const double p = std::clamp(v.p, kGuardBandMin, kGuardBandMax);
-  return {std::llround(s * layout.s_scale), std::llround(p * layout.p_scale), v.z};
+  return {round_half_away(s * layout.s_scale), round_half_away(p * layout.p_scale), v.z};
 }
 
 bool orient_counter_clockwise(SnappedVertex v[3]) {
@@ -183,17 +198,20 @@ DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]) {
   const double det = double(doubled_area(v[0], v[1], v[2]));
   const DepthFormat format(layout.depth_bits >= 32 ? 0xFFFFFFFFu
                                                    : (1u << layout.depth_bits) - 1u);
-  const double z_scale = std::ldexp(double(format.z_max >> format.guard_bits), format.guard_bits);
+  const double z_scale = double(format.z_max >> format.guard_bits) * power_of_two(format.guard_bits);
   const double a = (dz1 * dP2 - dz2 * dP1) / det * z_scale;  // dZ/dS
   const double b = (dS1 * dz2 - dS2 * dz1) / det * z_scale;  // dZ/dP
   // Normalisation: the largest shift <= 62 with |a|, |b| 2^shift < 2^61.
   const double largest = std::max(std::fabs(a), std::fabs(b));
   int shift = 62;
-  if (largest > 0.0) shift = std::clamp(60 - std::ilogb(largest), 0, 62);
+  if (largest > 0.0) {  // ilogb from the exponent field (largest is finite and positive)
+    const int exponent = int((std::bit_cast<uint64_t>(largest) >> 52) & 0x7FF) - 1023;
+    shift = std::clamp(60 - exponent, 0, 62);
+  }
   DepthPlane plane;
-  plane.Z0 = std::llround(z0 * z_scale);
-  plane.QS = std::llround(std::ldexp(a, shift));
-  plane.QP = std::llround(std::ldexp(b, shift));
+  plane.Z0 = round_half_away(z0 * z_scale);
+  plane.QS = round_half_away(a * power_of_two(shift));
+  plane.QP = round_half_away(b * power_of_two(shift));
   plane.shift = shift;
   plane.S0 = v[0].S;
   plane.P0 = v[0].P;

@@ -47,12 +47,13 @@ class TriangleWalker {
     }
     // Per-lane steps of this triangle, once per walk: A_k lane (32-bit when the budget holds)
     // and dZi lane (64-bit, modulo 2^64).
-    for (int k = 0; k < kLanes; ++k) {
+    for (int k = 0; k < kLanes; ++k) zstep_[k] = int64_t(uint64_t(tri.depth.dZi) * uint64_t(k));
+    if (tri.steps32) {
+      for (int e = 0; e < 3; ++e) step32_[e] = int32_t(tri.A[e]) * lane_;
+    } else {
       for (int e = 0; e < 3; ++e) {
-        step32_[e][k] = tri.steps32 ? int32_t(tri.A[e] * k) : 0;
-        step64_[e][k] = tri.A[e] * k;
+        for (int k = 0; k < kLanes; ++k) step64_[e][k] = tri.A[e] * k;
       }
-      zstep_[k] = int64_t(uint64_t(tri.depth.dZi) * uint64_t(k));
     }
     if (kInstrumented && target_.writer != nullptr) begin_access_stamps();
     const int sub = layout_.sub_block_size, block = layout_.block_size;

@@ -102,6 +102,37 @@ BENCHMARK(Fillrate)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
 
+// Counter overhead: the fill-rate workload (linear, 1 thread) with the traversal counters off
+// (raster.counters = false), on (the default), and with per-texel coverage counting on as well
+// (the overdraw heatmap's instrumentation). Args: leg, mode (0 off, 1 counters, 2 + coverage).
+void CounterOverhead(benchmark::State& state) {
+  const int leg = int(state.range(0));
+  const int mode = int(state.range(1));
+  RasterConfig config;
+  config.depth_bits = 32;
+  config.threads = 1;
+  config.count_events = mode != 0;
+  const MapTarget target{kMap, kMap, Warp{}};
+  const std::vector<ClipTriangle> triangles = fillrate_triangles(leg, target.warp);
+  ShadowMapRasterizer raster(config, target);
+  raster.set_coverage_counting(mode == 2);
+  for (auto _ : state) {
+    state.PauseTiming();
+    raster.clear();
+    state.ResumeTiming();
+    raster.draw(triangles);
+    benchmark::DoNotOptimize(raster.depth().texels.data());
+  }
+  state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(triangles.size()));
+  state.SetLabel(mode == 0 ? "counters off" : mode == 1 ? "counters on" : "counters + coverage");
+}
+BENCHMARK(CounterOverhead)
+    ->ArgNames({"leg", "mode"})
+    ->ArgsProduct({{10, 50, 250}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+
 // The engine model in light space: an orthographic light along a fixed direction whose map and
 // depth range are the extent of the model's bounding box projected on the light's axes.
 std::vector<ClipTriangle> engine_light_space(const logpsm::Scene& scene) {
