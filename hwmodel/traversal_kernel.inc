@@ -157,12 +157,62 @@ class TriangleWalker {
       return;
     }
     const int size = level_size(level);
+    if (level == 2 && size < kLanes) {
+      merged_sub_blocks(r, size);
+      return;
+    }
     for (int by = r.r0 / size; by <= r.r1 / size; ++by) {
       const int r0 = std::max(r.r0, by * size), r1 = std::min(r.r1, by * size + size - 1);
       for (int bx = r.c0 / size; bx <= r.c1 / size; ++bx) {
         const int c0 = std::max(r.c0, bx * size), c1 = std::min(r.c1, bx * size + size - 1);
         visit(Rect{c0, c1, r0, r1}, level);
       }
+    }
+  }
+
+  // The last level when its blocks are narrower than a chunk: every sub-block is classified and
+  // counted as usual, but consecutive non-empty sub-blocks of a sub-block row are processed as
+  // one row segment (tested if any of them is partial, filled otherwise), so a chunk is not
+  // half empty. The edge test is exact, so a full sub-block tested with its partial neighbours
+  // gives the same texels; the counters are those of the per-sub-block walk.
+  void merged_sub_blocks(const Rect& r, int size) {
+    for (int by = r.r0 / size; by <= r.r1 / size; ++by) {
+      const int r0 = std::max(r.r0, by * size), r1 = std::min(r.r1, by * size + size - 1);
+      int run_c0 = -1, run_c1 = -1;
+      bool run_partial = false;
+      const auto flush = [&] {
+        if (run_c0 < 0) return;
+        const Rect run{run_c0, run_c1, r0, r1};
+        if (run_partial) {
+          test_rows(run);
+        } else {
+          fill(run);
+        }
+        run_c0 = -1;
+        run_partial = false;
+      };
+      for (int bx = r.c0 / size; bx <= r.c1 / size; ++bx) {
+        const int c0 = std::max(r.c0, bx * size), c1 = std::min(r.c1, bx * size + size - 1);
+        const BlockClass k = classify(Rect{c0, c1, r0, r1});
+        if constexpr (kCounted) {
+          LevelCounts& counts = counts_.sub_blocks;
+          if (k == BlockClass::empty) ++counts.empty;
+          if (k == BlockClass::full) ++counts.full;
+          if (k == BlockClass::partial) {
+            ++counts.partial;
+            counts_.texels_tested += uint64_t(c1 - c0 + 1) * uint64_t(r1 - r0 + 1);
+            if (!tri_->steps32) ++counts_.step64_rects;
+          }
+        }
+        if (k == BlockClass::empty) {
+          flush();
+          continue;
+        }
+        if (run_c0 < 0) run_c0 = c0;
+        run_c1 = c1;
+        run_partial |= k == BlockClass::partial;
+      }
+      flush();
     }
   }
 
@@ -175,12 +225,15 @@ class TriangleWalker {
   void test_texels(const Rect& r) {
     if constexpr (kCounted) {
       counts_.texels_tested += uint64_t(r.c1 - r.c0 + 1) * uint64_t(r.r1 - r.r0 + 1);
+      if (!tri_->steps32) ++counts_.step64_rects;
     }
+    test_rows(r);
+  }
+  void test_rows(const Rect& r) {
     ensure_rows(r.r0, r.r1);
     if (tri_->steps32) {
       for (int j = r.r0; j <= r.r1; ++j) row<true, int32_t>(j, r.c0, r.c1);
     } else {
-      if constexpr (kCounted) ++counts_.step64_rects;
       for (int j = r.r0; j <= r.r1; ++j) row<true, int64_t>(j, r.c0, r.c1);
     }
   }
