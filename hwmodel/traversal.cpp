@@ -87,8 +87,8 @@ void traverse_tile(const MapLayout& layout, const int64_t* rows,
   // Properties of the machine (and its OS), fixed for the process.
   static const bool avx2 = __builtin_cpu_supports("avx2");
   if (avx2) {
-    kernel_avx2::traverse_tile_any(layout, rows, triangles, entries, tile_x, tile_y, target,
-                                   counts, scratch, accesses);
+    kernel_avx2::traverse_tile_any(layout, rows, triangles, entries, tile_x, tile_y, target, counts,
+                                   scratch, accesses);
     return;
   }
 #endif

@@ -9,7 +9,6 @@ using U32x8 = uint32_t __attribute__((vector_size(4 * kLanes)));
 using I64x8 = int64_t __attribute__((vector_size(8 * kLanes)));
 using U64x8 = uint64_t __attribute__((vector_size(8 * kLanes)));
 
-
 // Walks one triangle through one bin. kInstrumented adds coverage counting and the tracing of
 // trace.h (writer ids, tile accesses), each when its buffer is given; kCounted keeps the
 // traversal counters (texels and per-level classes). The plain instantiations compile the rest
@@ -129,7 +128,9 @@ class TriangleWalker {
   }
   // Block size of a level; a level whose size equals its parent's is skipped.
   int level_size(int level) const {
-    return level == 0 ? layout_.tile_size : level == 1 ? layout_.block_size : layout_.sub_block_size;
+    return level == 0   ? layout_.tile_size
+           : level == 1 ? layout_.block_size
+                        : layout_.sub_block_size;
   }
 
   void visit(const Rect& r, int level) {
@@ -247,14 +248,13 @@ class TriangleWalker {
     for (int b = c0; b <= c1; b += kLanes) {
       // The chunk [start, start + 8) lies in the bin; lanes outside [b, c1] are masked.
       const int start = chunks_fit ? std::min(b, bin_col1_ - kLanes + 1) : b;
-      chunk<kEdges, Lane>(j, slot, depth_row, start, b, std::min(c1, b + kLanes - 1),
-                          chunks_fit);
+      chunk<kEdges, Lane>(j, slot, depth_row, start, b, std::min(c1, b + kLanes - 1), chunks_fit);
     }
   }
 
   template <bool kEdges, class Lane>
-  [[gnu::always_inline]] inline void chunk(int j, int slot, uint32_t* depth_row, int start,
-                                           int lo, int hi, bool full_chunk) {
+  [[gnu::always_inline]] inline void chunk(int j, int slot, uint32_t* depth_row, int start, int lo,
+                                           int hi, bool full_chunk) {
     using LaneVec = std::conditional_t<sizeof(Lane) == 4, I32x8, I64x8>;
     const SetupTriangle& tri = *tri_;
     // Lanes in [lo, hi]: all of them for an interior chunk (no compares), else from the column.
@@ -290,8 +290,7 @@ class TriangleWalker {
     I64x8 zc = z < 0 ? I64x8{} : z;
     zc = zc > format_.z_max ? I64x8{} + format_.z_max : zc;
     // zc >= 0 here, so the shift is logical (AVX2 has no 64-bit arithmetic shift).
-    const U32x8 q =
-        __builtin_convertvector(U64x8(zc + format_.half) >> format_.guard_bits, U32x8);
+    const U32x8 q = __builtin_convertvector(U64x8(zc + format_.half) >> format_.guard_bits, U32x8);
     uint32_t* p = depth_row + start;
     U32x8 old;
     if (full_chunk) {
@@ -377,10 +376,11 @@ class TriangleWalker {
 };
 
 template <bool kInstrumented, bool kCounted>
-inline void traverse_tile_impl(
-    const MapLayout& layout, const int64_t* rows, std::span<const SetupTriangle> triangles,
-    std::span<const uint32_t> entries, int tile_x, int tile_y, const TraversalTarget& target,
-    TraversalCounts& counts, TraversalScratch& scratch, std::vector<uint32_t>* accesses) {
+inline void traverse_tile_impl(const MapLayout& layout, const int64_t* rows,
+                               std::span<const SetupTriangle> triangles,
+                               std::span<const uint32_t> entries, int tile_x, int tile_y,
+                               const TraversalTarget& target, TraversalCounts& counts,
+                               TraversalScratch& scratch, std::vector<uint32_t>* accesses) {
   const int T = layout.tile_size;
   const int bin_col0 = tile_x * T, bin_col1 = std::min(bin_col0 + T, layout.width) - 1;
   const int bin_row0 = tile_y * T, bin_row1 = std::min(bin_row0 + T, layout.height) - 1;
@@ -404,8 +404,8 @@ inline void traverse_tile_any(const MapLayout& layout, const int64_t* rows,
                               const TraversalTarget& target, TraversalCounts& counts,
                               TraversalScratch& scratch, std::vector<uint32_t>* accesses) {
   if (target.writer != nullptr || target.coverage != nullptr) {
-    traverse_tile_impl<true, true>(layout, rows, triangles, entries, tile_x, tile_y, target,
-                                   counts, scratch, accesses);
+    traverse_tile_impl<true, true>(layout, rows, triangles, entries, tile_x, tile_y, target, counts,
+                                   scratch, accesses);
   } else if (target.count_events) {
     traverse_tile_impl<false, true>(layout, rows, triangles, entries, tile_x, tile_y, target,
                                     counts, scratch, nullptr);

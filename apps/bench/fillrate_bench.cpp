@@ -154,9 +154,9 @@ std::vector<ClipTriangle> engine_light_space(const logpsm::Scene& scene) {
     const glm::uvec3 t = scene.triangles[k];
     for (int i = 0; i < 3; ++i) {
       const glm::dvec3 x(scene.positions[t[i]]);
-      out[k].v[i] = ClipVertex{(glm::dot(x, u) - box_lo.x) / extent.x,
-                               (glm::dot(x, v) - box_lo.y) / extent.y,
-                               (glm::dot(x, d) - box_lo.z) / extent.z, 1.0};
+      out[k].v[i] =
+          ClipVertex{(glm::dot(x, u) - box_lo.x) / extent.x, (glm::dot(x, v) - box_lo.y) / extent.y,
+                     (glm::dot(x, d) - box_lo.z) / extent.z, 1.0};
     }
   }
   return out;

@@ -4,12 +4,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 
@@ -34,8 +34,7 @@ class HwCli : public ::testing::Test {
  protected:
   void SetUp() override {
     if (cli_binary().empty()) GTEST_SKIP() << "apps/logpsm not built";
-    dir_ = std::filesystem::temp_directory_path() /
-           ("logpsm_hw_cli_" + std::to_string(::getpid()));
+    dir_ = std::filesystem::temp_directory_path() / ("logpsm_hw_cli_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override {

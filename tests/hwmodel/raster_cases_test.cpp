@@ -44,8 +44,8 @@ struct FanConfig {
 
 std::string name(const FanConfig& c) {
   return "bin " + std::to_string(c.bin) + "/" + std::to_string(c.block) + "/" +
-         std::to_string(c.sub) + (c.far_over_near > 0 ? " log f/n=" + std::to_string(int(c.far_over_near))
-                                                      : " linear");
+         std::to_string(c.sub) +
+         (c.far_over_near > 0 ? " log f/n=" + std::to_string(int(c.far_over_near)) : " linear");
 }
 
 // 1,000 random closed fans (a centre and a ring of 3..24 vertices in angular order, all at
@@ -56,8 +56,8 @@ std::string name(const FanConfig& c) {
 // triangle). The number of probed texels is computed independently and asserted.
 TEST(RasterFans, ThousandRandomClosedFansCoverEachTexelOnce) {
   constexpr int kMap = 128;
-  const FanConfig configs[] = {{8, 4, 2, 0},     {16, 16, 4, 0},   {64, 16, 4, 0},
-                               {128, 32, 8, 0},  {32, 8, 8, 1e3},  {64, 16, 4, 10},
+  const FanConfig configs[] = {{8, 4, 2, 0},     {16, 16, 4, 0},    {64, 16, 4, 0},
+                               {128, 32, 8, 0},  {32, 8, 8, 1e3},   {64, 16, 4, 10},
                                {64, 16, 4, 1e3}, {128, 32, 8, 1e4}, {8, 8, 8, 1e2}};
   std::mt19937 rng(2024);
   for (const FanConfig& fc : configs) {
@@ -85,9 +85,11 @@ TEST(RasterFans, ThousandRandomClosedFansCoverEachTexelOnce) {
       const double phase = 2 * std::numbers::pi * double(rng() % 1000) / 1000.0;
       for (int k = 0; k < n; ++k) {
         // Angles strictly increasing with jitter below half a step: a star-shaped ring.
-        const double a = phase + 2 * std::numbers::pi * (k + 0.4 * double(rng() % 1000) / 1000.0) / n;
+        const double a =
+            phase + 2 * std::numbers::pi * (k + 0.4 * double(rng() % 1000) / 1000.0) / n;
         const double r = radius * (0.5 + 0.5 * double(rng() % 1000) / 1000.0);
-        const int di = int(std::lround(r * std::cos(a) * 1000)), dj = int(std::lround(r * std::sin(a) * 1000));
+        const int di = int(std::lround(r * std::cos(a) * 1000)),
+                  dj = int(std::lround(r * std::sin(a) * 1000));
         rS[size_t(k)] = cS + int64_t(di) * one / 1000;
         const int j = std::clamp(cj + dj / 1000, 0, kMap - 1);
         const int j2 = std::clamp(j + (dj >= 0 ? 1 : -1), 0, kMap - 1);
@@ -189,7 +191,8 @@ TEST(RasterPiglit, SmallTrianglesAroundATexelCentre) {
             }
             raster.clear();
             raster.draw(std::span(&tri, 1));
-            const DepthMap reference = rasterize_reference(config, target, std::span(&tri, 1), true);
+            const DepthMap reference =
+                rasterize_reference(config, target, std::span(&tri, 1), true);
             ASSERT_EQ(raster.depth().texels, reference.texels)
                 << "shape " << shape << " dx " << dx << " dy " << dy;
             const bool centre = raster.depth().at(8, 8) != raster.depth().max_value();
@@ -252,9 +255,8 @@ TEST(RasterExtreme, RangeLimitsSliversAndHugeDepthsMatchTheReference) {
   config.exp.mode = ExpMode::exact;
   const MapTarget target{8192, 64, log_warp(1e5)};
   ShadowMapRasterizer raster(config, target);
-  const std::vector<ClipTriangle> tris = {
-      {{{-1, -1, 0.2, 1}, {2, -1, 0.4, 1}, {2, 2, 0.9, 1}}},
-      {{{-1, 2, 0.2, 1}, {2, -1, 0.4, 1}, {0.5, 0.5, 0.9, 1}}}};
+  const std::vector<ClipTriangle> tris = {{{{-1, -1, 0.2, 1}, {2, -1, 0.4, 1}, {2, 2, 0.9, 1}}},
+                                          {{{-1, 2, 0.2, 1}, {2, -1, 0.4, 1}, {0.5, 0.5, 0.9, 1}}}};
   raster.draw(tris);
   EXPECT_EQ(raster.depth().texels, rasterize_reference(config, target, tris, true).texels);
   EXPECT_GT(raster.counters().find("traversal.texels_covered")->value, 8192u * 4u);
@@ -353,7 +355,8 @@ TEST(RasterTable, DifferenceCountWithinTheTableErrorBound) {
   table.draw(soup);
   int64_t differences = 0, covered = 0;
   for (size_t k = 0; k < exact.coverage_counts().size(); ++k) {
-    differences += std::llabs(int64_t(exact.coverage_counts()[k]) - int64_t(table.coverage_counts()[k]));
+    differences +=
+        std::llabs(int64_t(exact.coverage_counts()[k]) - int64_t(table.coverage_counts()[k]));
     covered += exact.coverage_counts()[k];
   }
   // Candidates: (triangle, texel) pairs with an edge within d_j + 1 of the centre along P.
@@ -397,11 +400,12 @@ TEST(RasterBias, SlopeScaledBiasRemovesAcneOnATiltedPlaneWithinFactorTwo) {
   const Warp warp = log_warp(1e3);
   const MapTarget target{256, 256, warp};
   const auto plane_z = [](double s, double p) { return 0.2 + 0.3 * s + 0.4 * p; };
-  const std::vector<ClipTriangle> quad = {
-      {{{-0.1, -0.1, plane_z(-0.1, -0.1), 1}, {1.1, -0.1, plane_z(1.1, -0.1), 1},
-        {1.1, 1.1, plane_z(1.1, 1.1), 1}}},
-      {{{-0.1, -0.1, plane_z(-0.1, -0.1), 1}, {1.1, 1.1, plane_z(1.1, 1.1), 1},
-        {-0.1, 1.1, plane_z(-0.1, 1.1), 1}}}};
+  const std::vector<ClipTriangle> quad = {{{{-0.1, -0.1, plane_z(-0.1, -0.1), 1},
+                                            {1.1, -0.1, plane_z(1.1, -0.1), 1},
+                                            {1.1, 1.1, plane_z(1.1, 1.1), 1}}},
+                                          {{{-0.1, -0.1, plane_z(-0.1, -0.1), 1},
+                                            {1.1, 1.1, plane_z(1.1, 1.1), 1},
+                                            {-0.1, 1.1, plane_z(-0.1, 1.1), 1}}}};
   const auto render = [&](double slope, int constant) {
     RasterConfig config;
     config.exp.mode = ExpMode::exact;
