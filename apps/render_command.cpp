@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include <cstdlib>
 #include <unistd.h>
 
 namespace logpsm::app {
@@ -56,21 +57,48 @@ ResolvedScene resolve_scene(const SceneOptions& o) {
 
 namespace {
 
-// Refuses up front a run that would need more memory than half of this machine's (an
-// out-of-memory kill would lose everything): per image pixel about 200 bytes (eye hits, truth,
-// per-algorithm channels and the EXR buffers), per texel 4 bytes of depth plus 4 of row
-// bookkeeping, and the scene with its BVH at about 200 bytes per triangle.
+// Refuses up front a run that would need more memory than the limit (an out-of-memory kill
+// would lose everything): per image pixel about 120 bytes for the eye hits and truth plus 80 per
+// algorithm (channels, EXR buffers), per texel 8 bytes (depth and bookkeeping) for every
+// algorithm (all frames are kept until the outputs are written), and the scene with its BVH at
+// about 200 bytes per triangle. The limit is LOGPSM_MEMORY_LIMIT_GB if set, else half of the
+// smaller of physical memory and the cgroup's memory limit.
+double memory_limit_bytes() {
+  if (const char* env = std::getenv("LOGPSM_MEMORY_LIMIT_GB")) {
+    char* end = nullptr;
+    const double gb = std::strtod(env, &end);
+    if (end == env || *end != 0 || !(gb > 0) || !std::isfinite(gb))
+      throw InputError(std::string("LOGPSM_MEMORY_LIMIT_GB: '") + env +
+                       "' is not a positive number of gigabytes");
+    return gb * 1e9;
+  }
+  double physical = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+  for (const char* path : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    if (FILE* f = std::fopen(path, "r")) {
+      char buf[64] = {0};
+      if (std::fgets(buf, sizeof buf, f)) {
+        const double v = std::strtod(buf, nullptr);
+        if (v > 0 && v < physical) physical = v;  // "max" parses as 0: no limit
+      }
+      std::fclose(f);
+    }
+  }
+  return 0.5 * physical;
+}
+
 void check_memory(const ResolvedScene& rs, const RenderOptions& o) {
   const double pixels = double(rs.view.width) * double(rs.view.height);
-  const double bytes = pixels * (120.0 + 80.0 * double(o.algorithms.size())) +
-                       double(o.settings.texels) * 8.0 + double(rs.scene.triangle_count()) * 200.0;
-  const double physical = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
-  if (physical > 0 && bytes > 0.5 * physical) {
-    char msg[256];
+  const double algos = double(o.algorithms.size());
+  const double bytes = pixels * (120.0 + 80.0 * algos) + double(o.settings.texels) * 8.0 * algos +
+                       double(rs.scene.triangle_count()) * 200.0;
+  const double limit = memory_limit_bytes();
+  if (bytes > limit) {
+    char msg[320];
     std::snprintf(msg, sizeof msg,
-                  "this run needs about %.1f GB of memory, more than half of this machine's "
-                  "%.1f GB: lower --image, --texels or the number of algorithms",
-                  bytes / 1e9, physical / 1e9);
+                  "this run needs about %.1f GB of memory, more than the limit of %.1f GB (half "
+                  "of this machine's memory, or LOGPSM_MEMORY_LIMIT_GB): lower --image, --texels "
+                  "or the number of algorithms",
+                  bytes / 1e9, limit / 1e9);
     throw InputError(msg);
   }
 }

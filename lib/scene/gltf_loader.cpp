@@ -197,7 +197,6 @@ class SchemaChecker {
 };
 
 // The schema proper (glTF 2.0, schema/*.schema.json), leaves first.
-constexpr Schema kAny{};
 constexpr Schema kString{JsonType::string};
 constexpr Schema kIndex{JsonType::index};
 constexpr Schema kUint{JsonType::uint};
