@@ -103,7 +103,7 @@ void refine_mismatches(const EyeFrame& eye, const ShadowSettings& settings, Algo
       Vec3 step(0.0);
       if (!plane_step_for_map_step(part, x, nrm, ds, dt, step)) step = Vec3(0.0);
       const Vec3 p = x + step;
-      origins.push_back(p + eye.caster->shadow_ray_offset(p) * nrm);
+      origins.push_back(p + eye.caster->shadow_ray_offset(p, eye.hits.primitive[i]) * nrm);
       directions.push_back(eye.light.to_light(p));
       tfar.push_back(eye.light.kind == LightKind::directional
                          ? std::numeric_limits<double>::infinity()

@@ -174,6 +174,15 @@ struct RayCaster::Impl {
     return glm::cross(b - a, c - a);
   }
   double offset(const Vec3& p) const { return kOffsetScale * (max_abs(p) + diagonal); }
+  // With the hit triangle known, its own size replaces the scene's: the self-intersection error
+  // scales with the triangle the ray leaves (and |p|), and a far-away vertex elsewhere in the
+  // scene (1e7) must not push every shadow ray's origin metres off the surface.
+  double offset(const Vec3& p, uint32_t triangle) const {
+    if (triangle == kNoPrimitive || triangle >= triangles.size()) return offset(p);
+    const Vec3 a = vertex(triangle, 0), b = vertex(triangle, 1), c = vertex(triangle, 2);
+    const Vec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+    return kOffsetScale * (max_abs(p) + glm::length(hi - lo));
+  }
 };
 
 RayCaster::RayCaster(const Scene& scene, int threads) {
@@ -261,6 +270,10 @@ const RayCaster::Impl& RayCaster::impl() const {
 
 double RayCaster::shadow_ray_offset(const Vec3& p) const {
   return impl().offset(p);
+}
+
+double RayCaster::shadow_ray_offset(const Vec3& p, uint32_t primitive) const {
+  return impl().offset(p, primitive);
 }
 double RayCaster::scene_diagonal() const {
   return impl().diagonal;
@@ -427,7 +440,7 @@ std::vector<uint8_t> RayCaster::lit_by(const EyeHits& hits, const Light& light) 
         result[i] = kShadowed;  // faces away from the light (or the light lies in its plane)
         continue;
       }
-      const Vec3 origin = p + m.offset(p) * normal;
+      const Vec3 origin = p + m.offset(p, hits.primitive[i]) * normal;
       if (light.kind == LightKind::directional) {
         set_ray(packet, lane, origin, to_directional, 0.0f, kInfinity);
       } else {

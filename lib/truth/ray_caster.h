@@ -114,6 +114,9 @@ class RayCaster {
   // double-precision hit point). Relative to the scene it is 4e-6: far below a pixel's footprint
   // in any sane view, so contact shadows are not lost.
   double shadow_ray_offset(const Vec3& p) const;
+  // The same with D = the diagonal of the hit triangle's bounds instead of the scene's: what
+  // lit_by uses, so that a far-away vertex elsewhere in the scene does not inflate the offset.
+  double shadow_ray_offset(const Vec3& p, uint32_t primitive) const;
 
   double scene_diagonal() const;
   int threads() const;  // the arena's concurrency

@@ -490,3 +490,23 @@ TEST(Occluded, GeneralRays) {
 
 }  // namespace
 }  // namespace logpsm
+
+namespace logpsm {
+namespace {
+
+// A vertex far away (1e7) must not push shadow rays off small surfaces near the origin: with the
+// hit triangle known, the offset scales with that triangle and |p|, not the scene's diagonal.
+TEST(Shadows, FarVertexDoesNotInflateTheOffsetOfSmallTriangles) {
+  Scene scene;
+  scene.positions = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {1e7, 0, 0}, {1e7, 1, 0}, {1e7, 0, 1}};
+  scene.triangles = {{0, 1, 2}, {3, 4, 5}};
+  scene.compute_bounds();
+  const RayCaster caster(scene, 1);
+  const Vec3 p(0.2, 0, 0.2);
+  EXPECT_GT(caster.shadow_ray_offset(p), 10.0);          // 2^-18 (0.2 + 1e7): about 38 m
+  EXPECT_LT(caster.shadow_ray_offset(p, 0), 1e-5);       // 2^-18 (0.2 + sqrt 2)
+  EXPECT_NEAR(caster.shadow_ray_offset(p, 0), std::ldexp(0.2 + std::sqrt(2.0), -18), 1e-12);
+}
+
+}  // namespace
+}  // namespace logpsm
