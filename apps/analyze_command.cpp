@@ -48,8 +48,10 @@ int run_analyze_table4(const Table4Options& o) {
       analysis::compute_table4(o.common.fn, o.common.fov, o.samples, o.common.cos_theta, names);
   const std::string text =
       o.format == "csv" ? analysis::table4_csv(t) : analysis::table4_markdown(t);
-  if (o.out.empty()) std::fputs(text.c_str(), stdout);
-  else write_text(o.out, text);
+  if (o.out.empty())
+    std::fputs(text.c_str(), stdout);
+  else
+    write_text(o.out, text);
   // CSV stays machine-readable; its notes (sampling, conventions) go to stderr.
   if (o.format == "csv") std::fputs(analysis::table4_notes(t).c_str(), stderr);
   for (const auto& r : t.rows)
@@ -65,8 +67,8 @@ int run_analyze_curve(const CurveOptions& o) {
     if (n != analysis::kBoundName && !is_algorithm_name(n))
       std::fprintf(stderr, "logpsm analyze curve: %s: not implemented in this build, skipped\n",
                    n.c_str());
-  const auto points = analysis::compute_curve(names, o.common.fn, o.common.fov, o.steps,
-                                              o.azimuth, o.common.cos_theta);
+  const auto points = analysis::compute_curve(names, o.common.fn, o.common.fov, o.steps, o.azimuth,
+                                              o.common.cos_theta);
   write_text(o.out, analysis::curve_csv(points));
   if (!o.plot.empty())
     write_text(o.plot, analysis::curve_svg(points, o.common.fn, o.common.fov, o.common.cos_theta));
@@ -90,8 +92,8 @@ int run_analyze_face(const FaceOptions& o) {
     light.direction = -to_light_from_angles(fr.view(), o.gamma * kDeg, o.azimuth * kDeg);
   }
   const analysis::FaceId face = analysis::parse_face(o.face, "--face");
-  const analysis::FaceProfile p = analysis::compute_face_profile(fr, face, light, o.algo, o.steps,
-                                                                 o.common.cos_theta);
+  const analysis::FaceProfile p =
+      analysis::compute_face_profile(fr, face, light, o.algo, o.steps, o.common.cos_theta);
   write_text(o.out, analysis::face_csv(p));
   std::fprintf(stderr,
                "face %s: %s by Eq. 46 for this light; F_b: R_b,s = %s, R_b,t = %s, S = %s (%s "

@@ -245,27 +245,7 @@ Json log_ratio(const BenchOptions& o, const Loop& loop) {
     const Partition& part = plan.partitions.front();
     if (!part.logarithmic()) continue;  // nothing to compare
     const std::vector<hw::ClipTriangle> tris = transform_to_light(s.rs.scene, part);
-    std::vector<hw::ClipTriangle> warped;
-    constexpr double kNear = 1e-3;
-    for (const hw::ClipTriangle& t : tris) {
-      hw::ClipVertex poly[4];
-      int n = 0;
-      for (int k = 0; k < 3; ++k) {
-        const hw::ClipVertex& a = t.v[k];
-        const hw::ClipVertex& b = t.v[(k + 1) % 3];
-        if (a.w >= kNear) poly[n++] = a;
-        if ((a.w >= kNear) != (b.w >= kNear)) {
-          const double f = (kNear - a.w) / (b.w - a.w);
-          poly[n++] = {a.sh + f * (b.sh - a.sh), a.ph + f * (b.ph - a.ph), a.zh + f * (b.zh - a.zh),
-                       kNear};
-        }
-      }
-      for (int k = 0; k < n; ++k) {
-        hw::ClipVertex& v = poly[k];
-        v = {v.sh / v.w, part.warp.t_of_p(v.ph / v.w), v.zh / v.w, 1.0};
-      }
-      for (int k = 1; k + 1 < n; ++k) warped.push_back({{poly[0], poly[k], poly[k + 1]}});
-    }
+    const std::vector<hw::ClipTriangle> warped = vertex_warped(tris, part.warp);
     for (const int r : res)
       for (const int th : threads) {
         hw::RasterConfig config;

@@ -9,7 +9,6 @@
 
 namespace logpsm::app {
 
-
 // "512x384" -> (512, 384); "1024" -> (1024, 1024) when square_ok.
 std::pair<long long, long long> parse_size(const std::string& text, const std::string& what,
                                            bool square_ok) {
@@ -26,7 +25,8 @@ std::pair<long long, long long> parse_size(const std::string& text, const std::s
     const long long v = number(text);
     return {v, v};
   }
-  return {number(std::string_view(text).substr(0, x)), number(std::string_view(text).substr(x + 1))};
+  return {number(std::string_view(text).substr(0, x)),
+          number(std::string_view(text).substr(x + 1))};
 }
 
 std::vector<std::string> split_commas(const std::string& s) {
@@ -34,7 +34,8 @@ std::vector<std::string> split_commas(const std::string& s) {
   size_t start = 0;
   while (start <= s.size()) {
     const size_t comma = s.find(',', start);
-    const std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item =
+        s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (!item.empty()) out.push_back(item);
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -100,10 +101,9 @@ hw::ExpMode parse_exp_mode(const std::string& s) {
   throw InputError("--exp-mode: '" + s + "' is not one of exact, table, table_lerp");
 }
 
-
 int not_implemented(const char* what, int issue) {
-  std::fprintf(stderr, "logpsm %s: not implemented in this build yet (planned in issue %d)\n",
-               what, issue);
+  std::fprintf(stderr, "logpsm %s: not implemented in this build yet (planned in issue %d)\n", what,
+               issue);
   return 2;
 }
 

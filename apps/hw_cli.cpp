@@ -11,8 +11,8 @@ namespace logpsm::app {
 namespace {
 struct HwFlags {
   SceneFlags scene;
-  std::string algo = "logp", texels = "1024x1024", hw_config, dump_coverage, dump_overdraw, dump_tile_visits, out,
-      csv;
+  std::string algo = "logp", texels = "1024x1024", hw_config, dump_coverage, dump_overdraw,
+              dump_tile_visits, out, csv;
   std::vector<std::string> sets, params;
   bool json = false, no_lookup = false;
   double alpha = 0.5;
@@ -50,8 +50,9 @@ void add_common(CLI::App* cmd, HwFlags& f) {
 CommandHandle add_hw_command(CLI::App& cli) {
   auto f = std::make_shared<HwFlags>();
   CLI::App* hw = cli.add_subcommand(
-      "hw", "hardware-model report: counters, depth compression, memory traffic and storage, "
-            "linear vs log");
+      "hw",
+      "hardware-model report: counters, depth compression, memory traffic and storage, "
+      "linear vs log");
   add_common(hw, *f);
   hw->add_flag("--json", f->json, "print the report as JSON");
   hw->add_option("--out", f->out, "also write the JSON report to this file");
@@ -66,7 +67,8 @@ CommandHandle add_hw_command(CLI::App& cli) {
                  "EXR heatmap with channel 'visits': (triangle, depth tile) visits per depth tile "
                  "(one pixel per depth.tile tile) of the first partition (log side)");
   auto sf = std::make_shared<HwFlags>();
-  CLI::App* sweep = hw->add_subcommand("sweep", "cross product over HwConfig fields; CSV per point");
+  CLI::App* sweep =
+      hw->add_subcommand("sweep", "cross product over HwConfig fields; CSV per point");
   add_common(sweep, *sf);
   sweep->add_option("--param", sf->params, "key=v1,v2,... (repeatable)")->required();
   sweep->add_option("--csv", sf->csv, "write the CSV here (default: stdout)");

@@ -34,7 +34,7 @@ struct MapRun {
   bool rasterized_log = false;
   hw::CounterGroup counters;
   std::vector<hw::CompressionReport> compression;  // per kReportedTiles
-  std::vector<uint32_t> tile_bytes;                 // at config.compression.tile_size
+  std::vector<uint32_t> tile_bytes;                // at config.compression.tile_size
   hw::DepthTrafficReport traffic;
   hw::StorageReport storage;
   double raster_seconds = 0;
@@ -85,8 +85,8 @@ MapRun run_map(const hw::HwConfig& config, std::span<const hw::ClipTriangle> tri
     run.tiles_y = trace.tiles_y;
     run.tile_visits.assign(size_t(trace.tiles_x) * size_t(trace.tiles_y), 0);
     for (const uint32_t tile : trace.tile_accesses) ++run.tile_visits[tile];
-    run.storage = hw::map_storage(target.width, target.height, config.compression.tile_size,
-                                  run.tile_bytes);
+    run.storage =
+        hw::map_storage(target.width, target.height, config.compression.tile_size, run.tile_bytes);
   }
   return run;
 }
@@ -117,7 +117,8 @@ Json map_json(const MapRun& run) {
   j["rasterized_logarithmically"] = run.rasterized_log;
   j["raster_seconds"] = run.raster_seconds;
   j["counters"] = counters_json(run.counters);
-  for (const hw::CompressionReport& r : run.compression) j["compression"].push_back(compression_json(r));
+  for (const hw::CompressionReport& r : run.compression)
+    j["compression"].push_back(compression_json(r));
   j["depth_traffic"] = {{"tile_accesses", run.traffic.tile_accesses},
                         {"hits", run.traffic.hits},
                         {"misses", run.traffic.misses},
@@ -250,7 +251,8 @@ PlanRun prepare(const HwOptions& o) {
   in.texels_total = o.texels;
   in.alpha = o.alpha;
   r.plan = build_plan(o.algorithm, in);
-  for (const Partition& part : r.plan.partitions) r.triangles.push_back(transform_to_light(r.rs.scene, part));
+  for (const Partition& part : r.plan.partitions)
+    r.triangles.push_back(transform_to_light(r.rs.scene, part));
   return r;
 }
 
@@ -336,8 +338,8 @@ int run_hw(const HwOptions& o) {
                                  {"linear", map_json(linear[k])},
                                  {"log", map_json(log[k])}});
   }
-  for (const auto& [name, side] : {std::pair<const char*, const Side*>{"linear", &side_linear},
-                                   {"log", &side_log}}) {
+  for (const auto& [name, side] :
+       {std::pair<const char*, const Side*>{"linear", &side_linear}, {"log", &side_log}}) {
     Json t;
     t["counters"] = counters_json(side->counters);
     for (const auto& r : side->compression) t["compression"].push_back(compression_json(r));
@@ -350,7 +352,8 @@ int run_hw(const HwOptions& o) {
     t["raster_seconds"] = side->raster_seconds;
     doc["total"][name] = t;
   }
-  doc["atlas"] = {{"width", plan.atlas_width}, {"height", plan.atlas_height},
+  doc["atlas"] = {{"width", plan.atlas_width},
+                  {"height", plan.atlas_height},
                   {"bytes", plan.atlas_texels() * 4}};
   if (o.out) write_text_atomically(*o.out, doc.dump(2) + "\n");
   if (o.json) {
@@ -363,7 +366,8 @@ int run_hw(const HwOptions& o) {
     const Partition& part = plan.partitions[k];
     char title[160];
     std::snprintf(title, sizeof title, "partition %zu (%s) %dx%d%s", k, part.label.c_str(),
-                  part.res_s, part.res_t, log[k].rasterized_log ? "" : " [log side rasterized linearly]");
+                  part.res_s, part.res_t,
+                  log[k].rasterized_log ? "" : " [log side rasterized linearly]");
     print_rows(title, &linear[k], &log[k], nullptr, nullptr);
   }
   if (plan.partitions.size() > 1) print_rows("total", nullptr, nullptr, &side_linear, &side_log);
@@ -371,8 +375,8 @@ int run_hw(const HwOptions& o) {
     std::printf("lookup texture cache (%llu B, %d ways, %d B lines)\n",
                 (unsigned long long)o.config.memory.texture_cache_bytes,
                 o.config.memory.texture_cache_ways, o.config.memory.texture_line_bytes);
-    for (const auto& [name, side] : {std::pair<const char*, const Side*>{"linear", &side_linear},
-                                     {"log", &side_log}}) {
+    for (const auto& [name, side] :
+         {std::pair<const char*, const Side*>{"linear", &side_linear}, {"log", &side_log}}) {
       const hw::TextureCacheReport& t = side->texture;
       std::printf("  %-6s fetches %llu, hit rate %.3f, DRAM %llu bytes\n", name,
                   (unsigned long long)t.fetches,
@@ -380,8 +384,8 @@ int run_hw(const HwOptions& o) {
                   (unsigned long long)t.dram_bytes);
     }
   }
-  std::printf("atlas %dx%d: %llu bytes at 4 bytes per texel\n", plan.atlas_width,
-              plan.atlas_height, (unsigned long long)(plan.atlas_texels() * 4));
+  std::printf("atlas %dx%d: %llu bytes at 4 bytes per texel\n", plan.atlas_width, plan.atlas_height,
+              (unsigned long long)(plan.atlas_texels() * 4));
   return 0;
 }
 
@@ -460,14 +464,14 @@ int run_hw_sweep(const HwSweepOptions& o) {
       dram += run.traffic.total_bytes();
       seconds += run.raster_seconds;
     }
-    for (size_t k = 0; k < o.params.size(); ++k) csv << hw::get_hw_config(c, o.params[k].key) << ",";
+    for (size_t k = 0; k < o.params.size(); ++k)
+      csv << hw::get_hw_config(c, o.params[k].key) << ",";
     char line[256];
     std::snprintf(line, sizeof line, "%llu,%llu,%.3e,%.4g,%llu,%.4f,%llu,%.3f\n",
                   (unsigned long long)mismatches, (unsigned long long)covered,
                   covered ? double(mismatches) / double(covered) : 0.0, max_p_rows,
-                  (unsigned long long)max_depth_error,
-                  bits ? double(raw_bits) / double(bits) : 1.0, (unsigned long long)dram,
-                  1e3 * seconds);
+                  (unsigned long long)max_depth_error, bits ? double(raw_bits) / double(bits) : 1.0,
+                  (unsigned long long)dram, 1e3 * seconds);
     csv << line;
   }
   if (o.csv) {

@@ -23,7 +23,7 @@ struct HwOptions {
   std::optional<std::filesystem::path> dump_coverage;
   std::optional<std::filesystem::path> dump_overdraw;     // EXR: fragments, overdraw per texel
   std::optional<std::filesystem::path> dump_tile_visits;  // EXR: visits per depth tile
-  std::optional<std::filesystem::path> out;  // write the JSON report here as well
+  std::optional<std::filesystem::path> out;               // write the JSON report here as well
 };
 int run_hw(const HwOptions& options);
 

@@ -21,8 +21,9 @@ struct RenderFlags {
 CommandHandle add_render_command(CLI::App& cli) {
   auto f = std::make_shared<RenderFlags>();
   RenderOptions& ro = f->options;
-  CLI::App* render = cli.add_subcommand("render", "render one frame: shadow maps, lookup, truth, "
-                                                  "metrics, images and report.json");
+  CLI::App* render = cli.add_subcommand("render",
+                                        "render one frame: shadow maps, lookup, truth, "
+                                        "metrics, images and report.json");
   add_scene_flags(render, f->scene);
   render->add_option("--algo", f->algos, "algorithms, comma separated")->capture_default_str();
   render->add_option("--texels", f->texels, "texel budget per algorithm: N or WxH")
@@ -36,8 +37,9 @@ CommandHandle add_render_command(CLI::App& cli) {
                    "include the 1/cos^2(theta) factor in S");
   render->add_option("--bias-constant", ro.settings.bias_constant, "depth bias in depth LSBs")
       ->capture_default_str();
-  render->add_option("--bias-slope", ro.settings.bias_slope,
-                     "slope-scaled bias, in depth change across one texel")
+  render
+      ->add_option("--bias-slope", ro.settings.bias_slope,
+                   "slope-scaled bias, in depth change across one texel")
       ->capture_default_str();
   render->add_option("--tile", ro.settings.raster.tile_size, "rasterizer tile size")
       ->capture_default_str();
@@ -45,7 +47,8 @@ CommandHandle add_render_command(CLI::App& cli) {
       ->capture_default_str();
   render->add_option("--depth-bits", ro.settings.raster.depth_bits, "24 or 32")
       ->capture_default_str();
-  render->add_option("--exp-mode", f->exp_mode, "exact | table | table_lerp")->capture_default_str();
+  render->add_option("--exp-mode", f->exp_mode, "exact | table | table_lerp")
+      ->capture_default_str();
   render->add_option("--exp-entries", ro.settings.raster.exp.entries, "exp table entries N")
       ->capture_default_str();
   render->add_option("--exp-bits", ro.settings.raster.exp.output_bits, "exp output bits F")

@@ -13,8 +13,8 @@
 #include <cstdio>
 #include <numbers>
 
-#include <cstdlib>
 #include <unistd.h>
+#include <cstdlib>
 
 namespace logpsm::app {
 
@@ -73,7 +73,8 @@ double memory_limit_bytes() {
     return gb * 1e9;
   }
   double physical = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
-  for (const char* path : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+  for (const char* path :
+       {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
     if (FILE* f = std::fopen(path, "r")) {
       char buf[64] = {0};
       if (std::fgets(buf, sizeof buf, f)) {
@@ -105,17 +106,16 @@ void check_memory(const ResolvedScene& rs, const RenderOptions& o) {
 
 void print_summary(const std::vector<std::string>& algorithms,
                    const std::vector<AlgorithmFrame>& frames, const EyeFrame& eye) {
-  std::printf("%-10s %11s %10s %10s %9s %9s %8s %8s %8s\n", "algorithm", "texels", "S",
-              "mismatch%", "max m_d", "mean m_d", "plan s", "raster s", "lookup s");
+  std::printf("%-10s %11s %10s %10s %9s %9s %8s %8s %8s\n", "algorithm", "texels", "S", "mismatch%",
+              "max m_d", "mean m_d", "plan s", "raster s", "lookup s");
   for (size_t i = 0; i < frames.size(); ++i) {
     const AlgorithmFrame& f = frames[i];
     uint64_t texels = 0;
     for (const Partition& p : f.plan.partitions) texels += uint64_t(p.res_s) * uint64_t(p.res_t);
-    std::printf("%-10s %11llu %10.4g %10.3f %9.3g %9.3g %8.3f %8.3f %8.3f\n",
-                algorithms[i].c_str(), static_cast<unsigned long long>(texels),
-                f.plan.storage_factor, 100.0 * f.mismatch.fraction(), f.m_d_stats.max,
-                f.m_d_stats.mean, f.seconds.plan, f.seconds.transform + f.seconds.raster,
-                f.seconds.lookup + f.seconds.metrics);
+    std::printf("%-10s %11llu %10.4g %10.3f %9.3g %9.3g %8.3f %8.3f %8.3f\n", algorithms[i].c_str(),
+                static_cast<unsigned long long>(texels), f.plan.storage_factor,
+                100.0 * f.mismatch.fraction(), f.m_d_stats.max, f.m_d_stats.mean, f.seconds.plan,
+                f.seconds.transform + f.seconds.raster, f.seconds.lookup + f.seconds.metrics);
   }
   std::printf("eye pass %.3f s, truth %.3f s, %llu visible pixels\n", eye.seconds.eye,
               eye.seconds.truth, static_cast<unsigned long long>(eye.visible_pixels));

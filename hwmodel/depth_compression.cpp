@@ -11,10 +11,14 @@ namespace logpsm::hw {
 
 std::unique_ptr<DepthCompressor> make_depth_compressor(DepthCompressionMode mode) {
   switch (mode) {
-    case DepthCompressionMode::raw: return make_raw_compressor();
-    case DepthCompressionMode::plane_st: return make_plane_compressor(false);
-    case DepthCompressionMode::plane_sy: return make_plane_compressor(true);
-    case DepthCompressionMode::ddpcm: return make_ddpcm_compressor();
+    case DepthCompressionMode::raw:
+      return make_raw_compressor();
+    case DepthCompressionMode::plane_st:
+      return make_plane_compressor(false);
+    case DepthCompressionMode::plane_sy:
+      return make_plane_compressor(true);
+    case DepthCompressionMode::ddpcm:
+      return make_ddpcm_compressor();
   }
   throw std::invalid_argument("depth compression: unknown mode");
 }
@@ -55,7 +59,8 @@ CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile
 
   const int modes = int(std::size(kDepthCompressionModes));
   std::vector<std::unique_ptr<DepthCompressor>> compressors;
-  for (DepthCompressionMode m : kDepthCompressionModes) compressors.push_back(make_depth_compressor(m));
+  for (DepthCompressionMode m : kDepthCompressionModes)
+    compressors.push_back(make_depth_compressor(m));
   CompressionReport report;
   report.tile_size = tile_size;
   for (const auto& c : compressors) report.modes.push_back({c->name(), 0, 0});
@@ -101,21 +106,34 @@ CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile
       if (tile_bytes != nullptr) {
         uint64_t chosen = bits[0];
         switch (memory_compressor) {
-          case DepthCompressorKind::raw: chosen = bits[0]; break;
-          case DepthCompressorKind::plane_st: chosen = bits[1]; break;
-          case DepthCompressorKind::plane_sy: chosen = bits[2]; break;
-          case DepthCompressorKind::ddpcm: chosen = bits[3]; break;
-          case DepthCompressorKind::linear_gpu: chosen = linear_gpu; break;
-          case DepthCompressorKind::warp_aware: chosen = warp_aware; break;
+          case DepthCompressorKind::raw:
+            chosen = bits[0];
+            break;
+          case DepthCompressorKind::plane_st:
+            chosen = bits[1];
+            break;
+          case DepthCompressorKind::plane_sy:
+            chosen = bits[2];
+            break;
+          case DepthCompressorKind::ddpcm:
+            chosen = bits[3];
+            break;
+          case DepthCompressorKind::linear_gpu:
+            chosen = linear_gpu;
+            break;
+          case DepthCompressorKind::warp_aware:
+            chosen = warp_aware;
+            break;
         }
         // Stored in whole bursts: ceil(bits / (8 burst)) bursts. Raw tiles are stored at 4
         // bytes per texel (D24X8 / D32 layout), so raw = n^2 4 bytes whatever depth_bits is.
         const uint64_t burst_bits = uint64_t(burst_bytes) * 8;
         const uint64_t raw_bytes = uint64_t(tile.width) * uint64_t(tile.height) * 4;
-        const uint64_t stored = chosen >= bits[0] ? raw_bytes
-                                                  : (chosen + burst_bits - 1) / burst_bits *
-                                                        uint64_t(burst_bytes);
-        (*tile_bytes)[size_t(ty) * size_t(tiles_x) + size_t(tx)] = uint32_t(std::min(stored, raw_bytes));
+        const uint64_t stored =
+            chosen >= bits[0] ? raw_bytes
+                              : (chosen + burst_bits - 1) / burst_bits * uint64_t(burst_bytes);
+        (*tile_bytes)[size_t(ty) * size_t(tiles_x) + size_t(tx)] =
+            uint32_t(std::min(stored, raw_bytes));
       }
     }
   }

@@ -32,7 +32,9 @@ struct DepthTile {
   uint32_t clear_value = 0;
   double depth_max = 0;  // DepthMap::max_value() as double (the depth unit's quantizer)
   int depth_bits = 24;
-  uint32_t at(int i, int j) const { return depth[size_t(y0 + j) * size_t(stride) + size_t(x0 + i)]; }
+  uint32_t at(int i, int j) const {
+    return depth[size_t(y0 + j) * size_t(stride) + size_t(x0 + i)];
+  }
   uint64_t raw_bits() const { return uint64_t(width) * uint64_t(height) * uint64_t(depth_bits); }
 };
 
@@ -57,9 +59,9 @@ inline constexpr DepthCompressionMode kDepthCompressionModes[] = {
     DepthCompressionMode::raw, DepthCompressionMode::plane_st, DepthCompressionMode::plane_sy,
     DepthCompressionMode::ddpcm};
 std::unique_ptr<DepthCompressor> make_depth_compressor(DepthCompressionMode mode);
-std::unique_ptr<DepthCompressor> make_raw_compressor();                 // raw.cpp
+std::unique_ptr<DepthCompressor> make_raw_compressor();                   // raw.cpp
 std::unique_ptr<DepthCompressor> make_plane_compressor(bool warp_aware);  // plane.cpp
-std::unique_ptr<DepthCompressor> make_ddpcm_compressor();               // ddpcm.cpp
+std::unique_ptr<DepthCompressor> make_ddpcm_compressor();                 // ddpcm.cpp
 
 // Payload budgets (bits), written down once: a plane is three 32-bit coefficients (anchor and
 // two slopes, as the depth unit uses them), two planes add a 1-bit selection mask per texel.
@@ -78,7 +80,7 @@ struct CompressionReport {
   uint64_t raw_bits = 0;       // of the written tiles
   std::vector<CompressionModeStats> modes;
   const CompressionModeStats* find(const std::string& mode) const;
-  double ratio(const std::string& mode) const;              // raw_bits / bits
+  double ratio(const std::string& mode) const;                // raw_bits / bits
   double fraction_compressed(const std::string& mode) const;  // of written tiles
 };
 
@@ -86,9 +88,9 @@ struct CompressionReport {
 // modes; without a trace they compress nothing). Also fills, when given, the stored size of
 // every tile in bytes under `memory_compressor` rounded up to whole bursts (0 for cleared
 // tiles), row-major tiles of tile_size: the input of the memory model.
-CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile_size,
-                                     DepthCompressorKind memory_compressor = DepthCompressorKind::warp_aware,
-                                     int burst_bytes = 32,
-                                     std::vector<uint32_t>* tile_bytes = nullptr);
+CompressionReport compress_depth_map(
+    const ShadowMapRasterizer& raster, int tile_size,
+    DepthCompressorKind memory_compressor = DepthCompressorKind::warp_aware, int burst_bytes = 32,
+    std::vector<uint32_t>* tile_bytes = nullptr);
 
 }  // namespace logpsm::hw

@@ -46,7 +46,7 @@ class DdpcmCompressor final : public DepthCompressor {
       for (int i = 0; i < w; ++i) e.payload[size_t(j) * size_t(w) + size_t(i)] = tile.at(i, j);
     }
     int64_t* v = e.payload.data();
-    for (int i = 0; i < w; ++i) difference(v + i, h, w);              // along j
+    for (int i = 0; i < w; ++i) difference(v + i, h, w);                      // along j
     for (int j = 0; j < h; ++j) difference(v + size_t(j) * size_t(w), w, 1);  // along i
     int width = 0;
     for (int j = 0; j < h; ++j) {

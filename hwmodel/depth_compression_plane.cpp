@@ -36,7 +36,8 @@ class PlaneCompressor final : public DepthCompressor {
     int distinct = 0;
     for (int j = 0; j < tile.height; ++j) {
       for (int i = 0; i < tile.width; ++i) {
-        const int64_t w = tile.writer[size_t(tile.y0 + j) * size_t(tile.stride) + size_t(tile.x0 + i)];
+        const int64_t w =
+            tile.writer[size_t(tile.y0 + j) * size_t(tile.stride) + size_t(tile.x0 + i)];
         if (w == ids[0] || w == ids[1]) continue;
         if (distinct == 2) return e;
         ids[distinct++] = w;
@@ -54,8 +55,8 @@ class PlaneCompressor final : public DepthCompressor {
       }
     }
     e.compressed = true;
-    e.bits = distinct == 1 ? kPlaneBits
-                           : 2 * kPlaneBits + uint64_t(tile.width) * uint64_t(tile.height);
+    e.bits =
+        distinct == 1 ? kPlaneBits : 2 * kPlaneBits + uint64_t(tile.width) * uint64_t(tile.height);
     return e;
   }
 
@@ -72,7 +73,8 @@ class PlaneCompressor final : public DepthCompressor {
       for (int i = 0; i < tile.width; ++i) {
         const size_t index = size_t(row) * size_t(tile.stride) + size_t(tile.x0 + i);
         // The selection mask: which of the two planes (payload order) this texel uses.
-        const int64_t id = tile.writer[index] == uint32_t(e.payload[0]) ? e.payload[0] : e.payload[1];
+        const int64_t id =
+            tile.writer[index] == uint32_t(e.payload[0]) ? e.payload[0] : e.payload[1];
         uint32_t z;
         if (id == 0) {
           z = tile.clear_value;
@@ -80,8 +82,8 @@ class PlaneCompressor final : public DepthCompressor {
           const DepthPlane& plane = tile.planes[size_t(id - 1)];
           // plane_sy: exactly the depth unit's row_base; plane_st: the same form at Y_st
           // (rounded to the P grid, whose unit is far below a row).
-          const int64_t base = warp_aware_ ? plane.row_base(tile.rows[row])
-                                           : plane.row_base(std::llround(Y));
+          const int64_t base =
+              warp_aware_ ? plane.row_base(tile.rows[row]) : plane.row_base(std::llround(Y));
           z = format.quantize(plane.at(base, tile.x0 + i));
         }
         out[size_t(j) * size_t(tile.width) + size_t(i)] = z;

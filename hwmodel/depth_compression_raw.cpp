@@ -17,7 +17,8 @@ class RawCompressor final : public DepthCompressor {
     return e;
   }
   void decode(const DepthTile& tile, const EncodedTile& e, uint32_t* out) const override {
-    for (size_t k = 0; k < size_t(tile.width) * size_t(tile.height); ++k) out[k] = uint32_t(e.payload[k]);
+    for (size_t k = 0; k < size_t(tile.width) * size_t(tile.height); ++k)
+      out[k] = uint32_t(e.payload[k]);
   }
 };
 

@@ -11,8 +11,8 @@
 #include <fstream>
 #include <functional>
 #include <limits>
-#include <type_traits>
 #include <sstream>
+#include <type_traits>
 
 namespace logpsm::hw {
 namespace {
@@ -41,7 +41,8 @@ double parse_double(const std::string& key, const std::string& text) {
   double value = 0;
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc() || ptr != end || !std::isfinite(value)) bad_value(key, text, "not a finite number");
+  if (ec != std::errc() || ptr != end || !std::isfinite(value))
+    bad_value(key, text, "not a finite number");
   return value;
 }
 
@@ -79,26 +80,33 @@ const std::vector<Field>& fields() {
     std::vector<Field> f;
     using R = RasterConfig;
     using M = MemoryConfig;
-    f.push_back(int_field("raster.bin_size", "texels", "bin (tile-list) size, a power of two in [8, 128]",
-                          &HwConfig::raster, &R::tile_size));
+    f.push_back(int_field("raster.bin_size", "texels",
+                          "bin (tile-list) size, a power of two in [8, 128]", &HwConfig::raster,
+                          &R::tile_size));
     f.push_back(int_field("raster.block_size", "texels",
-                          "first traversal level inside a bin, a power of two in [2, 128]; min(block_size, bin_size) is used",
+                          "first traversal level inside a bin, a power of two in [2, 128]; "
+                          "min(block_size, bin_size) is used",
                           &HwConfig::raster, &R::block_size));
-    f.push_back(int_field("raster.sub_block_size", "texels",
-                          "second traversal level, a power of two in [2, 128]; min(sub_block_size, block) is used",
-                          &HwConfig::raster, &R::sub_block_size));
-    f.push_back(int_field("raster.threads", "threads", "worker threads, 0 = all cores (results do not depend on it)",
+    f.push_back(int_field(
+        "raster.sub_block_size", "texels",
+        "second traversal level, a power of two in [2, 128]; min(sub_block_size, block) is used",
+        &HwConfig::raster, &R::sub_block_size));
+    f.push_back(int_field("raster.threads", "threads",
+                          "worker threads, 0 = all cores (results do not depend on it)",
                           &HwConfig::raster, &R::threads));
-    f.push_back(Field{"raster.counters", "", "keep the traversal and depth counters (false measures their cost)",
-                      [](HwConfig& c, const std::string& v) {
-                        c.raster.count_events = parse_bool("raster.counters", v);
-                      },
-                      [](const HwConfig& c) { return std::string(c.raster.count_events ? "true" : "false"); }});
-    f.push_back(int_field("setup.subtexel_bits", "bits", "fraction bits of S (and of linear P), [1, 16]",
-                          &HwConfig::raster, &R::subtexel_bits));
-    f.push_back(int_field("setup.p_fraction_bits", "bits",
-                          "fraction bits of log-map P, 0 = derive from f/n and r_t (docs/hardware-model.md)",
-                          &HwConfig::raster, &R::p_fraction_bits));
+    f.push_back(Field{
+        "raster.counters", "", "keep the traversal and depth counters (false measures their cost)",
+        [](HwConfig& c, const std::string& v) {
+          c.raster.count_events = parse_bool("raster.counters", v);
+        },
+        [](const HwConfig& c) { return std::string(c.raster.count_events ? "true" : "false"); }});
+    f.push_back(int_field("setup.subtexel_bits", "bits",
+                          "fraction bits of S (and of linear P), [1, 16]", &HwConfig::raster,
+                          &R::subtexel_bits));
+    f.push_back(int_field(
+        "setup.p_fraction_bits", "bits",
+        "fraction bits of log-map P, 0 = derive from f/n and r_t (docs/hardware-model.md)",
+        &HwConfig::raster, &R::p_fraction_bits));
     f.push_back(Field{"clipper.w_epsilon", "w", "near clip plane w >= w_epsilon, > 0",
                       [](HwConfig& c, const std::string& v) {
                         c.raster.clip_w_epsilon = parse_double("clipper.w_epsilon", v);
@@ -120,61 +128,67 @@ const std::vector<Field>& fields() {
     f.push_back(Field{"exp.entries", "entries", "N, table entries of 2^frac(x), [1, 2^20]",
                       [](HwConfig& c, const std::string& v) {
                         const int64_t x = parse_int("exp.entries", v);
-                        if (x < 1 || x > (1 << 20)) bad_value("exp.entries", v, "must be in [1, 2^20] entries");
+                        if (x < 1 || x > (1 << 20))
+                          bad_value("exp.entries", v, "must be in [1, 2^20] entries");
                         c.raster.exp.entries = int(x);
                       },
                       [](const HwConfig& c) { return std::to_string(c.raster.exp.entries); }});
-    f.push_back(Field{"exp.bits", "bits", "F, fraction bits of the table entries and output, [4, 52]",
+    f.push_back(Field{"exp.bits", "bits",
+                      "F, fraction bits of the table entries and output, [4, 52]",
                       [](HwConfig& c, const std::string& v) {
                         const int64_t x = parse_int("exp.bits", v);
                         if (x < 4 || x > 52) bad_value("exp.bits", v, "must be in [4, 52] bits");
                         c.raster.exp.output_bits = int(x);
                       },
                       [](const HwConfig& c) { return std::to_string(c.raster.exp.output_bits); }});
-    f.push_back(Field{"exp.linear_fallback_c1", "1",
-                      "below this |c1| a log map is rasterized linearly, [0, 1)",
-                      [](HwConfig& c, const std::string& v) {
-                        c.raster.linear_fallback_c1 = parse_double("exp.linear_fallback_c1", v);
-                      },
-                      [](const HwConfig& c) { return format_double(c.raster.linear_fallback_c1); }});
+    f.push_back(Field{
+        "exp.linear_fallback_c1", "1", "below this |c1| a log map is rasterized linearly, [0, 1)",
+        [](HwConfig& c, const std::string& v) {
+          c.raster.linear_fallback_c1 = parse_double("exp.linear_fallback_c1", v);
+        },
+        [](const HwConfig& c) { return format_double(c.raster.linear_fallback_c1); }});
     f.push_back(int_field("depth.bits", "bits", "stored depth bits, 24 or 32", &HwConfig::raster,
                           &R::depth_bits));
     f.push_back(Field{"depth.slope_bias", "1",
-                      "slope-scaled polygon offset in log space: factor of the per-row depth change across a texel, [0, 64] in 1/256 steps",
+                      "slope-scaled polygon offset in log space: factor of the per-row depth "
+                      "change across a texel, [0, 64] in 1/256 steps",
                       [](HwConfig& c, const std::string& v) {
                         c.raster.slope_bias = parse_double("depth.slope_bias", v);
                       },
                       [](const HwConfig& c) { return format_double(c.raster.slope_bias); }});
     f.push_back(int_field("depth.constant_bias", "LSB", "constant polygon offset, [0, 2^20] LSBs",
                           &HwConfig::raster, &R::constant_bias));
-    f.push_back(Field{"depth.compressor", "",
-                      "write-back compressor: raw | plane_st | plane_sy | ddpcm | linear_gpu | warp_aware",
-                      [](HwConfig& c, const std::string& v) {
-                        for (DepthCompressorKind k :
-                             {DepthCompressorKind::raw, DepthCompressorKind::plane_st,
-                              DepthCompressorKind::plane_sy, DepthCompressorKind::ddpcm,
-                              DepthCompressorKind::linear_gpu, DepthCompressorKind::warp_aware}) {
-                          if (v == to_string(k)) {
-                            c.compression.compressor = k;
-                            return;
-                          }
-                        }
-                        bad_value("depth.compressor", v,
-                                  "expected raw, plane_st, plane_sy, ddpcm, linear_gpu or warp_aware");
-                      },
-                      [](const HwConfig& c) { return std::string(to_string(c.compression.compressor)); }});
-    f.push_back(int_field("depth.tile", "texels", "depth tile of compression and the tile cache: 4, 8 or 16",
+    f.push_back(
+        Field{"depth.compressor", "",
+              "write-back compressor: raw | plane_st | plane_sy | ddpcm | linear_gpu | warp_aware",
+              [](HwConfig& c, const std::string& v) {
+                for (DepthCompressorKind k :
+                     {DepthCompressorKind::raw, DepthCompressorKind::plane_st,
+                      DepthCompressorKind::plane_sy, DepthCompressorKind::ddpcm,
+                      DepthCompressorKind::linear_gpu, DepthCompressorKind::warp_aware}) {
+                  if (v == to_string(k)) {
+                    c.compression.compressor = k;
+                    return;
+                  }
+                }
+                bad_value("depth.compressor", v,
+                          "expected raw, plane_st, plane_sy, ddpcm, linear_gpu or warp_aware");
+              },
+              [](const HwConfig& c) { return std::string(to_string(c.compression.compressor)); }});
+    f.push_back(int_field("depth.tile", "texels",
+                          "depth tile of compression and the tile cache: 4, 8 or 16",
                           &HwConfig::compression, &CompressionConfig::tile_size));
     f.push_back(int_field("memory.tile_cache_bytes", "bytes",
                           "depth tile cache (holds uncompressed tiles), >= one tile, <= 2^30",
                           &HwConfig::memory, &M::tile_cache_bytes));
     f.push_back(int_field("memory.burst_bytes", "bytes", "DRAM burst, a power of two in [8, 256]",
                           &HwConfig::memory, &M::burst_bytes));
-    f.push_back(Field{"memory.fast_clear", "", "clear by per-tile metadata (true) or by writing every texel",
-                      [](HwConfig& c, const std::string& v) {
-                        c.memory.fast_clear = parse_bool("memory.fast_clear", v);
-                      },
-                      [](const HwConfig& c) { return std::string(c.memory.fast_clear ? "true" : "false"); }});
+    f.push_back(Field{
+        "memory.fast_clear", "", "clear by per-tile metadata (true) or by writing every texel",
+        [](HwConfig& c, const std::string& v) {
+          c.memory.fast_clear = parse_bool("memory.fast_clear", v);
+        },
+        [](const HwConfig& c) { return std::string(c.memory.fast_clear ? "true" : "false"); }});
     f.push_back(int_field("memory.texture_cache_bytes", "bytes",
                           "shadow-map texture cache, >= ways * line, <= 2^30", &HwConfig::memory,
                           &M::texture_cache_bytes));
@@ -228,7 +242,7 @@ void flatten(const nlohmann::json& node, const std::string& prefix,
       const double d = v.get<double>();
       // 64.0 written as a float still names an integer field's value.
       out.emplace_back(key, d == std::floor(d) && std::fabs(d) < 1e15 ? std::to_string(int64_t(d))
-                                                                       : format_double(d));
+                                                                      : format_double(d));
     } else {
       throw InputError("hw config: " + key + ": expected a number, string, boolean or object");
     }
@@ -239,21 +253,30 @@ void flatten(const nlohmann::json& node, const std::string& prefix,
 
 const char* to_string(DepthCompressorKind kind) {
   switch (kind) {
-    case DepthCompressorKind::raw: return "raw";
-    case DepthCompressorKind::plane_st: return "plane_st";
-    case DepthCompressorKind::plane_sy: return "plane_sy";
-    case DepthCompressorKind::ddpcm: return "ddpcm";
-    case DepthCompressorKind::linear_gpu: return "linear_gpu";
-    case DepthCompressorKind::warp_aware: return "warp_aware";
+    case DepthCompressorKind::raw:
+      return "raw";
+    case DepthCompressorKind::plane_st:
+      return "plane_st";
+    case DepthCompressorKind::plane_sy:
+      return "plane_sy";
+    case DepthCompressorKind::ddpcm:
+      return "ddpcm";
+    case DepthCompressorKind::linear_gpu:
+      return "linear_gpu";
+    case DepthCompressorKind::warp_aware:
+      return "warp_aware";
   }
   return "?";
 }
 
 const char* to_string(ExpMode mode) {
   switch (mode) {
-    case ExpMode::exact: return "exact";
-    case ExpMode::table: return "table";
-    case ExpMode::table_lerp: return "table_lerp";
+    case ExpMode::exact:
+      return "exact";
+    case ExpMode::table:
+      return "table";
+    case ExpMode::table_lerp:
+      return "table_lerp";
   }
   return "?";
 }
@@ -310,8 +333,8 @@ void validate(const HwConfig& c) {
         format_double(r.clip_w_epsilon), "w", "must be finite and > 0");
   check(r.exp.entries >= 1 && r.exp.entries <= (1 << 20), "exp.entries", s(r.exp.entries),
         "entries", "must be in [1, 2^20]");
-  check(r.exp.output_bits >= 4 && r.exp.output_bits <= 52, "exp.bits", s(r.exp.output_bits),
-        "bits", "must be in [4, 52]");
+  check(r.exp.output_bits >= 4 && r.exp.output_bits <= 52, "exp.bits", s(r.exp.output_bits), "bits",
+        "must be in [4, 52]");
   check(r.linear_fallback_c1 >= 0 && r.linear_fallback_c1 < 1, "exp.linear_fallback_c1",
         format_double(r.linear_fallback_c1), "", "must be in [0, 1)");
   check(r.depth_bits == 24 || r.depth_bits == 32, "depth.bits", s(r.depth_bits), "bits",

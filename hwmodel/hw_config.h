@@ -29,9 +29,9 @@ struct CompressionConfig {
 };
 
 struct MemoryConfig {
-  uint64_t tile_cache_bytes = 64 * 1024;  // on-chip depth tile cache (uncompressed tiles)
-  int burst_bytes = 32;                   // DRAM transfers are whole bursts
-  bool fast_clear = true;                 // clear = per-tile metadata, no DRAM writes
+  uint64_t tile_cache_bytes = 64 * 1024;     // on-chip depth tile cache (uncompressed tiles)
+  int burst_bytes = 32;                      // DRAM transfers are whole bursts
+  bool fast_clear = true;                    // clear = per-tile metadata, no DRAM writes
   uint64_t texture_cache_bytes = 16 * 1024;  // shadow-map lookups
   int texture_cache_ways = 4;
   int texture_line_bytes = 64;  // one line holds a square block of 4-byte texels

@@ -15,8 +15,9 @@ DepthTrafficReport simulate_depth_traffic(const RasterTrace& trace,
   const uint64_t raw_tile_bytes = uint64_t(n) * uint64_t(n) * 4;
   const size_t tiles = size_t(trace.tiles_x) * size_t(trace.tiles_y);
   if (tile_bytes.size() != tiles) {
-    throw std::invalid_argument("memory model: tile_bytes has " + std::to_string(tile_bytes.size()) +
-                                " entries, the trace " + std::to_string(tiles) + " tiles");
+    throw std::invalid_argument("memory model: tile_bytes has " +
+                                std::to_string(tile_bytes.size()) + " entries, the trace " +
+                                std::to_string(tiles) + " tiles");
   }
   const uint64_t capacity = std::max<uint64_t>(1, config.tile_cache_bytes / raw_tile_bytes);
   DepthTrafficReport r;
@@ -68,7 +69,8 @@ TextureCacheModel::TextureCacheModel(const MemoryConfig& config, std::span<const
   if (block_ * block_ * 4 != line_bytes_ || ways_ < 1) {
     throw std::invalid_argument("texture cache: line bytes must be 4 b^2 and ways >= 1");
   }
-  sets_ = std::max<uint64_t>(1, config.texture_cache_bytes / (uint64_t(line_bytes_) * uint64_t(ways_)));
+  sets_ =
+      std::max<uint64_t>(1, config.texture_cache_bytes / (uint64_t(line_bytes_) * uint64_t(ways_)));
   // Partitions get disjoint line ranges; a map's rows of lines are lines_x wide. The height is
   // not needed: line indices only have to be distinct per (partition, row, column).
   uint64_t base = 0;
@@ -107,7 +109,8 @@ void TextureCacheModel::fetch(const TexelFetch& f) {
   use[victim] = clock_;
 }
 
-StorageReport map_storage(int width, int height, int tile_size, std::span<const uint32_t> tile_bytes) {
+StorageReport map_storage(int width, int height, int tile_size,
+                          std::span<const uint32_t> tile_bytes) {
   StorageReport s;
   s.raw_bytes = uint64_t(width) * uint64_t(height) * 4;
   const uint64_t tiles = uint64_t((width + tile_size - 1) / tile_size) *

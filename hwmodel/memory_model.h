@@ -60,7 +60,7 @@ class TextureCacheModel {
   int line_bytes_ = 64;
   std::vector<uint64_t> line_base_;  // first line index of each partition
   std::vector<int> lines_x_;
-  std::vector<uint64_t> tags_;       // sets x ways, UINT64_MAX = invalid
+  std::vector<uint64_t> tags_;  // sets x ways, UINT64_MAX = invalid
   std::vector<uint64_t> last_use_;
   uint64_t clock_ = 0;
   TextureCacheReport report_;
@@ -71,6 +71,7 @@ class TextureCacheModel {
 struct StorageReport {
   uint64_t raw_bytes = 0, metadata_bytes = 0, compressed_bytes = 0;
 };
-StorageReport map_storage(int width, int height, int tile_size, std::span<const uint32_t> tile_bytes);
+StorageReport map_storage(int width, int height, int tile_size,
+                          std::span<const uint32_t> tile_bytes);
 
 }  // namespace logpsm::hw

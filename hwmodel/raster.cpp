@@ -77,9 +77,9 @@ struct ShadowMapRasterizer::Impl {
   std::vector<uint32_t> coverage;
   bool tracing = false;
   int access_tile_size = 8;
-  std::unique_ptr<RasterTrace> trace;     // when tracing
+  std::unique_ptr<RasterTrace> trace;               // when tracing
   std::vector<std::vector<uint32_t>> bin_accesses;  // scratch per bin, per pass
-  std::unique_ptr<tbb::task_arena> arena;  // config.threads > 0
+  std::unique_ptr<tbb::task_arena> arena;           // config.threads > 0
 
   ClipperCounts clip_counts;
   SetupCounts setup_counts;
@@ -186,13 +186,15 @@ struct ShadowMapRasterizer::Impl {
           // The next non-empty bin of this range is prefetched while the current one is
           // traversed (traversal.h, prefetch_bin).
           auto next_bin = [&](int from) {
-            while (from != r.end() && bins.offsets[size_t(from)] == bins.offsets[size_t(from) + 1]) {
+            while (from != r.end() &&
+                   bins.offsets[size_t(from)] == bins.offsets[size_t(from) + 1]) {
               ++from;
             }
             return from;
           };
           int t = next_bin(r.begin());
-          if (t != r.end()) prefetch_bin(layout, depth.texels.data(), t % bins.tiles_x, t / bins.tiles_x);
+          if (t != r.end())
+            prefetch_bin(layout, depth.texels.data(), t % bins.tiles_x, t / bins.tiles_x);
           for (; t != r.end();) {
             const int following = next_bin(t + 1);
             if (following != r.end()) {
@@ -298,9 +300,8 @@ struct ShadowMapRasterizer::Impl {
       traversal.counters.push_back(
           Counter{p + "_empty", p, "(triangle, " + w + ") pairs trivially rejected at the corners",
                   c.empty});
-      traversal.counters.push_back(
-          Counter{p + "_full", p, "(triangle, " + w + ") pairs trivially accepted at the corners",
-                  c.full});
+      traversal.counters.push_back(Counter{
+          p + "_full", p, "(triangle, " + w + ") pairs trivially accepted at the corners", c.full});
       traversal.counters.push_back(Counter{
           p + "_partial", p, "(triangle, " + w + ") pairs refined at the next level", c.partial});
     };
@@ -326,9 +327,9 @@ struct ShadowMapRasterizer::Impl {
     traversal.counters.push_back(counter("texels_tested", "texels",
                                          "texel centres edge-tested in partial leaves",
                                          traversal_counts.texels_tested));
-    traversal.counters.push_back(
-        counter("texels_covered", "texels", "texel centres covered (trivial accepts included)",
-                traversal_counts.texels_covered));
+    traversal.counters.push_back(counter("texels_covered", "texels",
+                                         "texel centres covered (trivial accepts included)",
+                                         traversal_counts.texels_covered));
     CounterGroup exp{"exp_unit", {}, {}};
     exp.counters = {
         counter("row_lookups", "lookups", "row-table evaluations of W^-1 (one per row per map)",

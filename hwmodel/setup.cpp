@@ -19,7 +19,7 @@ namespace {
 inline int64_t round_half_away(double x) {
   constexpr double kIntegral = 4503599627370496.0;  // 2^52
   if (!(std::fabs(x) < kIntegral)) return int64_t(x);
-  const int64_t t = int64_t(x);     // toward zero
+  const int64_t t = int64_t(x);       // toward zero
   const double frac = x - double(t);  // exact below 2^52
   return t + (frac >= 0.5) - (frac <= -0.5);
 }
@@ -62,7 +62,8 @@ MapLayout make_map_layout(const RasterConfig& config, const MapTarget& target) {
   }
   // The hierarchy: powers of two, so that every level's blocks tile its parent exactly; a level
   // larger than its parent is its parent (the level is skipped).
-  if (config.tile_size < 8 || config.tile_size > 128 || !std::has_single_bit(unsigned(config.tile_size))) {
+  if (config.tile_size < 8 || config.tile_size > 128 ||
+      !std::has_single_bit(unsigned(config.tile_size))) {
     invalid("binner", "RasterConfig.tile_size = " + std::to_string(config.tile_size) +
                           " texels must be a power of two in [8, 128]");
   }
@@ -186,9 +187,7 @@ bool orient_counter_clockwise(SnappedVertex v[3]) {
 
 DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]) {
   // The depth unit's input range: vertex depths saturate at +-2^16 (setup.h).
-  const auto zin = [](double z) {
-    return std::clamp(z, -kDepthVertexLimit, kDepthVertexLimit);
-  };
+  const auto zin = [](double z) { return std::clamp(z, -kDepthVertexLimit, kDepthVertexLimit); };
   const double z0 = zin(v[0].z), z1 = zin(v[1].z), z2 = zin(v[2].z);
   // Solve [dS1 dP1; dS2 dP2] [a; b] = [dz1; dz2] by Cramer's rule; det = twice the area
   // (an integer >= 1, so a and b are finite).
@@ -196,9 +195,9 @@ DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]) {
   const double dS2 = double(v[2].S - v[0].S), dP2 = double(v[2].P - v[0].P);
   const double dz1 = z1 - z0, dz2 = z2 - z0;
   const double det = double(doubled_area(v[0], v[1], v[2]));
-  const DepthFormat format(layout.depth_bits >= 32 ? 0xFFFFFFFFu
-                                                   : (1u << layout.depth_bits) - 1u);
-  const double z_scale = double(format.z_max >> format.guard_bits) * power_of_two(format.guard_bits);
+  const DepthFormat format(layout.depth_bits >= 32 ? 0xFFFFFFFFu : (1u << layout.depth_bits) - 1u);
+  const double z_scale =
+      double(format.z_max >> format.guard_bits) * power_of_two(format.guard_bits);
   const double a = (dz1 * dP2 - dz2 * dP1) / det * z_scale;  // dZ/dS
   const double b = (dS1 * dz2 - dS2 * dz1) / det * z_scale;  // dZ/dP
   // Normalisation: the largest shift <= 62 with |a|, |b| 2^shift < 2^61.
@@ -243,8 +242,8 @@ SetupTriangle setup_triangle(const MapLayout& layout, const SnappedVertex v[3]) 
   tri.depth = make_depth_plane(layout, v);
   // 32-bit stepping budget (traversal.cpp): |A_k| T <= 2^30 for every edge.
   const int64_t limit = (int64_t{1} << 30) / layout.tile_size;
-  tri.steps32 = std::abs(tri.A[0]) <= limit && std::abs(tri.A[1]) <= limit &&
-                std::abs(tri.A[2]) <= limit;
+  tri.steps32 =
+      std::abs(tri.A[0]) <= limit && std::abs(tri.A[1]) <= limit && std::abs(tri.A[2]) <= limit;
   return tri;
 }
 

@@ -57,9 +57,9 @@ struct TraversalTarget {
   DepthBias bias;
   const int64_t* row_spacing = nullptr;
   // Tracing (trace.h); all off when writer == nullptr.
-  uint32_t* writer = nullptr;    // per texel: writer_base + triangle index + 1 on a depth pass
+  uint32_t* writer = nullptr;  // per texel: writer_base + triangle index + 1 on a depth pass
   uint32_t writer_base = 0;
-  int access_tile_shift = 3;     // depth tiles of 2^shift texels per side
+  int access_tile_shift = 3;  // depth tiles of 2^shift texels per side
   int access_tiles_x = 0;
 };
 

@@ -25,7 +25,7 @@ struct TownWorkload {
   Scene scene = make_town(1);
   Partition partition;
   std::vector<hw::ClipTriangle> triangles;
-  std::vector<hw::ClipTriangle> vertex_warped;  // (s, W(p), z, 1) per vertex
+  std::vector<hw::ClipTriangle> vertex_warped;  // equal-work linear layout (render/frame.h)
 
   TownWorkload() {
     PlanInputs in;
@@ -35,27 +35,7 @@ struct TownWorkload {
     in.scene_bounds = scene.bounds;
     partition = build_plan("logp", in).partitions[0];
     triangles = transform_to_light(scene, partition);
-    // Clip each triangle to w >= kNear (one Sutherland-Hodgman pass), warp the vertices, fan.
-    constexpr double kNear = 1e-3;
-    for (const hw::ClipTriangle& t : triangles) {
-      hw::ClipVertex poly[4];
-      int n = 0;
-      for (int k = 0; k < 3; ++k) {
-        const hw::ClipVertex& a = t.v[k];
-        const hw::ClipVertex& b = t.v[(k + 1) % 3];
-        if (a.w >= kNear) poly[n++] = a;
-        if ((a.w >= kNear) != (b.w >= kNear)) {
-          const double f = (kNear - a.w) / (b.w - a.w);
-          poly[n++] = {a.sh + f * (b.sh - a.sh), a.ph + f * (b.ph - a.ph),
-                       a.zh + f * (b.zh - a.zh), kNear};
-        }
-      }
-      for (int k = 0; k < n; ++k) {
-        hw::ClipVertex& v = poly[k];
-        v = {v.sh / v.w, partition.warp.t_of_p(v.ph / v.w), v.zh / v.w, 1.0};
-      }
-      for (int k = 1; k + 1 < n; ++k) vertex_warped.push_back({{poly[0], poly[k], poly[k + 1]}});
-    }
+    vertex_warped = logpsm::vertex_warped(triangles, partition.warp);
   }
 };
 
@@ -84,8 +64,9 @@ void TownMap(benchmark::State& state) {
   const double texels = covered ? double(covered->value) : 0.0;
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(tris.size()));
   state.counters["texels_covered"] = texels;
-  state.counters["ns_per_texel"] = benchmark::Counter(
-      texels * 1e-9 * double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_texel"] =
+      benchmark::Counter(texels * 1e-9 * double(state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.SetLabel(mode == 0 ? "log" : mode == 1 ? "linear-warp" : "linear-persp");
 }
 

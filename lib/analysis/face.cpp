@@ -10,12 +10,18 @@ namespace logpsm::analysis {
 
 const char* to_string(FaceId f) {
   switch (f) {
-    case FaceId::near: return "near";
-    case FaceId::far: return "far";
-    case FaceId::left: return "left";
-    case FaceId::right: return "right";
-    case FaceId::bottom: return "bottom";
-    case FaceId::top: return "top";
+    case FaceId::near:
+      return "near";
+    case FaceId::far:
+      return "far";
+    case FaceId::left:
+      return "left";
+    case FaceId::right:
+      return "right";
+    case FaceId::bottom:
+      return "bottom";
+    case FaceId::top:
+      return "top";
   }
   return "?";
 }
@@ -51,7 +57,9 @@ Frustum Frustum::from(double fn, double fov_deg) {
   return f;
 }
 
-double Frustum::W_e() const { return 2 * near * std::tan(theta); }
+double Frustum::W_e() const {
+  return 2 * near * std::tan(theta);
+}
 
 double FaceFrame::half_width(double y_) const {
   return end ? W_lx / 2 : std::max(0.0, y_) * (W_lx / 2) / y1;
@@ -78,11 +86,28 @@ FaceFrame face_frame(const Frustum& fr, FaceId id) {
   f.origin = fr.eye;
   // Centre line directions and outward normals (the face contains the eye).
   switch (id) {
-    case FaceId::bottom: f.y = c * F - s * U; f.x = R; f.z = -(s * F + c * U); break;
-    case FaceId::top: f.y = c * F + s * U; f.x = R; f.z = -s * F + c * U; break;
-    case FaceId::left: f.y = c * F - s * R; f.x = U; f.z = -(s * F + c * R); break;
-    case FaceId::right: f.y = c * F + s * R; f.x = U; f.z = -s * F + c * R; break;
-    default: break;
+    case FaceId::bottom:
+      f.y = c * F - s * U;
+      f.x = R;
+      f.z = -(s * F + c * U);
+      break;
+    case FaceId::top:
+      f.y = c * F + s * U;
+      f.x = R;
+      f.z = -s * F + c * U;
+      break;
+    case FaceId::left:
+      f.y = c * F - s * R;
+      f.x = U;
+      f.z = -(s * F + c * R);
+      break;
+    case FaceId::right:
+      f.y = c * F + s * R;
+      f.x = U;
+      f.z = -s * F + c * R;
+      break;
+    default:
+      break;
   }
   f.y0 = fr.near / c;
   f.y1 = fr.far / c;
@@ -128,7 +153,9 @@ CosPhi cos_phi(const FaceFrame& f, const FaceLight& light, double x, double y) {
 
 namespace {
 
-double y_of_v(const FaceFrame& f, double v) { return f.y0 + (f.y1 - f.y0) * v; }
+double y_of_v(const FaceFrame& f, double v) {
+  return f.y0 + (f.y1 - f.y0) * v;
+}
 
 // (d_e / n_e) cos(theta) at face coordinate y: the part of Eq. 47 besides W_e / W_l and cos(phi).
 double depth_factor(const Frustum& fr, const FaceFrame& f, double y, bool with_cos_theta) {
@@ -211,8 +238,8 @@ double rho_b_s(const Frustum& fr, const FaceFrame& f, const FaceLight& light, do
   const double y = y_of_v(f, v);
   const double hw = f.half_width(y);
   const double u0 = (f.W_lx / 2 - hw) / f.W_lx, u1 = (f.W_lx / 2 + hw) / f.W_lx;
-  return integrate([&](double u) { return inv_delta_b_s(fr, f, light, u, v, with_cos_theta); },
-                   u0, u1, kRelTol);
+  return integrate([&](double u) { return inv_delta_b_s(fr, f, light, u, v, with_cos_theta); }, u0,
+                   u1, kRelTol);
 }
 
 FaceBound face_bound(const Frustum& fr, FaceId id, const FaceLight& light, bool with_cos_theta) {
@@ -238,7 +265,8 @@ FaceBound face_bound(const Frustum& fr, FaceId id, const FaceLight& light, bool 
   double lo = std::max(0, best - 1) / double(kScan), hi = std::min(kScan, best + 1) / double(kScan);
   const double g = (std::sqrt(5.0) - 1) / 2;
   double a = hi - g * (hi - lo), c = lo + g * (hi - lo);
-  double fa = rho_b_s(fr, f, light, a, with_cos_theta), fc = rho_b_s(fr, f, light, c, with_cos_theta);
+  double fa = rho_b_s(fr, f, light, a, with_cos_theta),
+         fc = rho_b_s(fr, f, light, c, with_cos_theta);
   for (int it = 0; it < 40 && hi - lo > 1e-9; ++it) {
     if (fa > fc) {
       hi = c, c = a, fc = fa, a = hi - g * (hi - lo), fa = rho_b_s(fr, f, light, a, with_cos_theta);

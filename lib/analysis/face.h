@@ -28,7 +28,7 @@
 namespace logpsm::analysis {
 
 enum class FaceId { near, far, left, right, bottom, top };
-inline constexpr std::array<FaceId, 6> kAllFaces = {FaceId::near, FaceId::far, FaceId::left,
+inline constexpr std::array<FaceId, 6> kAllFaces = {FaceId::near,  FaceId::far,    FaceId::left,
                                                     FaceId::right, FaceId::bottom, FaceId::top};
 const char* to_string(FaceId f);
 // "near" -> FaceId::near; InputError naming `flag` otherwise.
@@ -48,9 +48,9 @@ struct Frustum {
 
 struct FaceFrame {
   FaceId id = FaceId::near;
-  bool end = true;   // near or far face
-  Vec3 origin;       // face centre (end) or the eye (side)
-  Vec3 x, y, z;      // z: outward normal
+  bool end = true;        // near or far face
+  Vec3 origin;            // face centre (end) or the eye (side)
+  Vec3 x, y, z;           // z: outward normal
   double y0 = 0, y1 = 0;  // extent along y (end: -W/2..W/2; side: n_e/cos, f_e/cos)
   double W_lx = 0, W_ly = 0;
   // Lateral half-width of the face at coordinate y (end faces: constant W/2).

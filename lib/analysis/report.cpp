@@ -75,8 +75,10 @@ std::string table4_notes(const Table4& t) {
   s += "bound: the error-bound parameterization F_b (Sec. 4): one map per face chosen by Eq. 46, "
        "S = sum over those faces of R_b,s R_b,t with R_b = rho_b = integral of 1/delta_b (Eqs. "
        "47, 51, 59-61), integrated numerically.\n";
-  if (t.rel_reference.empty()) s += "rel_mean: no reference row was computed (it is left empty).\n";
-  else s += "rel_mean = mean_s / mean_s of " + t.rel_reference + ".\n";
+  if (t.rel_reference.empty())
+    s += "rel_mean: no reference row was computed (it is left empty).\n";
+  else
+    s += "rel_mean = mean_s / mean_s of " + t.rel_reference + ".\n";
   std::snprintf(buf, sizeof buf, "Computed in %.2f s.\n", t.seconds);
   s += buf;
   return s;
@@ -94,10 +96,10 @@ std::string table4_csv(const Table4& t) {
     }
     const double ratio = r.min_s > 0 ? r.max_s / r.min_s : NAN;
     s += ',';
-    s += join({fmt_number(r.min_s), fmt_number(r.max_s), fmt_number(ratio), fmt_number(r.mean_s),
-               t.rel_reference.empty() ? std::string() : fmt_number(r.rel_mean),
-               fmt_number(r.mean_maps)},
-              ",");
+    s += join(
+        {fmt_number(r.min_s), fmt_number(r.max_s), fmt_number(ratio), fmt_number(r.mean_s),
+         t.rel_reference.empty() ? std::string() : fmt_number(r.rel_mean), fmt_number(r.mean_maps)},
+        ",");
     s += '\n';
   }
   return s;
@@ -169,21 +171,26 @@ std::string curve_svg(const std::vector<CurvePoint>& points, double fn, double f
 
 std::string face_csv(const FaceProfile& p) {
   const bool plan = !p.points.empty() && p.points.front().has_plan;
-  std::string s =
-      "face,v,x,y,z,d_e,cos_phi_lx,cos_phi_ly,delta_b_t,delta_b_s,rho_b_t,rho_b_s";
+  std::string s = "face,v,x,y,z,d_e,cos_phi_lx,cos_phi_ly,delta_b_t,delta_b_s,rho_b_t,rho_b_s";
   if (plan) s += ",partition,delta_l_t,delta_l_s,M_t,M_s";
   s += "\n";
   for (const FacePoint& q : p.points) {
-    std::vector<std::string> f = {to_string(p.face),          fmt_number(q.v, 10),
-                                  fmt_number(q.world.x, 10),  fmt_number(q.world.y, 10),
-                                  fmt_number(q.world.z, 10),  fmt_number(q.d_e, 10),
-                                  fmt_number(q.cos_phi_lx, 10), fmt_number(q.cos_phi_ly, 10),
-                                  fmt_number(q.delta_b_t, 10), fmt_number(q.delta_b_s, 10),
-                                  fmt_number(q.rho_b_t, 10),  fmt_number(q.rho_b_s, 10)};
+    std::vector<std::string> f = {to_string(p.face),
+                                  fmt_number(q.v, 10),
+                                  fmt_number(q.world.x, 10),
+                                  fmt_number(q.world.y, 10),
+                                  fmt_number(q.world.z, 10),
+                                  fmt_number(q.d_e, 10),
+                                  fmt_number(q.cos_phi_lx, 10),
+                                  fmt_number(q.cos_phi_ly, 10),
+                                  fmt_number(q.delta_b_t, 10),
+                                  fmt_number(q.delta_b_s, 10),
+                                  fmt_number(q.rho_b_t, 10),
+                                  fmt_number(q.rho_b_s, 10)};
     if (plan)
-      for (std::string x : {std::to_string(q.partition), fmt_number(q.delta_l_t, 10),
-                            fmt_number(q.delta_l_s, 10), fmt_number(q.M_t, 10),
-                            fmt_number(q.M_s, 10)})
+      for (std::string x :
+           {std::to_string(q.partition), fmt_number(q.delta_l_t, 10), fmt_number(q.delta_l_s, 10),
+            fmt_number(q.M_t, 10), fmt_number(q.M_s, 10)})
         f.push_back(x);
     s += join(f, ",");
     s += "\n";

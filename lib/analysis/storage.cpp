@@ -20,9 +20,9 @@ constexpr double kDeg = kPi / 180.0;
 }  // namespace
 
 std::vector<std::string> table4_algorithms() {
-  return {"standard", "po",       "p",        "logp",      "fp+p",     "fpc+p",
-          "fpcs+p",   "zp5",      "zp5+p",    "zp5+logp",  "zp7",      "zp7+p",
-          "zp7+logp", "fp+logp",  "fpc+logp", "fpcs+logp", kBoundName};
+  return {"standard", "po",      "p",        "logp",      "fp+p",    "fpc+p",
+          "fpcs+p",   "zp5",     "zp5+p",    "zp5+logp",  "zp7",     "zp7+p",
+          "zp7+logp", "fp+logp", "fpc+logp", "fpcs+logp", kBoundName};
 }
 
 bool is_paper_algorithm(const std::string& name) {
@@ -32,8 +32,10 @@ bool is_paper_algorithm(const std::string& name) {
 }
 
 int grid_gamma_count(int requested) {
-  if (requested < 3) throw InputError("--samples must be at least 3, got " + std::to_string(requested));
-  if (requested > 100001) throw InputError("--samples must be at most 100001, got " + std::to_string(requested));
+  if (requested < 3)
+    throw InputError("--samples must be at least 3, got " + std::to_string(requested));
+  if (requested > 100001)
+    throw InputError("--samples must be at most 100001, got " + std::to_string(requested));
   return requested % 2 == 1 ? requested : requested + 1;
 }
 
@@ -77,19 +79,23 @@ Sample evaluate(const std::string& algorithm, const Frustum& fr, double gamma, d
     const Bound b = error_bound(fr, light, cos_theta);
     s.S = b.S;
     s.maps = b.maps;
-    for (const FaceBound& f : b.faces) s.R_s = std::max(s.R_s, f.R_s), s.R_t = std::max(s.R_t, f.R_t);
+    for (const FaceBound& f : b.faces)
+      s.R_s = std::max(s.R_s, f.R_s), s.R_t = std::max(s.R_t, f.R_t);
     return s;
   }
   const ShadowPlan plan = build_plan(algorithm, analysis_inputs(fr, gamma, azimuth, cos_theta));
   s.S = plan.storage_factor;
   s.maps = int(plan.partitions.size());
-  for (const Partition& p : plan.partitions) s.R_s = std::max(s.R_s, p.R_s), s.R_t = std::max(s.R_t, p.R_t);
+  for (const Partition& p : plan.partitions)
+    s.R_s = std::max(s.R_s, p.R_s), s.R_t = std::max(s.R_t, p.R_t);
   return s;
 }
 
 namespace {
 
-bool accepted(const std::string& name) { return name == kBoundName || is_algorithm_name(name); }
+bool accepted(const std::string& name) {
+  return name == kBoundName || is_algorithm_name(name);
+}
 
 std::string direction_text(const Direction& d) {
   char buf[96];
@@ -117,8 +123,8 @@ Table4 compute_table4(double fn, double fov_deg, int samples, bool cos_theta,
     Table4Row row;
     row.algorithm = name;
     if (!accepted(name)) {
-      row.status = is_paper_algorithm(name) ? Table4Row::Status::not_implemented
-                                            : Table4Row::Status::failed;
+      row.status =
+          is_paper_algorithm(name) ? Table4Row::Status::not_implemented : Table4Row::Status::failed;
       row.message = is_paper_algorithm(name) ? "not implemented" : "unknown algorithm";
       table.rows.push_back(row);
       continue;
@@ -183,8 +189,7 @@ Table4 compute_table4(double fn, double fov_deg, int samples, bool cos_theta,
       if (r.status == Table4Row::Status::ok) r.rel_mean = r.mean_s / m;
     break;
   }
-  table.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  table.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return table;
 }
 
@@ -247,7 +252,8 @@ FaceProfile compute_face_profile(const Frustum& fr, FaceId face, const Light& li
     const CosPhi c = cos_phi(f, light, 0, y);
     p.cos_phi_lx = c.x;
     p.cos_phi_ly = c.y;
-    const double de_factor = (std::max(p.d_e, fr.near) / fr.near) * (cos_theta ? std::cos(fr.theta) : 1.0);
+    const double de_factor =
+        (std::max(p.d_e, fr.near) / fr.near) * (cos_theta ? std::cos(fr.theta) : 1.0);
     // Eq. 47 on the face plane, normalised by the face's widths (Eqs. 54, 57, 58).
     p.delta_b_t = fr.W_e() / f.W_ly * de_factor / std::max(c.y, kMinCos);
     p.delta_b_s = fr.W_e() / f.W_lx * de_factor / std::max(c.x, kMinCos);

@@ -11,11 +11,20 @@ std::string xml_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -55,8 +64,8 @@ std::string svg_log_plot(const PlotSpec& spec, const std::vector<PlotSeries>& se
   o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(spec.width) +
        "\" height=\"" + std::to_string(spec.height) + "\" viewBox=\"0 0 " +
        std::to_string(spec.width) + " " + std::to_string(spec.height) + "\">\n";
-  o += "<rect x=\"0\" y=\"0\" width=\"" + num(W) + "\" height=\"" + num(H) +
-       "\" fill=\"white\"/>\n";
+  o +=
+      "<rect x=\"0\" y=\"0\" width=\"" + num(W) + "\" height=\"" + num(H) + "\" fill=\"white\"/>\n";
   o += "<g font-family=\"sans-serif\" font-size=\"12\">\n";
   o += "<text x=\"" + num(W / 2) + "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" +
        xml_escape(spec.title) + "</text>\n";
@@ -65,8 +74,8 @@ std::string svg_log_plot(const PlotSpec& spec, const std::vector<PlotSeries>& se
     const double y = py(std::pow(10.0, d));
     o += "<line x1=\"" + num(left) + "\" y1=\"" + num(y) + "\" x2=\"" + num(left + pw) +
          "\" y2=\"" + num(y) + "\" stroke=\"#dddddd\"/>\n";
-    o += "<text x=\"" + num(left - 8) + "\" y=\"" + num(y + 4) +
-         "\" text-anchor=\"end\">1e" + std::to_string(d) + "</text>\n";
+    o += "<text x=\"" + num(left - 8) + "\" y=\"" + num(y + 4) + "\" text-anchor=\"end\">1e" +
+         std::to_string(d) + "</text>\n";
     if (d < d_hi)
       for (int m = 2; m <= 9; ++m) {
         const double ym = py(m * std::pow(10.0, d));
@@ -79,19 +88,20 @@ std::string svg_log_plot(const PlotSpec& spec, const std::vector<PlotSeries>& se
       const double X = px(x);
       o += "<line x1=\"" + num(X) + "\" y1=\"" + num(top) + "\" x2=\"" + num(X) + "\" y2=\"" +
            num(top + ph) + "\" stroke=\"#eeeeee\"/>\n";
-      o += "<line x1=\"" + num(X) + "\" y1=\"" + num(top + ph) + "\" x2=\"" + num(X) +
-           "\" y2=\"" + num(top + ph + 5) + "\" stroke=\"black\"/>\n";
+      o += "<line x1=\"" + num(X) + "\" y1=\"" + num(top + ph) + "\" x2=\"" + num(X) + "\" y2=\"" +
+           num(top + ph + 5) + "\" stroke=\"black\"/>\n";
       char buf[32];
       std::snprintf(buf, sizeof buf, "%g", x);
-      o += "<text x=\"" + num(X) + "\" y=\"" + num(top + ph + 20) +
-           "\" text-anchor=\"middle\">" + buf + "</text>\n";
+      o += "<text x=\"" + num(X) + "\" y=\"" + num(top + ph + 20) + "\" text-anchor=\"middle\">" +
+           buf + "</text>\n";
     }
-  o += "<rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" + num(pw) +
-       "\" height=\"" + num(ph) + "\" fill=\"none\" stroke=\"black\"/>\n";
-  o += "<text x=\"" + num(left + pw / 2) + "\" y=\"" + num(H - 15) +
-       "\" text-anchor=\"middle\">" + xml_escape(spec.x_label) + "</text>\n";
-  o += "<text x=\"20\" y=\"" + num(top + ph / 2) + "\" text-anchor=\"middle\" transform=\"rotate(-90 20 " +
-       num(top + ph / 2) + ")\">" + xml_escape(spec.y_label) + "</text>\n";
+  o += "<rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" + num(pw) + "\" height=\"" +
+       num(ph) + "\" fill=\"none\" stroke=\"black\"/>\n";
+  o += "<text x=\"" + num(left + pw / 2) + "\" y=\"" + num(H - 15) + "\" text-anchor=\"middle\">" +
+       xml_escape(spec.x_label) + "</text>\n";
+  o += "<text x=\"20\" y=\"" + num(top + ph / 2) +
+       "\" text-anchor=\"middle\" transform=\"rotate(-90 20 " + num(top + ph / 2) + ")\">" +
+       xml_escape(spec.y_label) + "</text>\n";
   // Series and legend.
   for (size_t i = 0; i < series.size(); ++i) {
     const PlotSeries& s = series[i];

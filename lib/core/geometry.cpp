@@ -51,7 +51,8 @@ ConvexPolyhedron ConvexPolyhedron::box(const Bounds3& b) {
 ConvexPolyhedron ConvexPolyhedron::frustum(const std::array<Vec3, 8>& c) {
   // Faces as vertex quads; the outward normal is found by pointing away from the centroid, so
   // the winding of the input does not matter.
-  static constexpr int kFaces[6][3] = {{0, 1, 2}, {4, 5, 6}, {0, 1, 5}, {1, 2, 6}, {2, 3, 7}, {3, 0, 4}};
+  static constexpr int kFaces[6][3] = {{0, 1, 2}, {4, 5, 6}, {0, 1, 5},
+                                       {1, 2, 6}, {2, 3, 7}, {3, 0, 4}};
   Vec3 centre(0.0);
   for (const Vec3& v : c) centre += v / 8.0;
   ConvexPolyhedron p;

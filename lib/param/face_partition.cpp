@@ -69,9 +69,8 @@ struct FrustumFace {
 };
 // Corner order of View::frustum_corners: near bl, br, tr, tl, then far bl, br, tr, tl.
 constexpr FrustumFace kFaces[6] = {
-    {"near", {0, 1, 2, 3}, true},   {"far", {4, 5, 6, 7}, true},
-    {"bottom", {0, 1, 5, 4}, false}, {"right", {1, 2, 6, 5}, false},
-    {"top", {2, 3, 7, 6}, false},    {"left", {3, 0, 4, 7}, false},
+    {"near", {0, 1, 2, 3}, true},   {"far", {4, 5, 6, 7}, true},  {"bottom", {0, 1, 5, 4}, false},
+    {"right", {1, 2, 6, 5}, false}, {"top", {2, 3, 7, 6}, false}, {"left", {3, 0, 4, 7}, false},
 };
 
 double smoothstep(double x) {
@@ -158,8 +157,7 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
       // out of the map (the unshadowed region near the light that Sec. 6.1 describes): there
       // the central projection's depth and coordinates blow up.
       const double dist = std::abs(face_plane.signed_distance(light.position));
-      part_body = part_body.clipped(
-          Plane::through(light.position + 0.01 * dist * z_away, -z_away));
+      part_body = part_body.clipped(Plane::through(light.position + 0.01 * dist * z_away, -z_away));
     }
     if (degenerate(part_body)) continue;
 
@@ -172,9 +170,9 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
       // it), so the map's rectangle is the face's own and does not turn with the light.
       Vec3 ex = view.right(), ey = glm::normalize(glm::cross(ex, view.forward));
       if (glm::dot(glm::cross(ex, ey), z_away) < 0) ex = -ex;
-      Partition part = fit_single_map(part_body, Parameterization::uniform, 0.0, -1.0,
-                                      LightProjection::onto_plane(face_centre, ex, ey, light), 0.0,
-                                      view);
+      Partition part =
+          fit_single_map(part_body, Parameterization::uniform, 0.0, -1.0,
+                         LightProjection::onto_plane(face_centre, ex, ey, light), 0.0, view);
       sel.partition_negative = sel.partition_positive = add_partition(std::move(part), ff.name);
       selection.faces.push_back(sel);
       continue;
@@ -199,8 +197,9 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
       double y_min, y_max;
       y_range(part_body, proj, y_min, y_max);
       const double k = side_face_k(kind, y_min, y_max, 0.0);
-      Partition part = fit_single_map(part_body, kind, k, kind == Parameterization::log_perspective ? 1.0 : 0.0,
-                                      proj, 0.0, view);
+      Partition part =
+          fit_single_map(part_body, kind, k, kind == Parameterization::log_perspective ? 1.0 : 0.0,
+                         proj, 0.0, view);
       sel.partition_negative = sel.partition_positive = add_partition(std::move(part), ff.name);
       selection.faces.push_back(sel);
       continue;
@@ -212,12 +211,12 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
     const Vec3 p1 = project(far_corners[0] - eye), p2 = project(far_corners[1] - eye);
     const double l1 = glm::length(p1), l2 = glm::length(p2);
     Vec3 bis = l1 > 0 && l2 > 0 ? p1 / l1 + p2 / l2 : Vec3(0.0);
-    if (!(glm::length(bis) > 1e-9)) bis = project(far_mid - eye);  // edges opposite: use the centre line
-    if (!(glm::length(bis) > 1e-12)) continue;                     // face seen exactly edge-on
+    if (!(glm::length(bis) > 1e-9))
+      bis = project(far_mid - eye);             // edges opposite: use the centre line
+    if (!(glm::length(bis) > 1e-12)) continue;  // face seen exactly edge-on
     bis = glm::normalize(bis);
-    const double tau = l1 > 0 && l2 > 0
-                           ? std::acos(std::clamp(glm::dot(p1 / l1, p2 / l2), -1.0, 1.0))
-                           : 0.0;
+    const double tau =
+        l1 > 0 && l2 > 0 ? std::acos(std::clamp(glm::dot(p1 / l1, p2 / l2), -1.0, 1.0)) : 0.0;
     auto fit_with_axis = [&](const ConvexPolyhedron& half, const Vec3& axis) {
       LightFrame frame;
       frame.z = D;

@@ -5,18 +5,21 @@
 
 #include <algorithm>
 #include <cctype>
-#include <optional>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 namespace logpsm {
 
 const char* to_string(Parameterization p) {
   switch (p) {
-    case Parameterization::uniform: return "uniform";
-    case Parameterization::perspective: return "perspective";
-    case Parameterization::log_perspective: return "log_perspective";
+    case Parameterization::uniform:
+      return "uniform";
+    case Parameterization::perspective:
+      return "perspective";
+    case Parameterization::log_perspective:
+      return "log_perspective";
   }
   return "?";
 }
@@ -101,7 +104,9 @@ MapPoint Partition::map(const Vec3& world) const {
 MapJacobian Partition::jacobian(const Vec3& world) const {
   const Vec4 h = light_matrix * Vec4(world, 1.0);
   // Rows of M_s (glm is column-major: row r is (M[0][r], M[1][r], M[2][r])).
-  auto row = [&](int r) { return Vec3(light_matrix[0][r], light_matrix[1][r], light_matrix[2][r]); };
+  auto row = [&](int r) {
+    return Vec3(light_matrix[0][r], light_matrix[1][r], light_matrix[2][r]);
+  };
   const Vec3 rw = row(3);
   // d(h_r / h_w)/dX = (row_r - (h_r / h_w) row_w) / h_w
   auto quotient = [&](int r, double hr) { return (row(r) - (hr / h.w) * rw) / h.w; };
@@ -123,7 +128,8 @@ int ShadowPlan::select_partition(const Vec3& world, double eye_depth) const {
     double best_out = std::numeric_limits<double>::infinity();
     for (size_t p = 0; p < partitions.size(); ++p) {
       double out = -std::numeric_limits<double>::infinity();
-      for (const Plane& pl : partitions[p].body.planes()) out = std::max(out, pl.signed_distance(world));
+      for (const Plane& pl : partitions[p].body.planes())
+        out = std::max(out, pl.signed_distance(world));
       if (out < best_out) {
         best_out = out;
         best = int(p);
@@ -140,7 +146,9 @@ int ShadowPlan::select_partition(const Vec3& world, double eye_depth) const {
 
 namespace detail {
 
-double eye_depth(const View& v, const Vec3& p) { return glm::dot(p - v.eye, v.forward); }
+double eye_depth(const View& v, const Vec3& p) {
+  return glm::dot(p - v.eye, v.forward);
+}
 
 // Half the field of view the analysis uses: the smaller of the vertical and horizontal half
 // angles (Sec. 4.3: "a conservative bound theta = min(theta_x, theta_y)").
@@ -219,7 +227,8 @@ Partition fit_single_map(const ConvexPolyhedron& body, Parameterization kind, do
     d_min = std::min(d_min, d);
     d_max = std::max(d_max, d);
   }
-  const double D = std::max(d_max - d_min, 1e-300 + 1e-12 * std::max(std::abs(d_max), std::abs(d_min)));
+  const double D =
+      std::max(d_max - d_min, 1e-300 + 1e-12 * std::max(std::abs(d_max), std::abs(d_min)));
   const Vec4 rzd = (proj.rz - d_min * rw) / D;
   part.light_matrix = from_rows(rs, rp, rzd, rw);
   part.warp = kind == Parameterization::log_perspective ? LogWarp(k) : LogWarp();
@@ -260,15 +269,17 @@ void critical_resolution_factors(Partition& part, const View& view, double theta
     for (const Plane& face : part.body.planes()) {
       const Vec3 q = pr.light.position - face.signed_distance(pr.light.position) * face.n;
       bool inside = true;
-      for (const Plane& other : part.body.planes()) inside = inside && other.signed_distance(q) <= tol;
+      for (const Plane& other : part.body.planes())
+        inside = inside && other.signed_distance(q) <= tol;
       if (inside) points.push_back(q);
     }
   }
   double rs = 0, rt = 0;
   for (const Vec3& v : points) {
     const MapJacobian j = part.jacobian(v);
-    const Vec3 ray = pr.light.kind == LightKind::directional ? glm::normalize(pr.light.direction)
-                                                              : glm::normalize(v - pr.light.position);
+    const Vec3 ray = pr.light.kind == LightKind::directional
+                         ? glm::normalize(pr.light.direction)
+                         : glm::normalize(v - pr.light.position);
     auto cos_phi = [&](const Vec3& axis) {
       const double a = glm::dot(ray, axis), c = glm::dot(ray, pr.z_l);
       const double len = std::sqrt(a * a + c * c);
@@ -303,7 +314,7 @@ struct AlgorithmSpec {
   std::string name;
   Parameterization kind;
   enum class Shaping { none, lispsm_sin, eq76_p, eq76_logp } shaping;
-  int z_partitions = 1;  // k of ZPk; 1 = a single map over the body
+  int z_partitions = 1;   // k of ZPk; 1 = a single map over the body
   int face_variant = -1;  // face partitioning: 0 FP, 1 FPc, 2 FPcs; -1 none
 };
 
@@ -390,8 +401,11 @@ void shape_warp(const AlgorithmSpec& spec, double gamma, double theta, double n_
   eta = -1;
   k = 0;
   switch (spec.shaping) {
-    case AlgorithmSpec::Shaping::none: break;
-    case AlgorithmSpec::Shaping::lispsm_sin: k = k_lispsm_original(W, n_b, f_b, gamma); break;
+    case AlgorithmSpec::Shaping::none:
+      break;
+    case AlgorithmSpec::Shaping::lispsm_sin:
+      k = k_lispsm_original(W, n_b, f_b, gamma);
+      break;
     case AlgorithmSpec::Shaping::eq76_p:
       eta = ShapingFunction::p().eta(gamma, theta);
       k = k_from_eta(eta, alpha_fn);
@@ -492,11 +506,13 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
   const auto found = std::find_if(table.begin(), table.end(),
                                   [&](const AlgorithmSpec& a) { return a.name == algorithm; });
   std::optional<AlgorithmSpec> spec;
-  if (found != table.end()) spec = *found;
-  else spec = parse_z_partitioning(algorithm);
+  if (found != table.end())
+    spec = *found;
+  else
+    spec = parse_z_partitioning(algorithm);
   if (!spec)
-    throw InputError("unknown algorithm '" + algorithm + "' (implemented: " +
-                     valid_names_message() + ")");
+    throw InputError("unknown algorithm '" + algorithm +
+                     "' (implemented: " + valid_names_message() + ")");
   if (in.light.kind != LightKind::directional && spec->face_variant < 0)
     throw InputError("algorithm '" + algorithm +
                      "' covers directional lights only; for point lights use face partitioning "
@@ -523,12 +539,15 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
     body = body.intersected(ConvexPolyhedron::box(padded));
   }
   if (in.pseudo_near)
-    body = body.clipped(Plane::through(in.view.eye + *in.pseudo_near * in.view.forward, -in.view.forward));
+    body = body.clipped(
+        Plane::through(in.view.eye + *in.pseudo_near * in.view.forward, -in.view.forward));
   if (in.pseudo_far)
-    body = body.clipped(Plane::through(in.view.eye + *in.pseudo_far * in.view.forward, in.view.forward));
+    body = body.clipped(
+        Plane::through(in.view.eye + *in.pseudo_far * in.view.forward, in.view.forward));
   if (body.empty())
-    throw InputError("the view frustum contains none of the scene: nothing to shadow "
-                     "(check the camera position, direction and near/far planes)");
+    throw InputError(
+        "the view frustum contains none of the scene: nothing to shadow "
+        "(check the camera position, direction and near/far planes)");
   plan.body_volume = body.volume();
 
   if (spec->face_variant >= 0) {
@@ -555,7 +574,8 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
     const double f_i = i + 1 == k_parts ? f_b : n_b * std::pow(f_b / n_b, double(i + 1) / k_parts);
     ConvexPolyhedron slab = body;
     if (k_parts > 1) {
-      if (i > 0) slab = slab.clipped(Plane::through(in.view.eye + n_i * in.view.forward, -in.view.forward));
+      if (i > 0)
+        slab = slab.clipped(Plane::through(in.view.eye + n_i * in.view.forward, -in.view.forward));
       if (i + 1 < k_parts)
         slab = slab.clipped(Plane::through(in.view.eye + f_i * in.view.forward, in.view.forward));
     }
@@ -565,7 +585,8 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
     double eta = -1, k = 0;
     shape_warp(*spec, plan.gamma, plan.theta, n_i, f_i, y_max - y_min, eta, k);
     Partition part = fit_single_map(slab, spec->kind, k, eta, proj, x_c, in.view);
-    part.label = k_parts == 1 ? "frustum" : "z " + std::to_string(i + 1) + "/" + std::to_string(k_parts);
+    part.label =
+        k_parts == 1 ? "frustum" : "z " + std::to_string(i + 1) + "/" + std::to_string(k_parts);
     part.select_far = f_i;
     critical_resolution_factors(part, in.view, plan.theta, in.include_cos_theta);
     plan.partitions.push_back(std::move(part));

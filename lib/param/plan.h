@@ -25,7 +25,9 @@ const char* to_string(Parameterization p);
 struct LightFrame {
   Vec3 x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
   static LightFrame directional(const Vec3& light_direction, const View& view);
-  Vec3 to_light_space(const Vec3& p) const { return {glm::dot(p, x), glm::dot(p, y), glm::dot(p, z)}; }
+  Vec3 to_light_space(const Vec3& p) const {
+    return {glm::dot(p, x), glm::dot(p, y), glm::dot(p, z)};
+  }
 };
 
 // The image plane a map is parameterized on, as homogeneous rows: for a world point P (w = 1),
@@ -59,19 +61,19 @@ struct MapJacobian {
 struct Partition {
   std::string label;  // "frustum" for single-map algorithms
   Parameterization kind = Parameterization::uniform;
-  ConvexPolyhedron body;  // the region of the view this map must cover (world space)
+  ConvexPolyhedron body;       // the region of the view this map must cover (world space)
   LightProjection projection;  // the image plane the map is parameterized on
-  Mat4 light_matrix{1.0};  // M_s: world -> (sh, ph, zh, w); s, p, z = (sh, ph, zh) / w
-  LogWarp warp;            // t = W(p); identity unless kind == log_perspective
-  double eta = -1;         // warping parameter (Eq. 76/117); -1 = uniform
-  double k = 0;            // W / n' of the perspective part (0 = uniform)
+  Mat4 light_matrix{1.0};      // M_s: world -> (sh, ph, zh, w); s, p, z = (sh, ph, zh) / w
+  LogWarp warp;                // t = W(p); identity unless kind == log_perspective
+  double eta = -1;             // warping parameter (Eq. 76/117); -1 = uniform
+  double k = 0;                // W / n' of the perspective part (0 = uniform)
   double eye_depth_near = 0, eye_depth_far = 0;  // extent of the body along the view direction
   // Lookup selection for z-partitions: the partition covers eye depths below select_far
   // (Eq. 78's split point f_i); the last partition takes everything beyond.
   double select_far = 0;
   // Eqs. 66-68 evaluated on this body (see critical_resolution_factors in plan.cpp).
   double R_s = 0, R_t = 0, S = 0;
-  int res_s = 0, res_t = 0;  // Eq. 81
+  int res_s = 0, res_t = 0;      // Eq. 81
   int atlas_x = 0, atlas_y = 0;  // the map's corner in the plan's texel atlas (Sec. 6.2)
 
   MapPoint map(const Vec3& world) const;
@@ -98,14 +100,14 @@ struct PlanInputs {
 // by the side of its splitting plane (negative side first, Sec. 6.5).
 struct FaceSelection {
   struct Face {
-    Plane plane;                 // outward normal
+    Plane plane;  // outward normal
     int partition_negative = -1, partition_positive = -1;
     std::optional<Plane> split;  // splitting plane through the light and the face's bisector
     std::string name;            // "near", "far", "left", "right", "bottom", "top"
   };
   std::vector<Face> faces;  // the selected faces only
   Light light;
-  bool exit_faces = true;   // false: entry faces (light behind the eye)
+  bool exit_faces = true;  // false: entry faces (light behind the eye)
 
   int select(const Vec3& world) const;
 };

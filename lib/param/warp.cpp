@@ -20,7 +20,9 @@ LogWarp::LogWarp(double k) : k_(k > 0.0 && std::isfinite(k) ? k : 0.0), log1p_k_
 double LogWarp::c0() const {
   return identity() ? -std::numeric_limits<double>::infinity() : -1.0 / log1p_k_;
 }
-double LogWarp::c1() const { return -k_ / (1.0 + k_); }
+double LogWarp::c1() const {
+  return -k_ / (1.0 + k_);
+}
 
 double LogWarp::t_of_p(double p) const {
   if (identity()) return p;

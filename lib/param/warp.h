@@ -37,7 +37,7 @@ class LogWarp {
 struct ShapingFunction {
   double gamma_a_over_theta = 0.5;  // gamma_a = theta / 2 (LogP), theta / 3 (P)
   double eta_b = -0.2;
-  double eta_c = 1.0;               // 1 (LogP), 0 (P)
+  double eta_c = 1.0;  // 1 (LogP), 0 (P)
 
   static ShapingFunction logp() { return {0.5, -0.2, 1.0}; }
   static ShapingFunction p() { return {1.0 / 3.0, -0.2, 0.0}; }

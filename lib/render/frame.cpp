@@ -119,7 +119,8 @@ void refine_mismatches(const EyeFrame& eye, const ShadowSettings& settings, Algo
     for (const ImagePixel& ip : image_pixels) {
       double best = out.edge_distance[ip.pixel];
       for (size_t k = ip.first; k < ip.first + ip.count; ++k)
-        if (truth[k] != kNoHit && truth[k] != eye.truth[ip.pixel]) best = std::min(best, offsets[k]);
+        if (truth[k] != kNoHit && truth[k] != eye.truth[ip.pixel])
+          best = std::min(best, offsets[k]);
       out.edge_distance[ip.pixel] = float(best);
     }
   }
@@ -212,6 +213,33 @@ std::vector<hw::ClipTriangle> transform_to_light(const Scene& scene, const Parti
   }
   if (culled) *culled = n_culled;
   return tris;
+}
+
+std::vector<hw::ClipTriangle> vertex_warped(std::span<const hw::ClipTriangle> triangles,
+                                            const LogWarp& warp) {
+  constexpr double kNear = 1e-3;
+  std::vector<hw::ClipTriangle> out;
+  out.reserve(triangles.size());
+  for (const hw::ClipTriangle& t : triangles) {
+    hw::ClipVertex poly[4];
+    int n = 0;
+    for (int k = 0; k < 3; ++k) {
+      const hw::ClipVertex& a = t.v[k];
+      const hw::ClipVertex& b = t.v[(k + 1) % 3];
+      if (a.w >= kNear) poly[n++] = a;
+      if ((a.w >= kNear) != (b.w >= kNear)) {
+        const double f = (kNear - a.w) / (b.w - a.w);
+        poly[n++] = {a.sh + f * (b.sh - a.sh), a.ph + f * (b.ph - a.ph), a.zh + f * (b.zh - a.zh),
+                     kNear};
+      }
+    }
+    for (int k = 0; k < n; ++k) {
+      hw::ClipVertex& v = poly[k];
+      v = {v.sh / v.w, warp.t_of_p(v.ph / v.w), v.zh / v.w, 1.0};
+    }
+    for (int k = 1; k + 1 < n; ++k) out.push_back({{poly[0], poly[k], poly[k + 1]}});
+  }
+  return out;
 }
 
 AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene,

@@ -19,7 +19,7 @@ struct ShadowSettings {
   uint64_t texels = 1024 * 1024;  // total budget over all partitions
   double alpha = 0.5;             // Eq. 81 bias
   bool clip_to_scene = true;
-  bool pseudo_near = false;       // Sec. 7.1: fit the body to the visible depth range
+  bool pseudo_near = false;  // Sec. 7.1: fit the body to the visible depth range
   bool include_cos_theta = false;
   // Depth test in the lookup: the receiver's plane is evaluated at the centre of the texel the
   // point falls in (the same row position p_j the rasterizer used, from its exp unit), and
@@ -49,7 +49,7 @@ struct EyeFrame {
   View view;
   Light light;
   EyeHits hits;
-  std::vector<uint8_t> truth;      // kLit / kShadowed / kNoHit per pixel
+  std::vector<uint8_t> truth;  // kLit / kShadowed / kNoHit per pixel
   // Pixels to the nearest pixel whose truth differs from a neighbour's (render/mismatch.h).
   std::vector<float> edge_distance;
   const RayCaster* caster = nullptr;  // for supersampling the truth around mismatches
@@ -66,12 +66,12 @@ struct ErrorStats {
 
 struct AlgorithmFrame {
   ShadowPlan plan;
-  std::vector<hw::DepthMap> maps;                 // one per partition
-  std::vector<std::vector<double>> row_p;         // per partition: p of each row centre
+  std::vector<hw::DepthMap> maps;          // one per partition
+  std::vector<std::vector<double>> row_p;  // per partition: p of each row centre
   std::vector<hw::CounterGroup> partition_counters;
   std::vector<uint64_t> triangles_culled, triangles_sent;  // per partition (partition culling)
-  hw::CounterGroup counters;                      // summed over partitions
-  std::vector<uint8_t> raster_logarithmic;        // per partition: the unit rasterized in log mode
+  hw::CounterGroup counters;                               // summed over partitions
+  std::vector<uint8_t> raster_logarithmic;  // per partition: the unit rasterized in log mode
   // Per pixel (row-major, row 0 at the top).
   std::vector<uint8_t> lit;  // shadow-map answer: kLit / kShadowed / kNoHit
   std::vector<float> m_a, m_d, persp_s, persp_t, projection, partition;
@@ -101,5 +101,12 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
 std::vector<hw::ClipTriangle> transform_to_light(const Scene& scene, const Partition& part,
                                                  uint64_t* culled = nullptr);
 hw::MapTarget map_target(const Partition& part);
+
+// The same triangles laid out for a linear rasterizer with only their vertices warped: each cut
+// at w = 1e-3 (one Sutherland-Hodgman pass), divided, t = W(p) per vertex, fanned. A linear map
+// of these covers the log map's texels up to the edges' curvature: the equal-work baseline the
+// benchmarks compare logarithmic rasterization against.
+std::vector<hw::ClipTriangle> vertex_warped(std::span<const hw::ClipTriangle> triangles,
+                                            const LogWarp& warp);
 
 }  // namespace logpsm

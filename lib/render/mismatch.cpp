@@ -113,10 +113,10 @@ MismatchStats classify_mismatch(std::span<const uint8_t> truth, std::span<const 
     if (!near) (false_lit ? s.false_lit_away : s.false_shadow_away)++;
     if (!within_texel.empty() && !within_texel[i]) ++s.beyond_one_texel;
     if (per_pixel)
-      (*per_pixel)[i] = false_lit ? (near ? MismatchClass::false_lit_near_edge
-                                          : MismatchClass::false_lit_away)
-                                  : (near ? MismatchClass::false_shadow_near_edge
-                                          : MismatchClass::false_shadow_away);
+      (*per_pixel)[i] =
+          false_lit
+              ? (near ? MismatchClass::false_lit_near_edge : MismatchClass::false_lit_away)
+              : (near ? MismatchClass::false_shadow_near_edge : MismatchClass::false_shadow_away);
   }
   return s;
 }

@@ -18,7 +18,9 @@ using nlohmann::json;
 namespace {
 
 // Every number that reaches a report is finite (Standards: no NaN or Inf in an output).
-double finite(double v) { return std::isfinite(v) ? v : (v > 0 ? 1e300 : (v < 0 ? -1e300 : 0.0)); }
+double finite(double v) {
+  return std::isfinite(v) ? v : (v > 0 ? 1e300 : (v < 0 ? -1e300 : 0.0));
+}
 
 json to_json(const hw::CounterGroup& g) {
   json j = json::object();
@@ -30,23 +32,29 @@ json to_json(const hw::CounterGroup& g) {
 
 json matrix_json(const Mat4& m) {
   json rows = json::array();
-  for (int r = 0; r < 4; ++r) rows.push_back({finite(m[0][r]), finite(m[1][r]), finite(m[2][r]), finite(m[3][r])});
+  for (int r = 0; r < 4; ++r)
+    rows.push_back({finite(m[0][r]), finite(m[1][r]), finite(m[2][r]), finite(m[3][r])});
   return rows;
 }
 
-json vec_json(const Vec3& v) { return {finite(v.x), finite(v.y), finite(v.z)}; }
+json vec_json(const Vec3& v) {
+  return {finite(v.x), finite(v.y), finite(v.z)};
+}
 
 json stats_json(const ErrorStats& s) {
   return {{"max", finite(s.max)}, {"mean", finite(s.mean)}, {"p95", finite(s.p95)}};
 }
 
-float visibility_value(uint8_t v) { return v == kNoHit ? -1.f : float(v); }
+float visibility_value(uint8_t v) {
+  return v == kNoHit ? -1.f : float(v);
+}
 
 }  // namespace
 
 std::vector<std::string> exr_channel_names() {
-  return {"lit.sm", "lit.truth", "mismatch", "m_a", "m_d", "persp.s", "persp.t",
-          "projection", "partition", "depth.eye", "edge.distance", "mismatch.beyond_texel"};
+  return {"lit.sm",    "lit.truth", "mismatch",      "m_a",
+          "m_d",       "persp.s",   "persp.t",       "projection",
+          "partition", "depth.eye", "edge.distance", "mismatch.beyond_texel"};
 }
 
 void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const AlgorithmFrame& f,
@@ -90,8 +98,7 @@ void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const Algo
     put(md, i, f.lit[i] == kNoHit ? mask_colour(kMaskNoHit) : error_colour(f.m_d[i]));
     put(shadow, i, mask_colour(f.lit[i]));
     put(truth, i, mask_colour(eye.truth[i]));
-    put(mis, i, mismatch_colour(eye.truth[i], f.lit[i],
-                                 f.edge_distance[i] <= float(eye_radius)));
+    put(mis, i, mismatch_colour(eye.truth[i], f.lit[i], f.edge_distance[i] <= float(eye_radius)));
   }
   write_png_rgb(dir / "md.png", w, h, md);
   write_png_rgb(dir / "shadow.png", w, h, shadow);
@@ -111,27 +118,36 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
       {"seed", run.seed},
       {"triangles", run.triangles},
       {"view",
-       {{"eye", vec_json(v.eye)}, {"forward", vec_json(v.forward)}, {"up", vec_json(v.up)},
-        {"fov_deg", finite(v.fov_y * deg)}, {"near", finite(v.near)}, {"far", finite(v.far)},
-        {"fn", finite(v.far / v.near)}, {"image", {v.width, v.height}}}},
+       {{"eye", vec_json(v.eye)},
+        {"forward", vec_json(v.forward)},
+        {"up", vec_json(v.up)},
+        {"fov_deg", finite(v.fov_y * deg)},
+        {"near", finite(v.near)},
+        {"far", finite(v.far)},
+        {"fn", finite(v.far / v.near)},
+        {"image", {v.width, v.height}}}},
       {"light",
        {{"kind", eye.light.kind == LightKind::directional ? "directional" : "point"},
-        {"direction", vec_json(eye.light.direction)}, {"position", vec_json(eye.light.position)}}},
+        {"direction", vec_json(eye.light.direction)},
+        {"position", vec_json(eye.light.position)}}},
       {"texels_total", run.settings.texels},
       {"alpha", run.settings.alpha},
       {"clip_to_scene", run.settings.clip_to_scene},
       {"pseudo_near", run.settings.pseudo_near},
-      {"bias", {{"constant_lsb", run.settings.bias_constant}, {"slope", run.settings.bias_slope},
-                {"slope_max", run.settings.bias_slope_max}}},
+      {"bias",
+       {{"constant_lsb", run.settings.bias_constant},
+        {"slope", run.settings.bias_slope},
+        {"slope_max", run.settings.bias_slope_max}}},
       {"edge_radius_px", run.settings.edge_radius},
-      {"raster", {{"tile_size", run.settings.raster.tile_size},
-                  {"subtexel_bits", run.settings.raster.subtexel_bits},
-                  {"depth_bits", run.settings.raster.depth_bits},
-                  {"exp_entries", run.settings.raster.exp.entries},
-                  {"exp_output_bits", run.settings.raster.exp.output_bits},
-                  {"exp_mode", run.settings.raster.exp.mode == hw::ExpMode::exact ? "exact"
-                               : run.settings.raster.exp.mode == hw::ExpMode::table ? "table"
-                                                                                   : "table_lerp"}}}};
+      {"raster",
+       {{"tile_size", run.settings.raster.tile_size},
+        {"subtexel_bits", run.settings.raster.subtexel_bits},
+        {"depth_bits", run.settings.raster.depth_bits},
+        {"exp_entries", run.settings.raster.exp.entries},
+        {"exp_output_bits", run.settings.raster.exp.output_bits},
+        {"exp_mode", run.settings.raster.exp.mode == hw::ExpMode::exact   ? "exact"
+                     : run.settings.raster.exp.mode == hw::ExpMode::table ? "table"
+                                                                          : "table_lerp"}}}};
   j["eye"] = {{"visible_pixels", eye.visible_pixels},
               {"visible_depth", {finite(eye.visible_depth_min), finite(eye.visible_depth_max)}},
               {"timings_s", {{"eye", eye.seconds.eye}, {"truth", eye.seconds.truth}}}};
@@ -146,9 +162,12 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
           {"label", p.label},
           {"parameterization", to_string(p.kind)},
           {"matrix", matrix_json(p.light_matrix)},
-          {"warp", {{"logarithmic", p.logarithmic()}, {"k", finite(p.k)},
-                    {"c0", p.logarithmic() ? finite(p.warp.c0()) : 0.0},
-                    {"c1", finite(p.warp.c1())}, {"eta", finite(p.eta)}}},
+          {"warp",
+           {{"logarithmic", p.logarithmic()},
+            {"k", finite(p.k)},
+            {"c0", p.logarithmic() ? finite(p.warp.c0()) : 0.0},
+            {"c1", finite(p.warp.c1())},
+            {"eta", finite(p.eta)}}},
           {"rasterized_logarithmically", f.raster_logarithmic[i] != 0},
           {"resolution", {p.res_s, p.res_t}},
           {"atlas_offset", {p.atlas_x, p.atlas_y}},
@@ -156,8 +175,9 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
           {"R_t", finite(p.R_t)},
           {"S", finite(p.S)},
           {"eye_depth_range", {finite(p.eye_depth_near), finite(p.eye_depth_far)}},
-          {"partition_culling", {{"triangles_culled", f.triangles_culled[i]},
-                                 {"triangles_rasterized", f.triangles_sent[i]}}},
+          {"partition_culling",
+           {{"triangles_culled", f.triangles_culled[i]},
+            {"triangles_rasterized", f.triangles_sent[i]}}},
           {"counters", to_json(f.partition_counters[i])},
       });
     }
@@ -169,30 +189,45 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
         {"storage_factor_includes_cos_theta", plan.includes_cos_theta},
         {"gamma_deg", finite(plan.gamma * deg)},
         {"theta_deg", finite(plan.theta * deg)},
-        {"body", {{"frustum_volume", finite(plan.frustum_volume)},
-                  {"body_volume", finite(plan.body_volume)},
-                  {"fraction_of_frustum",
-                   plan.frustum_volume > 0 ? finite(plan.body_volume / plan.frustum_volume) : 0.0}}},
-        {"atlas", {{"width", plan.atlas_width}, {"height", plan.atlas_height},
-                   {"texels", plan.atlas_texels()},
-                   {"storage_bytes", plan.atlas_texels() * uint64_t((run.settings.raster.depth_bits + 7) / 8)},
-                   {"utilization", plan.atlas_texels() ? double(plan.texels_total) /
-                                                              double(plan.atlas_texels()) : 0.0}}},
+        {"body",
+         {{"frustum_volume", finite(plan.frustum_volume)},
+          {"body_volume", finite(plan.body_volume)},
+          {"fraction_of_frustum",
+           plan.frustum_volume > 0 ? finite(plan.body_volume / plan.frustum_volume) : 0.0}}},
+        {"atlas",
+         {{"width", plan.atlas_width},
+          {"height", plan.atlas_height},
+          {"texels", plan.atlas_texels()},
+          {"storage_bytes",
+           plan.atlas_texels() * uint64_t((run.settings.raster.depth_bits + 7) / 8)},
+          {"utilization",
+           plan.atlas_texels() ? double(plan.texels_total) / double(plan.atlas_texels()) : 0.0}}},
         {"partitions", parts},
-        {"mismatch", {{"fraction", finite(m.fraction())}, {"pixels", m.pixels},
-                      {"false_lit", m.false_lit}, {"false_shadow", m.false_shadow},
-                      {"near_edge", m.near_edge}, {"away_from_edge", m.away_from_edge},
-                      {"false_lit_away", m.false_lit_away},
-                      {"false_shadow_away", m.false_shadow_away},
-                      {"beyond_one_texel", m.beyond_one_texel},
-                      {"edge_refinement", {{"pixels", f.refined_pixels}, {"rays", f.refinement_rays},
-                                           {"complete", f.refinement_complete}}}}},
-        {"error", {{"m_a", stats_json(f.m_a_stats)}, {"m_d", stats_json(f.m_d_stats)},
-                   {"degenerate_pixels", f.degenerate_pixels},
-                   {"outside_map_pixels", f.outside_map_pixels}}},
-        {"timings_s", {{"plan", f.seconds.plan}, {"transform", f.seconds.transform},
-                       {"raster", f.seconds.raster}, {"lookup", f.seconds.lookup},
-                       {"metrics", f.seconds.metrics}}},
+        {"mismatch",
+         {{"fraction", finite(m.fraction())},
+          {"pixels", m.pixels},
+          {"false_lit", m.false_lit},
+          {"false_shadow", m.false_shadow},
+          {"near_edge", m.near_edge},
+          {"away_from_edge", m.away_from_edge},
+          {"false_lit_away", m.false_lit_away},
+          {"false_shadow_away", m.false_shadow_away},
+          {"beyond_one_texel", m.beyond_one_texel},
+          {"edge_refinement",
+           {{"pixels", f.refined_pixels},
+            {"rays", f.refinement_rays},
+            {"complete", f.refinement_complete}}}}},
+        {"error",
+         {{"m_a", stats_json(f.m_a_stats)},
+          {"m_d", stats_json(f.m_d_stats)},
+          {"degenerate_pixels", f.degenerate_pixels},
+          {"outside_map_pixels", f.outside_map_pixels}}},
+        {"timings_s",
+         {{"plan", f.seconds.plan},
+          {"transform", f.seconds.transform},
+          {"raster", f.seconds.raster},
+          {"lookup", f.seconds.lookup},
+          {"metrics", f.seconds.metrics}}},
         {"counters", to_json(f.counters)},
     });
   }

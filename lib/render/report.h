@@ -10,7 +10,7 @@
 namespace logpsm {
 
 struct RunDescription {
-  std::string scene;    // scene name or file name (never a machine path)
+  std::string scene;  // scene name or file name (never a machine path)
   uint64_t seed = 0;
   size_t triangles = 0;
   ShadowSettings settings;

@@ -53,13 +53,13 @@ struct Light {
 };
 
 struct Scene {
-  std::string name;                  // "town", "plane-poles" or the file name
-  std::vector<glm::vec3> positions;  // world space (float, as Embree and the GPU take them)
-  std::vector<glm::uvec3> triangles; // indices into positions, all in range
-  Bounds3 bounds;                    // of the positions referenced by triangles
-  std::optional<View> camera;        // the file's first camera, if any
-  std::optional<Light> light;        // the file's first punctual light, if any
-  std::vector<std::string> warnings; // e.g. "mesh 2 primitive 0: mode LINES ignored"
+  std::string name;                   // "town", "plane-poles" or the file name
+  std::vector<glm::vec3> positions;   // world space (float, as Embree and the GPU take them)
+  std::vector<glm::uvec3> triangles;  // indices into positions, all in range
+  Bounds3 bounds;                     // of the positions referenced by triangles
+  std::optional<View> camera;         // the file's first camera, if any
+  std::optional<Light> light;         // the file's first punctual light, if any
+  std::vector<std::string> warnings;  // e.g. "mesh 2 primitive 0: mode LINES ignored"
 
   size_t triangle_count() const { return triangles.size(); }
   void compute_bounds();

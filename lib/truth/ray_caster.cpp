@@ -372,36 +372,37 @@ EyeHits RayCaster::trace_primary(const View& view) const {
   EyeHits hits = empty_hits(view, view.width, view.height);
   const int tiles_x = (view.width + kTile - 1) / kTile;
   const int tiles_y = (view.height + kTile - 1) / kTile;
-  trace_packets(view, size_t(tiles_x) * size_t(tiles_y),
-                [&](size_t tile, int lane, double& x, double& y, size_t& index) {
-                  const int px = int(tile % size_t(tiles_x)) * kTile + lane % kTile;
-                  const int py = int(tile / size_t(tiles_x)) * kTile + lane / kTile;
-                  x = px + 0.5;
-                  y = py + 0.5;
-                  if (px >= view.width || py >= view.height) return false;
-                  index = hits.index(px, py);
-                  return true;
-                },
-                hits);
+  trace_packets(
+      view, size_t(tiles_x) * size_t(tiles_y),
+      [&](size_t tile, int lane, double& x, double& y, size_t& index) {
+        const int px = int(tile % size_t(tiles_x)) * kTile + lane % kTile;
+        const int py = int(tile / size_t(tiles_x)) * kTile + lane / kTile;
+        x = px + 0.5;
+        y = py + 0.5;
+        if (px >= view.width || py >= view.height) return false;
+        index = hits.index(px, py);
+        return true;
+      },
+      hits);
   return hits;
 }
 
-EyeHits RayCaster::trace_image_points(const View& view,
-                                      std::span<const glm::dvec2> points) const {
+EyeHits RayCaster::trace_image_points(const View& view, std::span<const glm::dvec2> points) const {
   validate_view(view);
   EyeHits hits = empty_hits(view, int(points.size()), 1);
   for (const glm::dvec2& p : points)
     if (!std::isfinite(p.x) || !std::isfinite(p.y))
       throw InputError("trace_image_points: an image point is not finite");
-  trace_packets(view, (points.size() + kPacket - 1) / kPacket,
-                [&](size_t packet, int lane, double& x, double& y, size_t& index) {
-                  index = packet * kPacket + size_t(lane);
-                  if (index >= points.size()) return false;
-                  x = points[index].x;
-                  y = points[index].y;
-                  return true;
-                },
-                hits);
+  trace_packets(
+      view, (points.size() + kPacket - 1) / kPacket,
+      [&](size_t packet, int lane, double& x, double& y, size_t& index) {
+        index = packet * kPacket + size_t(lane);
+        if (index >= points.size()) return false;
+        x = points[index].x;
+        y = points[index].y;
+        return true;
+      },
+      hits);
   return hits;
 }
 

@@ -39,7 +39,7 @@ TEST(FaceBound, AppendixClosedFormsForALightOverTheFace) {
         EXPECT_NEAR(b.R_t, 1 / std::cos(th), 1e-9);  // Eq. 86
         EXPECT_NEAR(b.R_s, 1 / std::cos(th), 1e-9);  // Eq. 86 with x for y (Sec. 4.3.1)
       } else {
-        EXPECT_NEAR(b.R_s, 1 / std::cos(th), 1e-9);  // Eq. 87
+        EXPECT_NEAR(b.R_s, 1 / std::cos(th), 1e-9);            // Eq. 87
         const double r88 = std::log(c.fn) / std::sin(2 * th);  // Eq. 88
         EXPECT_NEAR(b.R_t, r88, 1e-8 * r88);
         // Eq. 88's first form: y0 log(y1 / y0) / (W_e cos(theta)).
@@ -61,9 +61,8 @@ TEST(FaceBound, DroppingCosThetaScalesByCosTheta) {
 
 // Max over v of M-tilde = delta_l / delta_b on a face for an analytic delta_l (normalised, Eqs.
 // 89, 95, 96, 101), with the light over the face.
-double max_ratio_t(const Frustum& fr, const FaceFrame& f, double (*delta_l)(double y, double a,
-                                                                            const FaceFrame&),
-                   double a) {
+double max_ratio_t(const Frustum& fr, const FaceFrame& f,
+                   double (*delta_l)(double y, double a, const FaceFrame&), double a) {
   double r = 0;
   const FaceLight l = over_face(f);
   for (int i = 0; i <= 4000; ++i) {
@@ -72,9 +71,8 @@ double max_ratio_t(const Frustum& fr, const FaceFrame& f, double (*delta_l)(doub
   }
   return r;
 }
-double max_ratio_s(const Frustum& fr, const FaceFrame& f, double (*delta_l)(double y, double a,
-                                                                            const FaceFrame&),
-                   double a) {
+double max_ratio_s(const Frustum& fr, const FaceFrame& f,
+                   double (*delta_l)(double y, double a, const FaceFrame&), double a) {
   double r = 0;
   const FaceLight l = over_face(f);
   for (int i = 0; i <= 400; ++i) {
@@ -87,8 +85,12 @@ double max_ratio_s(const Frustum& fr, const FaceFrame& f, double (*delta_l)(doub
   }
   return r;
 }
-double uniform(double, double, const FaceFrame&) { return 1.0; }  // Eq. 89
-double persp_s(double y, double a, const FaceFrame& f) { return (y + a) / (f.y1 + a); }  // Eq. 95
+double uniform(double, double, const FaceFrame&) {
+  return 1.0;
+}  // Eq. 89
+double persp_s(double y, double a, const FaceFrame& f) {
+  return (y + a) / (f.y1 + a);
+}  // Eq. 95
 double persp_t(double y, double a, const FaceFrame& f) {  // Eq. 96
   return (y + a) * (y + a) / ((f.y0 + a) * (f.y1 + a));
 }
@@ -143,8 +145,7 @@ TEST(FaceBound, EndFacePointLightMatchesEq62) {
       const double lz = sigma * W;
       l.position = f.point(0, ly) + lz * f.z;  // outside the far face, above its centre line
       const double C = 1 / (W * std::cos(fr.theta));
-      const double expect =
-          C * lz * (std::asinh((f.y1 - ly) / lz) - std::asinh((f.y0 - ly) / lz));
+      const double expect = C * lz * (std::asinh((f.y1 - ly) / lz) - std::asinh((f.y0 - ly) / lz));
       EXPECT_NEAR(rho_b_t(fr, f, l, true), expect, 1e-8 * expect) << sigma << " " << ly;
     }
 }

@@ -30,8 +30,8 @@ const Table4Row& row(const Table4& t, const std::string& name) {
 // targets, reproduced here by computation (the paper prints 3 significant digits).
 TEST(Table4, MinEntriesWithinOnePercentOfThePaper) {
   const std::pair<const char*, double> paper[] = {
-      {"standard", 8.65e5}, {"p", 865},      {"logp", 5.98},    {"zp5", 51.4}, {"zp5+p", 12.9},
-      {"zp5+logp", 5.98},   {"zp7", 27.4},   {"zp7+p", 10.2},   {"zp7+logp", 5.98}};
+      {"standard", 8.65e5}, {"p", 865},    {"logp", 5.98},  {"zp5", 51.4},     {"zp5+p", 12.9},
+      {"zp5+logp", 5.98},   {"zp7", 27.4}, {"zp7+p", 10.2}, {"zp7+logp", 5.98}};
   std::vector<std::string> names;
   for (const auto& [n, v] : paper) names.push_back(n);
   const Table4 t = compute_table4(1000, 60, kTestSamples, false, names);
@@ -161,7 +161,9 @@ std::vector<std::string> lines_of(const std::string& s) {
   for (std::string l; std::getline(in, l);) out.push_back(l);
   return out;
 }
-size_t fields(const std::string& line) { return size_t(std::count(line.begin(), line.end(), ',')) + 1; }
+size_t fields(const std::string& line) {
+  return size_t(std::count(line.begin(), line.end(), ',')) + 1;
+}
 
 // Every line has the header's field count and every non-empty numeric field parses as a finite
 // number; no "nan"/"inf" anywhere.
@@ -187,7 +189,8 @@ void expect_wellformed_csv(const std::string& csv, size_t first_text_fields) {
 }
 
 TEST(Output, CsvIsWellFormed) {
-  const Table4 t = compute_table4(1000, 60, 5, false, {"standard", "zp5+logp", kBoundName, "fp+logp"});
+  const Table4 t =
+      compute_table4(1000, 60, 5, false, {"standard", "zp5+logp", kBoundName, "fp+logp"});
   const std::string csv = table4_csv(t);
   EXPECT_EQ(lines_of(csv)[0], "algorithm,min_s,max_s,max_over_min,mean_s,rel_mean,mean_maps");
   expect_wellformed_csv(csv, 1);
@@ -212,7 +215,8 @@ TEST(Output, CsvIsWellFormed) {
   // A directional light parallel to the near face (delta_b infinite there): still finite output.
   Light edge;
   edge.direction = {0, -1, 0};
-  expect_wellformed_csv(face_csv(compute_face_profile(fr, FaceId::near, edge, "standard", 4, false)), 1);
+  expect_wellformed_csv(
+      face_csv(compute_face_profile(fr, FaceId::near, edge, "standard", 4, false)), 1);
 }
 
 // LogP with an overhead light (gamma = 90): the map covers exactly the bottom face's shadow and
@@ -230,7 +234,8 @@ TEST(Output, FaceProfileOfLogPMatchesTheBound) {
   const double r = std::log(1000.0) / (2 * std::tan(fr.theta));
   EXPECT_NEAR(p.bound.R_t, r, 1e-8 * r);
   EXPECT_NEAR(p.bound.R_s, 1.0, 1e-9);
-  for (size_t i = 1; i < p.points.size(); ++i) {  // v = 0 is the near edge, shared with the near face
+  for (size_t i = 1; i < p.points.size();
+       ++i) {  // v = 0 is the near edge, shared with the near face
     EXPECT_NEAR(p.points[i].M_t, r, 1e-6 * r) << p.points[i].v;
     EXPECT_NEAR(p.points[i].rho_b_t, r, 1e-8 * r);
   }

@@ -68,7 +68,8 @@ TEST(DepthCompression, EveryModeRoundTripsLosslessly) {
     std::vector<ClipTriangle> soup(300);
     for (ClipTriangle& t : soup) {
       const double cs = u(rng), cp = u(rng);
-      for (ClipVertex& v : t.v) v = {cs + 0.2 * (d(rng) - 0.5), cp + 0.2 * (d(rng) - 0.5), d(rng), 1};
+      for (ClipVertex& v : t.v)
+        v = {cs + 0.2 * (d(rng) - 0.5), cp + 0.2 * (d(rng) - 0.5), d(rng), 1};
     }
     raster.draw(soup);
     const DepthMap& map = raster.depth();
@@ -210,7 +211,8 @@ TEST(MemoryModel, BinOrderGivesOneWriteBackPerTile) {
   std::vector<ClipTriangle> soup(2000);
   for (ClipTriangle& t : soup) {
     const double cs = u(rng), cp = u(rng);
-    for (ClipVertex& v : t.v) v = {cs + 0.05 * (u(rng) - 0.5), cp + 0.05 * (u(rng) - 0.5), u(rng), 1};
+    for (ClipVertex& v : t.v)
+      v = {cs + 0.05 * (u(rng) - 0.5), cp + 0.05 * (u(rng) - 0.5), u(rng), 1};
   }
   raster.draw(soup);
   std::vector<uint32_t> tile_bytes;

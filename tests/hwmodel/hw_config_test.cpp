@@ -83,15 +83,23 @@ TEST(HwConfig, RangesNameKeyAndUnit) {
     bool valid;
     const char* unit;
   };
-  const Case cases[] = {{"raster.bin_size=8", true, ""},        {"raster.bin_size=4", false, "texels"},
-                        {"raster.bin_size=128", true, ""},      {"raster.bin_size=256", false, "texels"},
-                        {"raster.bin_size=48", false, "texels"}, {"raster.block_size=256", false, "texels"},
+  const Case cases[] = {{"raster.bin_size=8", true, ""},
+                        {"raster.bin_size=4", false, "texels"},
+                        {"raster.bin_size=128", true, ""},
+                        {"raster.bin_size=256", false, "texels"},
+                        {"raster.bin_size=48", false, "texels"},
+                        {"raster.block_size=256", false, "texels"},
                         {"raster.sub_block_size=1", false, "texels"},
-                        {"setup.subtexel_bits=16", true, ""},   {"setup.subtexel_bits=17", false, "bits"},
-                        {"depth.bits=24", true, ""},            {"depth.bits=32", true, ""},
-                        {"depth.bits=16", false, "bits"},       {"depth.tile=16", true, ""},
-                        {"depth.tile=32", false, "texels"},     {"exp.bits=52", true, ""},
-                        {"exp.bits=53", false, "bits"},         {"memory.tile_cache_bytes=256", true, ""},
+                        {"setup.subtexel_bits=16", true, ""},
+                        {"setup.subtexel_bits=17", false, "bits"},
+                        {"depth.bits=24", true, ""},
+                        {"depth.bits=32", true, ""},
+                        {"depth.bits=16", false, "bits"},
+                        {"depth.tile=16", true, ""},
+                        {"depth.tile=32", false, "texels"},
+                        {"exp.bits=52", true, ""},
+                        {"exp.bits=53", false, "bits"},
+                        {"memory.tile_cache_bytes=256", true, ""},
                         {"memory.tile_cache_bytes=255", false, "bytes"},
                         {"memory.texture_cache_bytes=1000", false, "bytes"},
                         {"memory.texture_cache_ways=0", false, "ways"}};
@@ -127,8 +135,9 @@ TEST(HwConfig, JsonNestedAndDottedKeys) {
   EXPECT_EQ(c.raster.tile_size, 32);
   EXPECT_FALSE(c.memory.fast_clear);
   EXPECT_EQ(c.memory.tile_cache_bytes, 4096u);
-  EXPECT_NE(error_of([] { parse_hw_config_json(R"({"exp": {"entires": 1}})"); }).find("exp.entires"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([] { parse_hw_config_json(R"({"exp": {"entires": 1}})"); }).find("exp.entires"),
+      std::string::npos);
   EXPECT_NE(error_of([] { parse_hw_config_json(R"({"exp": [1, 2]})"); }), "");
   EXPECT_NE(error_of([] { parse_hw_config_json("{not json"); }).find("JSON"), std::string::npos);
   EXPECT_NE(error_of([] { parse_hw_config_json(R"({"depth": {"bits": 16}})"); }).find("depth.bits"),

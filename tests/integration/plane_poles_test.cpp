@@ -32,7 +32,9 @@ struct Fixture {
     light.direction = -to_light_from_angles(v, gamma_deg * kDeg, azimuth_deg * kDeg);
     return trace_eye_frame(caster, v, light);
   }
-  EyeFrame frame(double gamma_deg, double azimuth_deg) { return frame(gamma_deg, azimuth_deg, view); }
+  EyeFrame frame(double gamma_deg, double azimuth_deg) {
+    return frame(gamma_deg, azimuth_deg, view);
+  }
 };
 
 Fixture& fixture() {

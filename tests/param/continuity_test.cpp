@@ -101,8 +101,8 @@ bool finite_plan(const ShadowPlan& plan) {
   return true;
 }
 
-const char* const kAll[] = {"standard", "po",       "p",         "logp",   "zp5",
-                            "zp5+p",    "zp5+logp", "fp+p",      "fpc+p",  "fpcs+p",
+const char* const kAll[] = {"standard", "po",       "p",         "logp",  "zp5",
+                            "zp5+p",    "zp5+logp", "fp+p",      "fpc+p", "fpcs+p",
                             "fp+logp",  "fpc+logp", "fpcs+logp", "bound"};
 
 // The hard directions at f/n up to 1e5: finite R, S and matrices for every algorithm.

@@ -273,8 +273,9 @@ TEST(FacePartitioning, PartitionsTileTheFrustumAndSelectionIsConsistent) {
     for (double az : {0.0, 35.0}) {
       PlanInputs in = analytic_inputs(gamma * kDeg, 100.0);
       const Vec3 up = in.view.up, right = glm::cross(in.view.forward, up);
-      const Vec3 to_light = std::cos(gamma * kDeg) * in.view.forward +
-                            std::sin(gamma * kDeg) * (std::cos(az * kDeg) * up + std::sin(az * kDeg) * right);
+      const Vec3 to_light =
+          std::cos(gamma * kDeg) * in.view.forward +
+          std::sin(gamma * kDeg) * (std::cos(az * kDeg) * up + std::sin(az * kDeg) * right);
       in.light.direction = -to_light;
       for (const char* algo : {"fp+logp", "fpc+p", "fpcs+logp"}) {
         const ShadowPlan plan = build_plan(algo, in);
@@ -370,8 +371,9 @@ TEST(Atlas, MapsArePackedWithoutOverlap) {
       EXPECT_LE(pa.atlas_y + pa.res_t, plan.atlas_height) << algo;
       for (size_t b = a + 1; b < plan.partitions.size(); ++b) {
         const Partition& pb = plan.partitions[b];
-        const bool apart = pa.atlas_x + pa.res_s <= pb.atlas_x || pb.atlas_x + pb.res_s <= pa.atlas_x ||
-                           pa.atlas_y + pa.res_t <= pb.atlas_y || pb.atlas_y + pb.res_t <= pa.atlas_y;
+        const bool apart =
+            pa.atlas_x + pa.res_s <= pb.atlas_x || pb.atlas_x + pb.res_s <= pa.atlas_x ||
+            pa.atlas_y + pa.res_t <= pb.atlas_y || pb.atlas_y + pb.res_t <= pa.atlas_y;
         EXPECT_TRUE(apart) << algo << " " << a << " " << b;
       }
     }

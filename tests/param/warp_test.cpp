@@ -39,7 +39,8 @@ TEST(LogWarp, MatchesEquation75Constants) {
   const LogWarp w(W / nprime);
   EXPECT_NEAR(w.c0(), c0, 1e-15);
   EXPECT_NEAR(w.c1(), c1, 1e-15);
-  for (double p : {0.001, 0.1, 0.5, 0.9}) EXPECT_NEAR(w.t_of_p(p), c0 * std::log(c1 * p + 1), 1e-13);
+  for (double p : {0.001, 0.1, 0.5, 0.9})
+    EXPECT_NEAR(w.t_of_p(p), c0 * std::log(c1 * p + 1), 1e-13);
 }
 
 // The c1 -> 0 limit (eta -> -1, n' -> infinity) is continuous with the uniform map: t - p is
@@ -77,8 +78,8 @@ TEST(ShapingFunction, ContinuousAtBreakpoints) {
       const double eps = 1e-9;
       EXPECT_NEAR(f.eta(g - eps, theta), f.eta(g + eps, theta), 1e-6) << g / kDeg;
     }
-    EXPECT_DOUBLE_EQ(f.eta(0.0, theta), -1.0);         // rises from -1 (errata)
-    EXPECT_NEAR(f.eta(gb, theta), f.eta_b, 1e-12);     // eta_b at gamma_b = theta
+    EXPECT_DOUBLE_EQ(f.eta(0.0, theta), -1.0);      // rises from -1 (errata)
+    EXPECT_NEAR(f.eta(gb, theta), f.eta_b, 1e-12);  // eta_b at gamma_b = theta
     EXPECT_DOUBLE_EQ(f.eta(89 * kDeg, theta), f.eta_c);
     // Symmetric about 90 degrees: a light behind the eye is shaped like one in front.
     EXPECT_DOUBLE_EQ(f.eta(120 * kDeg, theta), f.eta(60 * kDeg, theta));

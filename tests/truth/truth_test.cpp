@@ -503,8 +503,8 @@ TEST(Shadows, FarVertexDoesNotInflateTheOffsetOfSmallTriangles) {
   scene.compute_bounds();
   const RayCaster caster(scene, 1);
   const Vec3 p(0.2, 0, 0.2);
-  EXPECT_GT(caster.shadow_ray_offset(p), 10.0);          // 2^-18 (0.2 + 1e7): about 38 m
-  EXPECT_LT(caster.shadow_ray_offset(p, 0), 1e-5);       // 2^-18 (0.2 + sqrt 2)
+  EXPECT_GT(caster.shadow_ray_offset(p), 10.0);     // 2^-18 (0.2 + 1e7): about 38 m
+  EXPECT_LT(caster.shadow_ray_offset(p, 0), 1e-5);  // 2^-18 (0.2 + sqrt 2)
   EXPECT_NEAR(caster.shadow_ray_offset(p, 0), std::ldexp(0.2 + std::sqrt(2.0), -18), 1e-12);
 }
 
