@@ -92,9 +92,9 @@ int run_sweep_command(const SweepOptions& o) {
   if (tty) std::printf("\n");
   if (!o.quiet) {
     std::printf(
-        "sweep: %zu runs in all, %zu run now (%zu failed), %zu already in runs.csv; "
-        "%.1f s\n",
-        s.rows, s.run, s.failed, s.skipped, s.seconds);
+        "sweep: %zu runs in all, %zu of them failed; %zu run now (%zu failed), %zu already in "
+        "runs.csv; %.1f s\n",
+        s.rows, s.failed_in_all, s.run, s.failed, s.skipped, s.seconds);
     print_table(config.out);
     std::printf(
         "wrote runs.csv, histograms.csv, cdf.csv, curve.csv, plots/*.svg in the --out "

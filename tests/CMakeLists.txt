@@ -29,3 +29,7 @@ endforeach()
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
                                      $<TARGET_FILE:logpsm_cli>)
 set_tests_properties(cli.end_to_end PROPERTIES TIMEOUT 300)
+# An interrupted sweep (SIGKILL, SIGTERM, SIGINT mid-way) resumes to the same results.
+add_test(NAME cli.sweep_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_resume_test.sh
+                                      $<TARGET_FILE:logpsm_cli>)
+set_tests_properties(cli.sweep_resume PROPERTIES TIMEOUT 300)

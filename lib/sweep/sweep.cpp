@@ -32,6 +32,10 @@
 #include <set>
 #include <sstream>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 namespace logpsm::sweep {
 
 namespace fs = std::filesystem;
@@ -104,12 +108,63 @@ DramBytes dram_bytes(const Scene& scene, const EyeFrame& eye, const AlgorithmFra
   return out;
 }
 
+// Held while a sweep writes its folder. Two sweeps into one folder would each run the keys
+// neither has finished yet and append them twice. flock is released by the kernel however the
+// process ends (a kill included), so it never needs cleaning up; the file itself stays.
+class FolderLock {
+ public:
+  explicit FolderLock(const fs::path& dir) {
+    const fs::path file = dir / ".sweep.lock";
+    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError("--out: cannot create " + file.filename().string());
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw InputError("another logpsm sweep is writing to " + dir.string() +
+                       ": wait for it to finish, or use another --out");
+    }
+  }
+  ~FolderLock() { ::close(fd_); }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+struct LightRun {
+  size_t algorithm = 0, texels = 0;  // indices into the config's lists
+  // false: the row is already in runs.csv and the run is rendered again only for the images.
+  bool write_row = true;
+};
+
 struct LightJob {
   size_t case_index = 0;
   int light = 0;
   Vec3 to_light{0, 1, 0};
-  std::vector<std::pair<size_t, size_t>> runs;  // (algorithm, texel budget) indices to do
+  std::vector<LightRun> runs;
 };
+
+// The folder of a case's images (light 0 at the largest budget).
+fs::path images_dir(const SweepConfig& c, const SweepCase& sc) {
+  return c.out / "images" / (sc.scene_label + "-" + sc.view_label);
+}
+
+// Algorithms a case's images/report.json holds at `texels` (empty when it is missing, does not
+// parse, or is for another budget). It is written after every algorithm's images, so an
+// algorithm listed there has all its image files.
+std::set<std::string> algorithms_with_images(const fs::path& dir, uint64_t texels) {
+  std::set<std::string> names;
+  std::ifstream f(dir / "report.json");
+  if (!f) return names;
+  try {
+    const Json j = Json::parse(f);
+    if (j.at("inputs").at("texels_total").get<uint64_t>() != texels) return names;
+    for (const Json& a : j.at("algorithms")) names.insert(a.at("algorithm").get<std::string>());
+  } catch (const std::exception&) {
+    names.clear();  // a foreign or damaged file: the images are made again
+  }
+  return names;
+}
 
 Json light_definition(const SweepConfig& c) {
   Json j;
@@ -190,6 +245,15 @@ void validate_config(const SweepConfig& c) {
     if (!(g >= 0 && g <= 180)) throw InputError("--gamma: " + num(g) + " is not in [0, 180]");
   if (!std::isfinite(c.azimuth_deg)) throw InputError("--azimuth must be finite");
   if (c.jobs < 1 || c.jobs > 256) throw InputError("--jobs must be in 1..256");
+  // A name or budget given twice would make two rows with the same key.
+  for (size_t i = 0; i < c.algorithms.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (c.algorithms[i] == c.algorithms[j])
+        throw InputError("--algo names " + c.algorithms[i] + " twice");
+  for (size_t i = 0; i < c.texels.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (c.texels[i] == c.texels[j])
+        throw InputError("--texels: the budget " + std::to_string(c.texels[i]) + " is given twice");
   std::set<std::string> names;
   for (const SweepCase& sc : c.cases) {
     if (!names.insert(sc.scene_label + "|" + sc.view_label).second)
@@ -293,13 +357,17 @@ SweepSummary run_sweep(const SweepConfig& c,
   validate_config(c);
   const auto start = std::chrono::steady_clock::now();
   fs::create_directories(c.out);
+  const FolderLock lock(c.out);
   check_manifest(c);
 
   CsvAppender runs, hists;
   const CsvTable done_rows = runs.open(c.out / "runs.csv", run_columns());
   hists.open(c.out / "histograms.csv", histogram_columns());
-  std::set<std::string> finished;
-  for (const auto& r : done_rows.rows) finished.insert(row_key(r[0], r[1], r[2], r[3], r[4]));
+  std::map<std::string, std::string> finished;  // key -> status
+  for (const auto& r : done_rows.rows) finished[row_key(r[0], r[1], r[2], r[3], r[4])] = r[5];
+  const uint64_t max_texels = *std::max_element(c.texels.begin(), c.texels.end());
+  const size_t max_texels_index = size_t(
+      std::distance(c.texels.begin(), std::find(c.texels.begin(), c.texels.end(), max_texels)));
 
   const std::vector<Vec3> random_lights = hemisphere_lights(c.seed, c.lights);
   std::vector<LightJob> jobs;
@@ -307,6 +375,24 @@ SweepSummary run_sweep(const SweepConfig& c,
   for (size_t ci = 0; ci < c.cases.size(); ++ci) {
     const SweepCase& sc = c.cases[ci];
     const int count = c.lights > 0 ? c.lights : int(c.gammas_deg.size());
+    const auto key = [&](int l, size_t a, size_t t) {
+      return row_key(sc.scene_label, sc.view_label, std::to_string(l), c.algorithms[a],
+                     std::to_string(c.texels[t]));
+    };
+    // The images of light 0 hold every algorithm at the largest budget in one report.json. A
+    // sweep killed during light 0 has some of those rows but not their images, and one that
+    // adds algorithms lacks theirs: then light 0's largest-budget runs are all rendered again
+    // (the finished ones only for the images), or report.json would miss algorithms.
+    bool redo_images = false;
+    if (c.images && count > 0) {
+      const std::set<std::string> have = algorithms_with_images(images_dir(c, sc), max_texels);
+      for (size_t a = 0; a < c.algorithms.size(); ++a) {
+        const auto it = finished.find(key(0, a, max_texels_index));
+        // A failed run has no images; an unfinished one is rendered anyway.
+        if (it == finished.end() || (it->second == "ok" && !have.count(c.algorithms[a])))
+          redo_images = true;
+      }
+    }
     for (int l = 0; l < count; ++l) {
       LightJob job;
       job.case_index = ci;
@@ -317,11 +403,15 @@ SweepSummary run_sweep(const SweepConfig& c,
       for (size_t a = 0; a < c.algorithms.size(); ++a)
         for (size_t t = 0; t < c.texels.size(); ++t) {
           ++summary.rows;
-          if (finished.count(row_key(sc.scene_label, sc.view_label, std::to_string(l),
-                                     c.algorithms[a], std::to_string(c.texels[t]))))
-            ++summary.skipped;
-          else
-            job.runs.push_back({a, t});
+          const auto it = finished.find(key(l, a, t));
+          if (it == finished.end()) {
+            job.runs.push_back({a, t, true});
+            continue;
+          }
+          ++summary.skipped;
+          if (it->second != "ok") ++summary.failed_in_all;
+          if (l == 0 && redo_images && t == max_texels_index && it->second == "ok")
+            job.runs.push_back({a, t, false});
         }
       if (!job.runs.empty()) jobs.push_back(std::move(job));
     }
@@ -333,7 +423,6 @@ SweepSummary run_sweep(const SweepConfig& c,
     const Scene* s = c.cases[job.case_index].scene;
     if (!casters.count(s)) casters[s] = std::make_unique<RayCaster>(*s, c.settings.raster.threads);
   }
-  const uint64_t max_texels = *std::max_element(c.texels.begin(), c.texels.end());
 
   std::mutex progress_mutex;
   SweepProgress prog;
@@ -358,10 +447,10 @@ SweepSummary run_sweep(const SweepConfig& c,
     const EyeFrame eye = trace_eye_frame(*casters.at(sc.scene), sc.view, light);
     std::vector<std::string> algos_for_images;
     std::vector<AlgorithmFrame> frames_for_images;
-    for (const auto& [ai, ti] : job.runs) {
-      const std::string& algo = c.algorithms[ai];
+    for (const LightRun& lr : job.runs) {
+      const std::string& algo = c.algorithms[lr.algorithm];
       ShadowSettings settings = c.settings;
-      settings.texels = c.texels[ti];
+      settings.texels = c.texels[lr.texels];
       const std::vector<std::string> key = {sc.scene_label, sc.view_label,
                                             std::to_string(job.light), algo,
                                             std::to_string(settings.texels)};
@@ -391,6 +480,15 @@ SweepSummary run_sweep(const SweepConfig& c,
         }
       }
       light_fields();
+      const bool images = c.images && job.light == 0 && settings.texels == max_texels;
+      if (!lr.write_row) {
+        // Rendered again for the images only; its row and histograms are in the folder.
+        if (frame) {
+          algos_for_images.push_back(algo);
+          frames_for_images.push_back(std::move(*frame));
+        }
+        continue;
+      }
       if (!frame) {
         row[5] = "failed";
         while (row.size() + 1 < run_columns().size()) add("");
@@ -452,14 +550,14 @@ SweepSummary run_sweep(const SweepConfig& c,
       hists.append(histogram_line(key, "m_a", f.m_a, eye.hits));
       hists.append(histogram_line(key, "m_d", f.m_d, eye.hits));
       runs.append(row);
-      if (c.images && job.light == 0 && settings.texels == max_texels) {
+      if (images) {
         algos_for_images.push_back(algo);
         frames_for_images.push_back(std::move(*frame));
       }
       report_done(true);
     }
     if (!frames_for_images.empty()) {
-      const fs::path dir = c.out / "images" / (sc.scene_label + "-" + sc.view_label);
+      const fs::path dir = images_dir(c, sc);
       for (size_t i = 0; i < frames_for_images.size(); ++i)
         write_algorithm_images(dir / algos_for_images[i], eye, frames_for_images[i],
                                c.settings.edge_radius);
@@ -483,6 +581,7 @@ SweepSummary run_sweep(const SweepConfig& c,
   }
   summary.run = prog.done;
   summary.failed = failed;
+  summary.failed_in_all += failed;
 
   // S against gamma for these algorithms and the first view's frustum (analysis, no scene).
   {

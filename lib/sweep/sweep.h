@@ -47,7 +47,9 @@ struct SweepProgress {
 
 struct SweepSummary {
   size_t rows = 0;  // every row of the sweep
-  size_t run = 0, skipped = 0, failed = 0;
+  size_t run = 0, skipped = 0;
+  size_t failed = 0;         // of the rows run now
+  size_t failed_in_all = 0;  // of every row of the sweep (those found in runs.csv too)
   double seconds = 0;
 };
 

@@ -253,6 +253,35 @@ TEST(Sweep, BadConfigurationsAreInputErrors) {
   c.lights = 0;
   c.gammas_deg = {200};
   EXPECT_THROW(run_sweep(c), InputError);
+  // A name or budget given twice would give two rows with one key.
+  c = small_config(scene, d);
+  c.algorithms = {"logp", "standard", "logp"};
+  EXPECT_THROW(run_sweep(c), InputError);
+  c = small_config(scene, d);
+  c.texels = {4096, 16384, 4096};
+  EXPECT_THROW(run_sweep(c), InputError);
+  fs::remove_all(d);
+}
+
+// The images of light 0 (one report.json for all algorithms at the largest budget) stay whole
+// when a rerun adds an algorithm: the finished algorithm is rendered again for them.
+TEST(Sweep, ImagesHoldEveryAlgorithmAfterAResumeThatAddsOne) {
+  const Scene scene = make_plane_poles(1);
+  const fs::path d = fresh_dir("images");
+  SweepConfig c = small_config(scene, d);
+  c.algorithms = {"standard"};
+  run_sweep(c);
+  c.algorithms = {"standard", "logp"};
+  const SweepSummary s = run_sweep(c);
+  EXPECT_EQ(s.skipped, 6u);
+  EXPECT_EQ(s.run, 6u);
+  EXPECT_EQ(read_csv(d / "runs.csv").rows.size(), 12u);  // no row written twice
+  const fs::path images = d / "images" / "plane-poles-default";
+  const std::string report = slurp(images / "report.json");
+  EXPECT_NE(report.find("\"algorithm\": \"standard\""), std::string::npos);
+  EXPECT_NE(report.find("\"algorithm\": \"logp\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(images / "standard" / "frame.exr"));
+  EXPECT_TRUE(fs::exists(images / "logp" / "frame.exr"));
   fs::remove_all(d);
 }
 
