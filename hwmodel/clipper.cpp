@@ -8,8 +8,15 @@ namespace {
 
 constexpr int kPlaneCount = 5;
 
+// The polygon buffers' vertex: ClipVertex without default member initializers, so that the
+// 96-entry buffers below are not filled with (0, 0, 0, 1) on every call (that fill cost more
+// than clipping an unclipped triangle).
+struct HVertex {
+  double sh, ph, zh, w;
+};
+
 // Signed distance-like value d(v) >= 0 inside, linear in the homogeneous coordinates.
-inline double plane_value(int plane, const ClipVertex& v, double w_epsilon) {
+inline double plane_value(int plane, const HVertex& v, double w_epsilon) {
   switch (plane) {
     case 0:
       return v.w - w_epsilon;  // near: w >= epsilon
@@ -24,7 +31,7 @@ inline double plane_value(int plane, const ClipVertex& v, double w_epsilon) {
   }
 }
 
-inline bool lexicographically_less(const ClipVertex& a, const ClipVertex& b) {
+inline bool lexicographically_less(const HVertex& a, const HVertex& b) {
   if (a.sh != b.sh) return a.sh < b.sh;
   if (a.ph != b.ph) return a.ph < b.ph;
   if (a.zh != b.zh) return a.zh < b.zh;
@@ -33,12 +40,12 @@ inline bool lexicographically_less(const ClipVertex& a, const ClipVertex& b) {
 
 // The cut point of edge (a, b) with the plane, computed from the lexicographically smaller
 // endpoint so that both triangles sharing the edge get the same bits (watertightness).
-ClipVertex cut(ClipVertex a, ClipVertex b, int plane, double w_epsilon) {
+HVertex cut(HVertex a, HVertex b, int plane, double w_epsilon) {
   if (lexicographically_less(b, a)) std::swap(a, b);
   const double da = plane_value(plane, a, w_epsilon);
   const double db = plane_value(plane, b, w_epsilon);
   const double u = da / (da - db);  // da, db have opposite signs
-  ClipVertex x;
+  HVertex x;
   x.sh = a.sh + u * (b.sh - a.sh);
   x.ph = a.ph + u * (b.ph - a.ph);
   x.zh = a.zh + u * (b.zh - a.zh);
@@ -46,11 +53,25 @@ ClipVertex cut(ClipVertex a, ClipVertex b, int plane, double w_epsilon) {
   return x;
 }
 
-bool finite(const ClipVertex& v) {
-  return std::isfinite(v.sh) && std::isfinite(v.ph) && std::isfinite(v.zh) && std::isfinite(v.w);
+// x - x is 0 for a finite x and NaN for an infinite or NaN one, so the sum over the triangle is
+// 0 exactly when all twelve coordinates are finite (branch-free, unlike twelve isfinite tests).
+bool finite(const HVertex v[3]) {
+  double sum = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    sum += (v[k].sh - v[k].sh) + (v[k].ph - v[k].ph) + (v[k].zh - v[k].zh) + (v[k].w - v[k].w);
+  }
+  return sum == 0.0;
 }
 
-ScreenVertex divide(const ClipVertex& v) {
+// Bit p set when the vertex is outside plane p (plane_value < 0), all five planes at once.
+inline unsigned outside_planes(const HVertex& v, double w_epsilon) {
+  return unsigned(v.w - w_epsilon < 0) | unsigned(v.sh - kGuardBandMin * v.w < 0) << 1 |
+         unsigned(kGuardBandMax * v.w - v.sh < 0) << 2 |
+         unsigned(v.ph - kGuardBandMin * v.w < 0) << 3 |
+         unsigned(kGuardBandMax * v.w - v.ph < 0) << 4;
+}
+
+ScreenVertex divide(const HVertex& v) {
   const double inv_w = 1.0 / v.w;
   return {v.sh * inv_w, v.ph * inv_w, v.zh * inv_w};
 }
@@ -60,8 +81,10 @@ ScreenVertex divide(const ClipVertex& v) {
 int clip_triangle(const ClipTriangle& triangle, double w_epsilon,
                   ScreenVertex out[kMaxClippedVertices], ClipperCounts& counts) {
   ++counts.triangles_in;
-  const ClipVertex* v = triangle.v;
-  if (!finite(v[0]) || !finite(v[1]) || !finite(v[2])) {
+  const HVertex v[3] = {{triangle.v[0].sh, triangle.v[0].ph, triangle.v[0].zh, triangle.v[0].w},
+                        {triangle.v[1].sh, triangle.v[1].ph, triangle.v[1].zh, triangle.v[1].w},
+                        {triangle.v[2].sh, triangle.v[2].ph, triangle.v[2].zh, triangle.v[2].w}};
+  if (!finite(v)) {
     ++counts.rejected_non_finite;
     return 0;
   }
@@ -73,18 +96,15 @@ int clip_triangle(const ClipTriangle& triangle, double w_epsilon,
   int second = (first + 1) % 3, third = (first + 2) % 3;
   if (lexicographically_less(v[third], v[second])) std::swap(second, third);
   // (Only the first `count` entries are ever read: no need to zero the rest.)
-  ClipVertex polygon[kMaxClippedVertices];
+  HVertex polygon[kMaxClippedVertices];
   polygon[0] = v[first];
   polygon[1] = v[second];
   polygon[2] = v[third];
   int count = 3;
 
-  unsigned outside_mask[3] = {0, 0, 0};
-  for (int k = 0; k < 3; ++k) {
-    for (int plane = 0; plane < kPlaneCount; ++plane) {
-      if (plane_value(plane, polygon[k], w_epsilon) < 0) outside_mask[k] |= 1u << plane;
-    }
-  }
+  const unsigned outside_mask[3] = {outside_planes(polygon[0], w_epsilon),
+                                    outside_planes(polygon[1], w_epsilon),
+                                    outside_planes(polygon[2], w_epsilon)};
   if (outside_mask[0] & outside_mask[1] & outside_mask[2]) {  // all out of one plane
     if (outside_mask[0] & outside_mask[1] & outside_mask[2] & 1u) {
       ++counts.culled_behind_near;
@@ -97,13 +117,13 @@ int clip_triangle(const ClipTriangle& triangle, double w_epsilon,
   if (any_outside != 0) {
     ++counts.triangles_clipped;
     // Sutherland-Hodgman, one plane at a time; a vertex on the plane (d = 0) is inside.
-    ClipVertex next_polygon[kMaxClippedVertices];
+    HVertex next_polygon[kMaxClippedVertices];
     for (int plane = 0; plane < kPlaneCount && count > 0; ++plane) {
       if (!(any_outside & (1u << plane))) continue;
       int next_count = 0;
       for (int k = 0; k < count; ++k) {
-        const ClipVertex& a = polygon[k];
-        const ClipVertex& b = polygon[(k + 1) % count];
+        const HVertex& a = polygon[k];
+        const HVertex& b = polygon[(k + 1) % count];
         const bool a_in = plane_value(plane, a, w_epsilon) >= 0;
         const bool b_in = plane_value(plane, b, w_epsilon) >= 0;
         if (a_in) next_polygon[next_count++] = a;

@@ -15,6 +15,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <stdexcept>
 #include <string>
@@ -48,6 +49,9 @@ struct ExpCounts {
 };
 
 struct SetupChunk {
+  // The clipper's output buffer, kept with the chunk: ScreenVertex has member initializers, and a
+  // local array of 96 would be filled on every triangle.
+  std::array<ScreenVertex, kMaxClippedVertices> polygon;
   std::vector<SetupTriangle> triangles;
   ClipperCounts clip;
   SetupCounts setup;
@@ -128,7 +132,7 @@ struct ShadowMapRasterizer::Impl {
   // Clip, fan, snap, set up and box the triangles of one chunk.
   void setup_chunk(std::span<const ClipTriangle> input, SetupChunk& chunk) const {
     chunk.triangles.clear();
-    ScreenVertex polygon[kMaxClippedVertices];
+    ScreenVertex* polygon = chunk.polygon.data();
     for (const ClipTriangle& triangle : input) {
       const int count = clip_triangle(triangle, config.clip_w_epsilon, polygon, chunk.clip);
       if (count == 0) continue;

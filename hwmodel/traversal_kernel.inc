@@ -386,7 +386,20 @@ inline void traverse_tile_impl(const MapLayout& layout, const int64_t* rows,
   const int bin_row0 = tile_y * T, bin_row1 = std::min(bin_row0 + T, layout.height) - 1;
   TriangleWalker<kInstrumented, kCounted> walker(layout, rows, target, counts, scratch, accesses,
                                                  bin_col0, bin_col1, bin_row0);
-  for (const uint32_t index : entries) {
+  // A bin's entries point all over the set-up triangles (a random-position workload leaves no
+  // locality at all): each would wait for DRAM, so the triangles a few entries ahead are
+  // prefetched (every cache line of a SetupTriangle).
+  constexpr size_t kPrefetchAhead = 6;
+  const auto prefetch = [&](size_t e) {
+    const char* bytes = reinterpret_cast<const char*>(&triangles[entries[e]]);
+    for (size_t offset = 0; offset < sizeof(SetupTriangle); offset += 64) {
+      __builtin_prefetch(bytes + offset, 0, 3);
+    }
+  };
+  for (size_t e = 0; e < std::min(kPrefetchAhead, entries.size()); ++e) prefetch(e);
+  for (size_t e = 0; e < entries.size(); ++e) {
+    if (e + kPrefetchAhead < entries.size()) prefetch(e + kPrefetchAhead);
+    const uint32_t index = entries[e];
     const SetupTriangle& tri = triangles[index];
     // The texel rectangle: bin intersected with the triangle's texel box.
     const Rect r{std::max(bin_col0, tri.col0), std::min(bin_col1, tri.col1),
