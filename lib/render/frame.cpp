@@ -67,11 +67,15 @@ void refine_mismatches(const EyeFrame& eye, const ShadowSettings& settings, Algo
   std::vector<size_t> texel_pixels;
   std::vector<glm::dvec2> points;
   std::vector<double> offsets;
-  std::vector<Vec3> origins, directions;
-  std::vector<double> tfar;
+  // The texel probes are surface points for the truth's own lit_by, so that a probe's shadow ray
+  // is built exactly as the pixel's truth was (offset origin, aimed at a point light from that
+  // origin, the same tfar and facing test): any difference between probe and pixel is then a
+  // change of visibility, not of how the ray was cast.
+  EyeHits probes;
+  probes.height = 1;
   for (size_t i = 0; i < eye.truth.size(); ++i) {
     if (eye.truth[i] == kNoHit || eye.truth[i] == out.lit[i]) continue;
-    if (points.size() + origins.size() + 512 > settings.refine_ray_budget) {
+    if (points.size() + probes.position.size() + 512 > settings.refine_ray_budget) {
       out.refinement_complete = false;
       break;
     }
@@ -90,28 +94,33 @@ void refine_mismatches(const EyeFrame& eye, const ShadowSettings& settings, Algo
       image_pixels.push_back({i, first, points.size() - first});
     }
     // Probe points for the texel test: the receiver-plane point at the centre of the texel the
-    // map was sampled at (the map's answer is the visibility of that point's light ray, up to
-    // vertex snapping), then a 5x5 grid over -1..1 texel in s and t around the pixel's point.
+    // map was sampled at (its column centre and the row's p as the rasterizer tested it, so the
+    // map's answer is the visibility of that point's light ray, up to vertex snapping and depth
+    // rounding), then a 5x5 grid over -1..1 texel in s and t around the pixel's point. Each is
+    // found exactly on the plane (plane_point_at_map_position), not by a linear step.
     const Vec3& x = eye.hits.position[i];
     const Vec3& nrm = eye.hits.normal[i];
-    const Partition& part = out.plan.partitions[size_t(out.partition[i])];
+    const size_t pi = size_t(out.partition[i]);
+    const Partition& part = out.plan.partitions[pi];
+    const std::vector<double>& row_p = out.row_p[pi];
     const MapPoint mp = part.map(x);
-    const double s_c = (std::floor(mp.s * part.res_s) + 0.5) / part.res_s;
-    const double t_c = (std::floor(mp.t * part.res_t) + 0.5) / part.res_t;
+    const long ti = std::clamp(long(std::floor(mp.s * part.res_s)), 0L, long(part.res_s) - 1);
+    const long tj = std::clamp(long(std::floor(mp.t * part.res_t)), 0L, long(part.res_t) - 1);
     texel_pixels.push_back(i);
-    auto add_probe = [&](double ds, double dt) {
-      Vec3 step(0.0);
-      if (!plane_step_for_map_step(part, x, nrm, ds, dt, step)) step = Vec3(0.0);
-      const Vec3 p = x + step;
-      origins.push_back(p + eye.caster->shadow_ray_offset(p, eye.hits.primitive[i]) * nrm);
-      directions.push_back(eye.light.to_light(p));
-      tfar.push_back(eye.light.kind == LightKind::directional
-                         ? std::numeric_limits<double>::infinity()
-                         : glm::length(eye.light.position - p) * (1 - 1.0 / 131072));
+    auto add_probe = [&](double s, double p) {
+      Vec3 q = x;
+      if (!plane_point_at_map_position(part, x, nrm, s, p, q)) q = x;
+      probes.hit.push_back(1);
+      probes.position.push_back(q);
+      probes.normal.push_back(nrm);
+      probes.distance.push_back(glm::length(q - eye.view.eye));
+      probes.depth.push_back(glm::dot(q - eye.view.eye, eye.view.forward));
+      probes.primitive.push_back(eye.hits.primitive[i]);
     };
-    add_probe(s_c - mp.s, t_c - mp.t);
+    add_probe((double(ti) + 0.5) / part.res_s, row_p[size_t(tj)]);
     for (int a = -2; a <= 2; ++a)
-      for (int b = -2; b <= 2; ++b) add_probe(0.5 * a / part.res_s, 0.5 * b / part.res_t);
+      for (int b = -2; b <= 2; ++b)
+        add_probe(mp.s + 0.5 * a / part.res_s, part.warp.p_of_t(mp.t + 0.5 * b / part.res_t));
   }
   if (!points.empty()) {
     const EyeHits hits = eye.caster->trace_image_points(eye.view, points);
@@ -124,20 +133,19 @@ void refine_mismatches(const EyeFrame& eye, const ShadowSettings& settings, Algo
       out.edge_distance[ip.pixel] = float(best);
     }
   }
-  if (!origins.empty()) {
-    const std::vector<uint8_t> occluded = eye.caster->occluded(origins, directions, tfar);
+  if (!probes.position.empty()) {
+    probes.width = int(probes.position.size());
+    probes.eye = eye.view.eye;
+    const std::vector<uint8_t> lit = eye.caster->lit_by(probes, eye.light);
     for (size_t n = 0; n < texel_pixels.size(); ++n) {
       const size_t i = texel_pixels[n];
-      const uint8_t own = eye.truth[i];
       bool change = false;
-      for (size_t k = kProbes * n; k < kProbes * (n + 1) && !change; ++k) {
-        const uint8_t probe = occluded[k] ? kShadowed : kLit;
-        change = probe != own;
-      }
+      for (size_t k = kProbes * n; k < kProbes * (n + 1) && !change; ++k)
+        change = lit[k] != eye.truth[i];
       out.within_texel[i] = change ? 1 : 0;
     }
   }
-  out.refinement_rays = points.size() + origins.size();
+  out.refinement_rays = points.size() + probes.position.size();
 }
 
 }  // namespace

@@ -111,6 +111,27 @@ bool plane_step_for_map_step(const Partition& part, const Vec3& world, const Vec
   return std::isfinite(step.x) && std::isfinite(step.y) && std::isfinite(step.z);
 }
 
+bool plane_point_at_map_position(const Partition& part, const Vec3& world, const Vec3& normal,
+                                 double s, double p, Vec3& point) {
+  // Rows of M_s (glm is column-major: row r is (M[0][r], M[1][r], M[2][r], M[3][r])).
+  const Mat4& m = part.light_matrix;
+  auto row = [&](int r) { return Vec4(m[0][r], m[1][r], m[2][r], m[3][r]); };
+  const Vec4 rs = row(0), rp = row(1), rw = row(3);
+  // X = world + d with (rs - s rw).(X, 1) = 0, (rp - p rw).(X, 1) = 0 and normal.d = 0. Written
+  // relative to `world` the right-hand sides are the map offsets times w there, so a small
+  // step is not lost to cancellation against the rows' constant terms.
+  const Vec4 h(world, 1.0);
+  const Vec4 a = rs - s * rw, b = rp - p * rw;
+  const glm::dmat3 A = glm::transpose(glm::dmat3(Vec3(a), Vec3(b), normal));
+  const double det = glm::determinant(A);
+  const double scale = glm::length(Vec3(a)) * glm::length(Vec3(b)) * glm::length(normal);
+  if (!(std::abs(det) > 1e-12 * scale)) return false;
+  const Vec3 d = glm::inverse(A) * Vec3(-glm::dot(a, h), -glm::dot(b, h), 0.0);
+  point = world + d;
+  return std::isfinite(point.x) && std::isfinite(point.y) && std::isfinite(point.z) &&
+         glm::dot(rw, Vec4(point, 1.0)) > 0;
+}
+
 TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
                            const Vec3& normal, const Vec3& to_light) {
   TexelMetrics out;

@@ -49,6 +49,15 @@ ReceiverPlane receiver_plane(const Partition& part, const Vec3& world, const Vec
 bool plane_step_for_map_step(const Partition& part, const Vec3& world, const Vec3& normal,
                              double delta_s, double delta_t, Vec3& step);
 
+// The point of the plane through `world` with `normal` whose map position is (s, p) (p before
+// the warp along t), exactly: where the light ray through that map position meets the plane,
+// solved from M_s's rows rather than through the Jacobian. A map step of one texel can be far
+// from linear on the plane (a strong perspective warp whose texels span hundreds of pixels), and
+// the linear step of plane_step_for_map_step then lands off the texel. False when the ray is
+// parallel to the plane or the point lies behind the map's centre of projection (w <= 0).
+bool plane_point_at_map_position(const Partition& part, const Vec3& world, const Vec3& normal,
+                                 double s, double p, Vec3& point);
+
 TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
                            const Vec3& normal, const Vec3& to_light);
 

@@ -125,10 +125,7 @@ TEST(Geometry, TriangleCrossingThePointLightPlane) {
   append_quad(s, Vec3(-2, 0, 5), Vec3(-2, 0, -15), Vec3(-2, 8, -15), Vec3(-2, 8, 5));
   // A roof tile above the box, at the light's height, crossing its horizontal plane.
   add_triangle(s, Vec3(-1, 4, -1), Vec3(1, 6, -1), Vec3(0, 5, -6));
-  expect_all_algorithms_good(s, v, lamp(light), "triangles through the light's planes",
-                             TruthCheck::strict, [](const std::string&) -> std::string {
-                               return "F4: triangles through a point light's planes";
-                             });
+  expect_all_algorithms_good(s, v, lamp(light), "triangles through the light's planes");
 }
 
 TEST(Geometry, TriangleCrossingTheDirectionalLightPlane) {

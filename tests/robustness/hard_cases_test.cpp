@@ -86,18 +86,7 @@ ShadowSettings settings() {
   return s;
 }
 
-// Known findings (docs/robustness.md, "Findings"): mismatches beyond one texel of any true
-// shadow edge, reported to the parameterization's owners; see expect_mismatches_near_edges.
-std::string known_finding(const std::string& algo, double gamma, double fn) {
-  const bool face_p = algo == "fp+p" || algo == "fpc+p" || algo == "fpcs+p";
-  if (face_p && gamma < 1e-3 && fn == 1e5) return "F1: fp*+p, gamma ~ 0, f/n = 1e5";
-  if ((algo == "fp+logp" || algo == "bound") && gamma == kTheta - 1e-3 && fn == 1e5)
-    return "F2: fp+logp and bound, gamma = theta - 1e-3, f/n = 1e5";
-  return "";
-}
-
-void expect_good_render(const std::string& algo, const EyeFrame& eye, const std::string& where,
-                        const std::string& known = "") {
+void expect_good_render(const std::string& algo, const EyeFrame& eye, const std::string& where) {
   World& w = world();
   ASSERT_GT(eye.visible_pixels, 0u) << where;
   AlgorithmFrame a;
@@ -107,7 +96,7 @@ void expect_good_render(const std::string& algo, const EyeFrame& eye, const std:
     FAIL() << where << ": " << e.what();
   }
   expect_finite_frame(eye, a, algo, where);
-  robustness::expect_mismatches_near_edges(a, where, known);
+  robustness::expect_mismatches_near_edges(a, where);
 }
 
 class DirectionalHardCase
@@ -121,7 +110,7 @@ TEST_P(DirectionalHardCase, RendersFiniteWithMismatchesAtEdges) {
   const std::string where = algo + " gamma " + std::to_string(gamma) + " f/n " + std::to_string(fn);
   const EyeFrame& eye =
       world().frame("g" + std::to_string(gamma) + "/" + std::to_string(fn), view, light);
-  expect_good_render(algo, eye, where, known_finding(algo, gamma, fn));
+  expect_good_render(algo, eye, where);
 }
 
 std::string directional_name(
