@@ -1,7 +1,10 @@
 #include "hwmodel/binner.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace logpsm::hw {
 namespace {
@@ -81,29 +84,61 @@ void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> trian
   bins.tiles_x = (layout.width + T - 1) / T;
   bins.tiles_y = (layout.height + T - 1) / T;
   const size_t tile_count = size_t(bins.tiles_x) * size_t(bins.tiles_y);
+  // Counting sort in parallel, deterministic for any thread count: the triangles are split into
+  // fixed slices; pass 1 counts each slice's entries per tile, the prefix sum runs over (tile,
+  // slice) in that order, so pass 2 lets every slice write its entries of a tile after those of
+  // the slices before it: each list is in submission order, as a serial sort would leave it.
+  // The slices depend only on the triangle and tile counts, never on the threads; their number
+  // is capped so that the per-slice counts stay within kMaxSliceCounters (large maps).
+  const size_t max_slices = std::max<size_t>(1, kMaxSliceCounters / tile_count);
+  const size_t slice_count =
+      std::clamp<size_t>((triangles.size() + kBinSlice - 1) / kBinSlice, 1, max_slices);
+  const size_t slice_size = (triangles.size() + slice_count - 1) / slice_count;
+  bins.slice_counts.assign(slice_count * tile_count, 0);  // [slice][tile]
+  const auto slice_range = [&](size_t slice) {
+    const size_t begin = std::min(triangles.size(), slice * slice_size);
+    return std::pair{begin, std::min(triangles.size(), begin + slice_size)};
+  };
+  tbb::parallel_for(size_t{0}, slice_count, [&](size_t slice) {
+    uint32_t* count = &bins.slice_counts[slice * tile_count];
+    const auto [begin, end] = slice_range(slice);
+    for (size_t index = begin; index < end; ++index) {
+      const SetupTriangle& tri = triangles[index];
+      const int tx0 = tri.col0 / T, tx1 = tri.col1 / T, ty0 = tri.row0 / T, ty1 = tri.row1 / T;
+      for (int ty = ty0; ty <= ty1; ++ty) {
+        uint32_t* row = count + size_t(ty) * size_t(bins.tiles_x);
+        for (int tx = tx0; tx <= tx1; ++tx) ++row[tx];
+      }
+    }
+  });
+  // Offsets: tile-major, slices in order inside a tile; slice_counts becomes each slice's cursor.
   bins.offsets.assign(tile_count + 1, 0);
-  // Pass 1: count entries per tile (shifted by one for the prefix sum).
-  for (const SetupTriangle& tri : triangles) {
-    const int tx0 = tri.col0 / T, tx1 = tri.col1 / T, ty0 = tri.row0 / T, ty1 = tri.row1 / T;
-    for (int ty = ty0; ty <= ty1; ++ty) {
-      uint32_t* row = &bins.offsets[size_t(ty) * size_t(bins.tiles_x) + 1];
-      for (int tx = tx0; tx <= tx1; ++tx) ++row[tx];
+  uint32_t total = 0;
+  for (size_t t = 0; t < tile_count; ++t) {
+    bins.offsets[t] = total;
+    for (size_t slice = 0; slice < slice_count; ++slice) {
+      uint32_t& c = bins.slice_counts[slice * tile_count + t];
+      const uint32_t n = c;
+      c = total;
+      total += n;
     }
   }
-  for (size_t t = 0; t < tile_count; ++t) bins.offsets[t + 1] += bins.offsets[t];
-  bins.entries.resize(bins.offsets[tile_count]);
-  // Pass 2: fill in submission order (cursor starts at each tile's offset).
-  std::vector<uint32_t> cursor(bins.offsets.begin(), bins.offsets.end() - 1);
-  for (size_t index = 0; index < triangles.size(); ++index) {
-    const SetupTriangle& tri = triangles[index];
-    const int tx0 = tri.col0 / T, tx1 = tri.col1 / T, ty0 = tri.row0 / T, ty1 = tri.row1 / T;
-    for (int ty = ty0; ty <= ty1; ++ty) {
-      uint32_t* row = &cursor[size_t(ty) * size_t(bins.tiles_x)];
-      for (int tx = tx0; tx <= tx1; ++tx) bins.entries[row[tx]++] = uint32_t(index);
+  bins.offsets[tile_count] = total;
+  bins.entries.resize(total);
+  tbb::parallel_for(size_t{0}, slice_count, [&](size_t slice) {
+    uint32_t* cursor = &bins.slice_counts[slice * tile_count];
+    const auto [begin, end] = slice_range(slice);
+    for (size_t index = begin; index < end; ++index) {
+      const SetupTriangle& tri = triangles[index];
+      const int tx0 = tri.col0 / T, tx1 = tri.col1 / T, ty0 = tri.row0 / T, ty1 = tri.row1 / T;
+      for (int ty = ty0; ty <= ty1; ++ty) {
+        uint32_t* row = cursor + size_t(ty) * size_t(bins.tiles_x);
+        for (int tx = tx0; tx <= tx1; ++tx) bins.entries[row[tx]++] = uint32_t(index);
+      }
     }
-  }
+  });
   counts.triangles_binned += triangles.size();
-  counts.tile_entries += bins.offsets[tile_count];
+  counts.tile_entries += total;
 }
 
 }  // namespace logpsm::hw

@@ -3,6 +3,7 @@
 // bins, traversal only reads the bins).
 #include "hwmodel/setup.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -27,9 +28,16 @@ struct TileBins {
   int tiles_y = 0;
   std::vector<uint32_t> offsets;
   std::vector<uint32_t> entries;
+  std::vector<uint32_t> slice_counts;  // scratch of the parallel sort: per slice, per tile
 };
 
-// Counting sort of the triangles' tile rectangles into bins (reuses bins' storage).
+// Triangles per slice of the parallel counting sort (bin_triangles), and the most per-slice tile
+// counters it keeps (16 MB).
+inline constexpr size_t kBinSlice = 8192;
+inline constexpr size_t kMaxSliceCounters = size_t{1} << 22;
+
+// Counting sort of the triangles' tile rectangles into bins (reuses bins' storage), in parallel
+// (TBB, in the caller's arena) with the same result for any thread count.
 void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> triangles,
                    TileBins& bins, BinnerCounts& counts);
 

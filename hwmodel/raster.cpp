@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <chrono>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -53,10 +54,16 @@ struct SetupChunk {
   // local array of 96 would be filled on every triangle.
   std::array<ScreenVertex, kMaxClippedVertices> polygon;
   std::vector<SetupTriangle> triangles;
+  uint64_t tile_entries = 0;  // bin entries the triangles will make
   ClipperCounts clip;
   SetupCounts setup;
   BinnerCounts bin;  // only triangles_without_texels
 };
+
+using Clock = std::chrono::steady_clock;
+double seconds_between(Clock::time_point from, Clock::time_point to) {
+  return std::chrono::duration<double>(to - from).count();
+}
 
 Counter counter(const char* name, const char* unit, const char* description, uint64_t value) {
   return Counter{name, unit, description, value};
@@ -90,6 +97,7 @@ struct ShadowMapRasterizer::Impl {
   BinnerCounts bin_counts;
   TraversalCounts traversal_counts;
   ExpCounts exp_counts;
+  RasterStageSeconds stage_seconds;
 
   std::vector<SetupChunk> chunks;  // scratch, reused between draws
   std::vector<SetupTriangle> pass_triangles;
@@ -129,9 +137,15 @@ struct ShadowMapRasterizer::Impl {
     spacing = row_spacings(rows);
   }
 
+  uint64_t tile_entries(const SetupTriangle& tri) const {
+    const int T = layout.tile_size;
+    return uint64_t(tri.col1 / T - tri.col0 / T + 1) * uint64_t(tri.row1 / T - tri.row0 / T + 1);
+  }
+
   // Clip, fan, snap, set up and box the triangles of one chunk.
   void setup_chunk(std::span<const ClipTriangle> input, SetupChunk& chunk) const {
     chunk.triangles.clear();
+    chunk.tile_entries = 0;
     ScreenVertex* polygon = chunk.polygon.data();
     for (const ClipTriangle& triangle : input) {
       const int count = clip_triangle(triangle, config.clip_w_epsilon, polygon, chunk.clip);
@@ -153,6 +167,7 @@ struct ShadowMapRasterizer::Impl {
           ++chunk.bin.triangles_without_texels;
           continue;
         }
+        chunk.tile_entries += tile_entries(tri);
         chunk.triangles.push_back(tri);
       }
     }
@@ -160,7 +175,10 @@ struct ShadowMapRasterizer::Impl {
 
   void bin_and_traverse(std::span<const SetupTriangle> triangles) {
     if (triangles.empty()) return;
+    const auto bin_start = Clock::now();
     bin_triangles(layout, triangles, bins, bin_counts);
+    const auto traverse_start = Clock::now();
+    stage_seconds.binning += seconds_between(bin_start, traverse_start);
     TraversalTarget traversal_target;
     traversal_target.depth = depth.texels.data();
     traversal_target.coverage = count_coverage ? coverage.data() : nullptr;
@@ -215,6 +233,7 @@ struct ShadowMapRasterizer::Impl {
           per_thread.local().add(local);
         });
     per_thread.combine_each([&](const TraversalCounts& c) { traversal_counts.add(c); });
+    stage_seconds.traversal += seconds_between(traverse_start, Clock::now());
     if (trace) {  // bins in row-major order, this pass after the previous ones
       for (const auto& list : bin_accesses) {
         trace->tile_accesses.insert(trace->tile_accesses.end(), list.begin(), list.end());
@@ -227,6 +246,7 @@ struct ShadowMapRasterizer::Impl {
     const size_t chunk_count = (input.size() + kSetupChunk - 1) / kSetupChunk;
     if (chunks.size() < chunk_count) chunks.resize(chunk_count);
     run([&] {
+      const auto setup_start = Clock::now();
       tbb::parallel_for(size_t{0}, chunk_count, [&](size_t c) {
         SetupChunk& chunk = chunks[c];
         chunk.clip = {};
@@ -235,18 +255,36 @@ struct ShadowMapRasterizer::Impl {
         const size_t begin = c * kSetupChunk, end = std::min(input.size(), begin + kSetupChunk);
         setup_chunk(input.subspan(begin, end - begin), chunk);
       });
-      // Merge in chunk order and flush whenever the pass's tile entries would exceed the cap.
-      const int T = layout.tile_size;
-      pass_triangles.clear();
-      uint64_t pass_entries = 0;
+      uint64_t total_entries = 0;
       for (size_t c = 0; c < chunk_count; ++c) {
-        SetupChunk& chunk = chunks[c];
+        const SetupChunk& chunk = chunks[c];
         clip_counts.add(chunk.clip);
         setup_counts.add(chunk.setup);
         bin_counts.triangles_without_texels += chunk.bin.triangles_without_texels;
-        for (const SetupTriangle& tri : chunk.triangles) {
-          const uint64_t entries =
-              uint64_t(tri.col1 / T - tri.col0 / T + 1) * uint64_t(tri.row1 / T - tri.row0 / T + 1);
+        total_entries += chunk.tile_entries;
+      }
+      if (total_entries <= kMaxTileEntriesPerPass) {
+        // One pass (the usual case): the chunks are concatenated in parallel.
+        std::vector<size_t> offset(chunk_count + 1, 0);
+        for (size_t c = 0; c < chunk_count; ++c) {
+          offset[c + 1] = offset[c] + chunks[c].triangles.size();
+        }
+        pass_triangles.resize(offset[chunk_count]);
+        tbb::parallel_for(size_t{0}, chunk_count, [&](size_t c) {
+          std::copy(chunks[c].triangles.begin(), chunks[c].triangles.end(),
+                    pass_triangles.begin() + std::ptrdiff_t(offset[c]));
+        });
+        stage_seconds.setup += seconds_between(setup_start, Clock::now());
+        bin_and_traverse(pass_triangles);
+        return;
+      }
+      stage_seconds.setup += seconds_between(setup_start, Clock::now());
+      // Merge in chunk order and flush whenever the pass's tile entries would exceed the cap.
+      pass_triangles.clear();
+      uint64_t pass_entries = 0;
+      for (size_t c = 0; c < chunk_count; ++c) {
+        for (const SetupTriangle& tri : chunks[c].triangles) {
+          const uint64_t entries = tile_entries(tri);
           if (pass_entries + entries > kMaxTileEntriesPerPass && !pass_triangles.empty()) {
             bin_and_traverse(pass_triangles);
             pass_triangles.clear();
@@ -398,6 +436,7 @@ void ShadowMapRasterizer::clear() {
   impl.bin_counts = {};
   impl.traversal_counts = {};
   impl.exp_counts = {};
+  impl.stage_seconds = {};
   impl.build_rows();
 }
 
@@ -420,6 +459,9 @@ bool ShadowMapRasterizer::rasterizes_logarithmically() const {
 }
 CounterGroup ShadowMapRasterizer::counters() const {
   return impl_->counters();
+}
+RasterStageSeconds ShadowMapRasterizer::stage_seconds() const {
+  return impl_->stage_seconds;
 }
 double ShadowMapRasterizer::s_scale() const {
   return impl_->layout.s_scale;

@@ -92,6 +92,15 @@ struct DepthMap {
   uint32_t quantize(double z) const;
 };
 
+// Wall-clock seconds per stage since the last clear(), summed over draw() calls: setup (clip,
+// fan, snap, edge and depth set-up, texel boxes), binning (the tile lists) and traversal (the
+// bins' texels and the depth unit). Measurements, not part of the model: unlike the counters they
+// vary from run to run, so they never go into a counter or a map.
+struct RasterStageSeconds {
+  double setup = 0, binning = 0, traversal = 0;
+  double total() const { return setup + binning + traversal; }
+};
+
 struct RasterTrace;  // hwmodel/trace.h
 
 // Configure once, draw any number of triangle batches, read the map and the counters.
@@ -114,6 +123,7 @@ class ShadowMapRasterizer {
   std::vector<double> row_p() const;
   bool rasterizes_logarithmically() const;  // false for linear maps and the c1 fallback
   CounterGroup counters() const;
+  RasterStageSeconds stage_seconds() const;
 
   // Added: the fixed-point grid, for tests and tools that build exactly representable geometry.
   // S = round(s * s_scale()), P = round(p * p_scale()); row_positions()[j] = P_j.

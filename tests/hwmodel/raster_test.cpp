@@ -1,7 +1,9 @@
 // ShadowMapRasterizer against the brute-force reference (the paper's Fig. 8), the top-left rule,
 // order invariance, clipping, thread-count independence and the linear fallback of the warp.
 #include "hwmodel/raster.h"
+#include "hwmodel/binner.h"
 #include "hwmodel/exp_unit.h"
+#include "hwmodel/trace.h"
 
 #include <gtest/gtest.h>
 
@@ -10,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -463,6 +466,37 @@ TEST(RasterThreads, OneAndTwoThreadsAreBitIdentical) {
   }
   EXPECT_GT(counters1.find("traversal.sub_blocks_full")->value, 0u);
   EXPECT_GT(counters1.find("traversal.sub_blocks_empty")->value, 0u);
+}
+
+// The binner sorts slices of kBinSlice triangles in parallel; every tile list must still be in
+// submission order. With all depths equal, LESS keeps the first triangle in submission order at
+// every texel, so the writer trace shows any reordering. Reference: the same triangles drawn in
+// batches smaller than one slice (each batch is binned as a single slice), one thread.
+TEST(RasterThreads, ParallelBinningKeepsSubmissionOrder) {
+  const MapTarget target{256, 256, Warp{}};
+  std::vector<ClipTriangle> soup = random_soup(target.warp, 20000, 0.05, 5u);
+  ASSERT_GT(soup.size(), 2 * kBinSlice);
+  for (ClipTriangle& tri : soup) {
+    for (ClipVertex& v : tri.v) v.zh = 0.5 * v.w;  // z = 0.5 everywhere: ties at every texel
+  }
+  auto writers = [&](int threads, size_t batch) {
+    RasterConfig config;
+    config.threads = threads;
+    ShadowMapRasterizer raster(config, target);
+    raster.set_tracing(true, 8);
+    raster.clear();
+    for (size_t begin = 0; begin < soup.size(); begin += batch) {
+      raster.draw(std::span(soup).subspan(begin, std::min(batch, soup.size() - begin)));
+    }
+    return raster.trace()->writer;
+  };
+  const std::vector<uint32_t> serial = writers(1, kBinSlice / 4);
+  EXPECT_EQ(writers(1, soup.size()), serial);
+  EXPECT_EQ(writers(2, soup.size()), serial);
+  // The check has teeth: many texels are covered by more than one triangle and not written by
+  // the last one.
+  std::set<uint32_t> distinct(serial.begin(), serial.end());
+  EXPECT_GT(distinct.size(), 1000u);
 }
 
 // Counters agree with each other: covered texels = depth tests; every bin entry is classified
