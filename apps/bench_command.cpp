@@ -65,6 +65,13 @@ Timing time_loop(const Loop& loop, Prepare&& prepare, Work&& work) {
           int(n)};
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 uint64_t counter(const hw::CounterGroup& g, const char* path) {
   const hw::Counter* c = g.find(path);
   return c ? c->value : 0;
@@ -121,10 +128,22 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
       for (const int th : threads) {
         hw::RasterConfig config;
         config.threads = th;
+        config.depth_bits = 32;  // the workload: exact per-texel 32-bit depth
         hw::ShadowMapRasterizer raster(config, target);
+        std::vector<hw::RasterStageSeconds> stages;
         const Timing t = time_loop(
-            loop, [&] { raster.clear(); }, [&] { raster.draw(tris); });
+            loop, [&] { raster.clear(); },
+            [&] {
+              raster.draw(tris);
+              stages.push_back(raster.stage_seconds());
+            });
         const double covered = double(counter(raster.counters(), "traversal.texels_covered"));
+        const auto share = [&](double hw::RasterStageSeconds::*stage) {
+          std::vector<double> f;
+          for (const hw::RasterStageSeconds& st : stages)
+            f.push_back(st.total() > 0 ? st.*stage / st.total() : 0.0);
+          return median(f);
+        };
         rows.push_back({{"leg", leg},
                         {"mode", log ? "log" : "linear"},
                         {"threads", th},
@@ -133,7 +152,11 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
                         {"reps", t.reps},
                         {"mtris_per_s", count / t.median / 1e6},
                         {"gtexels_per_s", count * per_tri / t.median / 1e9},
-                        {"covered_texels_per_triangle", covered / count}});
+                        {"covered_texels_per_triangle", covered / count},
+                        {"stage_share",
+                         {{"setup", share(&hw::RasterStageSeconds::setup)},
+                          {"binning", share(&hw::RasterStageSeconds::binning)},
+                          {"traversal", share(&hw::RasterStageSeconds::traversal)}}}});
       }
     }
   }
@@ -436,8 +459,11 @@ std::vector<Target> targets(const Json& w) {
     t.push_back({"llvmpipe: ~1.3 MTris/s at 10-texel legs (beat it at every leg)", "> 1.3 MTris/s",
                  fmt("%.2f MTris/s", (*r)["mtris_per_s"].get<double>()),
                  verdict((*r)["mtris_per_s"].get<double>() > 1.3)});
-  t.push_back({"binning <= 25% of raster time, 10-texel legs", "<= 25%",
-               "not measurable: the public rasterizer API has no per-stage timer", "n/a"});
+  if (const Json* r = fr(10, 1, "linear")) {
+    const double v = (*r)["stage_share"]["binning"];
+    t.push_back({"binning share of raster time, 10-texel legs, 1 thread, linear", "<= 25%",
+                 fmt("%.1f%%", 100 * v), verdict(v <= 0.25)});
+  }
   if (const Json* r = find_row(rows_of("scene_map"), [](const Json& x) {
         return x["res"] == 2048 && x["threads"] == 1 &&
                x["scene"].get<std::string>().find("2CylinderEngine") != std::string::npos;
@@ -466,14 +492,17 @@ void print_tables(const Json& doc) {
   if (w.contains("fill_rate")) {
     std::printf(
         "\nfill rate: right-isosceles triangles, random rotation, back to front, 2048^2 map\n");
-    std::printf("%5s %-7s %7s %9s %10s %9s %10s %12s\n", "leg", "mode", "threads", "tris",
-                "median ms", "MTris/s", "Gtexels/s", "covered/tri");
+    std::printf("%5s %-7s %7s %9s %10s %9s %10s %12s %17s\n", "leg", "mode", "threads", "tris",
+                "median ms", "MTris/s", "Gtexels/s", "covered/tri", "setup/bin/trav %");
     for (const Json& r : w["fill_rate"])
-      std::printf("%5d %-7s %7d %9d %10.3f %9.3f %10.3f %12.1f\n", r["leg"].get<int>(),
-                  r["mode"].get<std::string>().c_str(), r["threads"].get<int>(),
-                  r["triangles"].get<int>(), r["median_s"].get<double>() * 1e3,
-                  r["mtris_per_s"].get<double>(), r["gtexels_per_s"].get<double>(),
-                  r["covered_texels_per_triangle"].get<double>());
+      std::printf("%5d %-7s %7d %9d %10.3f %9.3f %10.3f %12.1f %7.0f/%3.0f/%3.0f\n",
+                  r["leg"].get<int>(), r["mode"].get<std::string>().c_str(),
+                  r["threads"].get<int>(), r["triangles"].get<int>(),
+                  r["median_s"].get<double>() * 1e3, r["mtris_per_s"].get<double>(),
+                  r["gtexels_per_s"].get<double>(), r["covered_texels_per_triangle"].get<double>(),
+                  100 * r["stage_share"]["setup"].get<double>(),
+                  100 * r["stage_share"]["binning"].get<double>(),
+                  100 * r["stage_share"]["traversal"].get<double>());
   }
   if (w.contains("scene_map")) {
     std::printf("\nscene maps: uniform orthographic depth map of the bounding box\n");
