@@ -340,8 +340,15 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
       const ReceiverPlane rp = receiver_plane(part, x, nrm);
       const double s_c = (double(ti) + 0.5) / map.width;
       const double p_c = out.row_p[size_t(pi)][size_t(tj)];
-      // Edge-on receivers have no usable plane: compare the point's own depth instead.
-      const double z_receiver = rp.valid ? rp.at(s_c, p_c) : mp.z;
+      // Edge-on receivers have no usable plane: compare the point's own depth instead. So do
+      // receivers whose plane the texel centre's light ray never meets in front of the light
+      // (parallel to it, or only behind the centre of projection): the plane's depth there is
+      // not a depth of any receiver point, and extrapolating it (past 1, say) would compare
+      // an unrelated occluder with nothing. That happens only in texels far larger than the
+      // surface's extent towards the light, e.g. a 1 x 1 far-face map of a point light.
+      Vec3 on_plane;
+      const bool reaches = plane_point_at_map_position(part, x, nrm, s_c, p_c, on_plane);
+      const double z_receiver = rp.valid && reaches ? rp.at(s_c, p_c) : mp.z;
       out.lit[i] = (std::clamp(z_receiver, 0.0, 1.0) - bias <= stored) ? kLit : kShadowed;
     }
   });

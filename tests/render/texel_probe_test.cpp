@@ -169,5 +169,31 @@ TEST(TexelProbe, PointLightOnASurface) {
   }
 }
 
+// The lookup's receiver plane (frame.cpp) when the texel centre's light ray never meets it in
+// front of the light. At 32 x 32 texels fp+p gives the far face a 1 x 1 map; the ray through
+// its centre runs parallel to the wall (x = 0 while the wall is at x = -2), so the wall's plane
+// "at the texel centre" is at infinity, and its linear depth extrapolated to 1.03, past the
+// ground's 0.996 stored there: 41 wall pixels, lit in truth with nothing between them and the
+// light, came out shadowed, 8 of them beyond one texel. They now compare their own depth.
+TEST(TexelProbe, ReceiverPlaneMissingTheTexelCentreRay) {
+  const LampScene lamp;
+  const RayCaster caster(lamp.scene);
+  const EyeFrame eye = trace_eye_frame(caster, lamp.view, lamp.light);
+  ShadowSettings settings;
+  settings.texels = 32 * 32;
+  const AlgorithmFrame a = render_algorithm("fp+p", lamp.scene, eye, settings);
+  bool one_texel_far_map = false;
+  for (const Partition& p : a.plan.partitions)
+    one_texel_far_map = one_texel_far_map || (p.label == "far" && p.res_s * p.res_t == 1);
+  EXPECT_TRUE(one_texel_far_map) << "the case this test is about is gone";
+  uint64_t wall_false_shadows = 0;
+  for (size_t i = 0; i < eye.hits.pixel_count(); ++i)
+    if (eye.hits.hit[i] && eye.hits.normal[i].x > 0.5 && eye.truth[i] == kLit &&
+        a.lit[i] == kShadowed)
+      ++wall_false_shadows;
+  EXPECT_EQ(wall_false_shadows, 0u);
+  EXPECT_EQ(a.mismatch.beyond_one_texel, 0u);
+}
+
 }  // namespace
 }  // namespace logpsm
