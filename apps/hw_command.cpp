@@ -4,6 +4,7 @@
 // warp disabled: for a LogP plan that is exactly the P plan's map, so the two columns differ
 // only in how rows are placed, which is what the hardware is asked to absorb.
 #include "hw_command.h"
+#include "memory_limit.h"
 
 #include "core/error.h"
 #include "hwmodel/depth_compression.h"
@@ -244,6 +245,12 @@ PlanRun prepare(const HwOptions& o) {
   hw::validate(o.config);
   PlanRun r;
   r.rs = resolve_scene(o.scene);
+  // Before the light-space triangles, the maps and (for the lookup) the BVH.
+  const double pixels = o.lookup ? double(r.rs.view.width) * double(r.rs.view.height) : 0.0;
+  require_memory(
+      scene_bytes(double(r.rs.scene.triangle_count()), double(r.rs.scene.positions.size())) +
+          frame_bytes(pixels, 0, 0) + hw_map_bytes(double(o.texels)),
+      "this run", "lower --texels or --image, or raise the limit");
   PlanInputs in;
   in.view = r.rs.view;
   in.light = r.rs.light;

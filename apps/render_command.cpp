@@ -1,4 +1,5 @@
 #include "commands.h"
+#include "memory_limit.h"
 
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -13,9 +14,6 @@
 #include <cstdio>
 #include <numbers>
 
-#include <unistd.h>
-#include <cstdlib>
-
 namespace logpsm::app {
 
 namespace fs = std::filesystem;
@@ -23,15 +21,34 @@ namespace fs = std::filesystem;
 ResolvedScene resolve_scene(const SceneOptions& o) {
   ResolvedScene r;
   View fallback_view;
+  const std::string advice = "use a smaller scene, or raise the limit";
   if (is_procedural_name(o.scene)) {
     r.scene = make_procedural(o.scene, o.seed);
     r.label = o.scene;
     fallback_view = default_view(o.scene);
+    // Generating is cheap next to what the scene costs later (the BVH, the maps' triangles).
+    require_memory(
+        scene_bytes(double(r.scene.triangle_count()), double(r.scene.positions.size())),
+        "scene " + o.scene + " (" + std::to_string(r.scene.triangle_count()) + " triangles)",
+        advice);
   } else {
     const fs::path file(o.scene);
     if (!fs::exists(file))
       throw InputError(o.scene + ": no such scene file (procedural scenes: town, plane-poles)");
-    r.scene = load_gltf(file);
+    // Refused from the file's size before it is read, and from its accessor counts before any
+    // triangle is decoded.
+    const std::string name = file.filename().string();
+    r.scene = load_gltf(file, [&](const GltfSceneSize& size) {
+      char what[160];
+      if (size.counted)
+        std::snprintf(what, sizeof what, "scene %s (up to %.0f triangles)", name.c_str(),
+                      size.triangles);
+      else
+        std::snprintf(what, sizeof what, "scene file %s (%.0f MB)", name.c_str(),
+                      double(size.file_bytes) / 1e6);
+      require_memory(scene_bytes(size.triangles, size.vertices, double(size.file_bytes)), what,
+                     advice);
+    });
     r.label = file.filename().string();
     fallback_view = r.scene.camera ? *r.scene.camera : fit_view_to_bounds(r.scene.bounds);
   }
@@ -57,51 +74,14 @@ ResolvedScene resolve_scene(const SceneOptions& o) {
 
 namespace {
 
-// Refuses up front a run that would need more memory than the limit (an out-of-memory kill
-// would lose everything): per image pixel about 120 bytes for the eye hits and truth plus 80 per
-// algorithm (channels, EXR buffers), per texel 8 bytes (depth and bookkeeping) for every
-// algorithm (all frames are kept until the outputs are written), and the scene with its BVH at
-// about 200 bytes per triangle. The limit is LOGPSM_MEMORY_LIMIT_GB if set, else half of the
-// smaller of physical memory and the cgroup's memory limit.
-double memory_limit_bytes() {
-  if (const char* env = std::getenv("LOGPSM_MEMORY_LIMIT_GB")) {
-    char* end = nullptr;
-    const double gb = std::strtod(env, &end);
-    if (end == env || *end != 0 || !(gb > 0) || !std::isfinite(gb))
-      throw InputError(std::string("LOGPSM_MEMORY_LIMIT_GB: '") + env +
-                       "' is not a positive number of gigabytes");
-    return gb * 1e9;
-  }
-  double physical = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
-  for (const char* path :
-       {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
-    if (FILE* f = std::fopen(path, "r")) {
-      char buf[64] = {0};
-      if (std::fgets(buf, sizeof buf, f)) {
-        const double v = std::strtod(buf, nullptr);
-        if (v > 0 && v < physical) physical = v;  // "max" parses as 0: no limit
-      }
-      std::fclose(f);
-    }
-  }
-  return 0.5 * physical;
-}
-
+// Before the BVH is built: the scene alone passed resolve_scene's check, the frames are added
+// here (every algorithm's frame is kept until the outputs are written, its maps are not).
 void check_memory(const ResolvedScene& rs, const RenderOptions& o) {
   const double pixels = double(rs.view.width) * double(rs.view.height);
-  const double algos = double(o.algorithms.size());
-  const double bytes = pixels * (120.0 + 80.0 * algos) + double(o.settings.texels) * 8.0 * algos +
-                       double(rs.scene.triangle_count()) * 200.0;
-  const double limit = memory_limit_bytes();
-  if (bytes > limit) {
-    char msg[320];
-    std::snprintf(msg, sizeof msg,
-                  "this run needs about %.1f GB of memory, more than the limit of %.1f GB (half "
-                  "of this machine's memory, or LOGPSM_MEMORY_LIMIT_GB): lower --image, --texels "
-                  "or the number of algorithms",
-                  bytes / 1e9, limit / 1e9);
-    throw InputError(msg);
-  }
+  require_memory(scene_bytes(double(rs.scene.triangle_count()), double(rs.scene.positions.size())) +
+                     frame_bytes(pixels, o.algorithms.size(), double(o.settings.texels)),
+                 "this run",
+                 "lower --image, --texels or the number of algorithms, or raise the limit");
 }
 
 void print_summary(const std::vector<std::string>& algorithms,
@@ -145,8 +125,12 @@ int run_render(const RenderOptions& o) {
   // Every algorithm is rendered before anything is written, so a bad input found late (a view
   // that contains none of the scene, say) leaves no partial output behind.
   std::vector<AlgorithmFrame> frames;
-  for (const std::string& algo : o.algorithms)
+  for (const std::string& algo : o.algorithms) {
     frames.push_back(render_algorithm(algo, rs.scene, eye, o.settings));
+    // The depth maps served the lookup inside render_algorithm and nothing after it reads them:
+    // kept until every algorithm is written they would cost 4 bytes per texel per algorithm.
+    frames.back().maps = {};
+  }
   fs::create_directories(o.out);
   for (size_t i = 0; i < frames.size(); ++i)
     write_algorithm_images(o.out / o.algorithms[i], eye, frames[i], o.settings.edge_radius);

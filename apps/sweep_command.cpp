@@ -2,10 +2,12 @@
 
 #include "cli_common.h"
 #include "core/error.h"
+#include "memory_limit.h"
 #include "sweep/csv.h"
 #include "sweep/html_report.h"
 #include "sweep/plots.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -84,6 +86,22 @@ int run_sweep_command(const SweepOptions& o) {
       config.cases.push_back(c);
     }
     scenes.push_back(std::move(shared));
+  }
+  // Each scene passed resolve_scene's check alone; together they stay in memory with their
+  // BVHs, and --jobs lights are rendered at once, each keeping the frames of light 0's images.
+  {
+    double bytes = 0, pixels = 0;
+    for (const auto& s : scenes)
+      bytes += scene_bytes(double(s->triangle_count()), double(s->positions.size()));
+    for (const sweep::SweepCase& c : config.cases)
+      pixels = std::max(pixels, double(c.view.width) * double(c.view.height));
+    double texels = 0;
+    for (uint64_t t : config.texels) texels = std::max(texels, double(t));
+    bytes +=
+        double(std::max(config.jobs, 1)) * frame_bytes(pixels, config.algorithms.size(), texels);
+    require_memory(bytes, "this sweep",
+                   "lower --image, --texels, --jobs or the number of algorithms or scenes, or "
+                   "raise the limit");
   }
   const bool tty = !o.quiet && isatty(STDOUT_FILENO);
   const sweep::SweepSummary s =

@@ -49,9 +49,16 @@ void write_file(const fs::path& path, const uint8_t* data, size_t size) {
 
 void load(const fs::path& path) {
   try {
-    const logpsm::Scene scene = logpsm::load_gltf(path);
+    logpsm::GltfSceneSize counted;
+    const logpsm::Scene scene = logpsm::load_gltf(path, [&](const logpsm::GltfSceneSize& s) {
+      if (s.counted) counted = s;
+    });
     // What later stages rely on (gltf_loader.h): indices in range, a non-empty result.
     if (scene.triangles.empty()) std::abort();
+    // The memory check's counts bound what was loaded (apps/memory_limit.h relies on it).
+    if (!counted.counted || double(scene.triangles.size()) > counted.triangles ||
+        double(scene.positions.size()) > counted.vertices)
+      std::abort();
     for (const auto& t : scene.triangles)
       if (t.x >= scene.positions.size() || t.y >= scene.positions.size() ||
           t.z >= scene.positions.size())

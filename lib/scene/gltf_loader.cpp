@@ -22,6 +22,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <set>
 #include <span>
 #include <sstream>
 #include <string_view>
@@ -1107,10 +1108,101 @@ class SceneBuilder {
   }
 };
 
+// Triangles and vertices the default scene will give, from the validated JSON alone (the same
+// root selection and primitive modes as SceneBuilder). Anything SceneBuilder would refuse (an
+// index out of range, a cycle) is skipped here: the load reports it. Doubles, so that a file
+// claiming 2^40 instances of a 2^32-index mesh cannot overflow the bound.
+GltfSceneSize count_scene(const json& doc) {
+  GltfSceneSize size;
+  size.counted = true;
+  const auto array = [&](const char* name) -> const json& {
+    static const json empty = json::array();
+    const auto it = doc.find(name);
+    return it != doc.end() && it->is_array() ? *it : empty;
+  };
+  const json& accessors = array("accessors");
+  const json& meshes = array("meshes");
+  const json& nodes = array("nodes");
+  const json& scenes = array("scenes");
+  const auto count_of = [&](const json& index) -> double {
+    if (!index.is_number_unsigned() || index.get<uint64_t>() >= accessors.size()) return 0;
+    const json& a = accessors[index.get<size_t>()];
+    const auto c = a.find("count");
+    return c != a.end() && c->is_number() ? c->get<double>() : 0;
+  };
+  // Per mesh: (triangles, vertices) of one instance.
+  std::vector<std::pair<double, double>> per_mesh(meshes.size(), {0, 0});
+  for (size_t m = 0; m < meshes.size(); ++m) {
+    const auto prims = meshes[m].find("primitives");
+    if (prims == meshes[m].end() || !prims->is_array()) continue;
+    std::set<uint64_t> positions_seen;  // primitives sharing a POSITION accessor share vertices
+    for (const json& prim : *prims) {
+      const auto attrs = prim.find("attributes");
+      if (attrs == prim.end() || !attrs->is_object() || !attrs->contains("POSITION")) continue;
+      const json& position = (*attrs)["POSITION"];
+      const int mode = prim.contains("mode") && prim["mode"].is_number_integer()
+                           ? prim["mode"].get<int>()
+                           : TINYGLTF_MODE_TRIANGLES;
+      if (mode < TINYGLTF_MODE_TRIANGLES || mode > TINYGLTF_MODE_TRIANGLE_FAN) continue;
+      const double vertices = count_of(position);
+      if (position.is_number_unsigned() && positions_seen.insert(position.get<uint64_t>()).second)
+        per_mesh[m].second += vertices;
+      const double n = prim.contains("indices") ? count_of(prim["indices"]) : vertices;
+      per_mesh[m].first +=
+          mode == TINYGLTF_MODE_TRIANGLES ? std::floor(n / 3) : std::max(0.0, n - 2);
+    }
+  }
+  std::vector<uint64_t> stack;
+  const auto push_all = [&](const json& list) {
+    if (!list.is_array()) return;
+    for (auto it = list.rbegin(); it != list.rend(); ++it)
+      if (it->is_number_unsigned() && it->get<uint64_t>() < nodes.size())
+        stack.push_back(it->get<uint64_t>());
+  };
+  const auto scene = doc.find("scene");
+  const size_t chosen =
+      scene != doc.end() && scene->is_number_unsigned() ? scene->get<size_t>() : 0;
+  if (!scenes.empty()) {
+    if (chosen < scenes.size() && scenes[chosen].contains("nodes"))
+      push_all(scenes[chosen]["nodes"]);
+  } else {
+    std::vector<char> is_child(nodes.size(), 0);
+    for (const json& node : nodes)
+      if (node.contains("children") && node["children"].is_array())
+        for (const json& c : node["children"])
+          if (c.is_number_unsigned() && c.get<uint64_t>() < nodes.size())
+            is_child[c.get<size_t>()] = 1;
+    for (size_t i = nodes.size(); i-- > 0;)
+      if (!is_child[i]) stack.push_back(i);
+  }
+  std::vector<char> reached(nodes.size(), 0);
+  while (!stack.empty()) {
+    const size_t n = stack.back();
+    stack.pop_back();
+    if (reached[n]) continue;
+    reached[n] = 1;
+    const json& node = nodes[n];
+    const auto mesh = node.find("mesh");
+    if (mesh != node.end() && mesh->is_number_unsigned() && mesh->get<uint64_t>() < meshes.size()) {
+      size.triangles += per_mesh[mesh->get<size_t>()].first;
+      size.vertices += per_mesh[mesh->get<size_t>()].second;
+    }
+    if (node.contains("children")) push_all(node["children"]);
+  }
+  return size;
+}
+
 }  // namespace
 
-Scene load_gltf(const std::filesystem::path& file) {
+Scene load_gltf(const std::filesystem::path& file, const GltfSizeCheck& check_size) {
   const std::string label = file.string();
+  std::error_code size_error;
+  const uintmax_t file_bytes = fs::file_size(file, size_error);
+  if (check_size && !size_error) {
+    GltfSceneSize size;
+    size.file_bytes = file_bytes;
+    check_size(size);
+  }
   const std::vector<unsigned char> bytes = read_whole_file(file, label);
   std::string extension = file.extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),
@@ -1136,6 +1228,13 @@ Scene load_gltf(const std::filesystem::path& file) {
   FolderJail jail{fs::absolute(file).lexically_normal().parent_path()};
   check_uris(doc, "buffers", "buffer", true, jail.folder, label);
   check_uris(doc, "images", "image", false, jail.folder, label);
+  if (check_size) {
+    // Before tinygltf copies the buffers and the triangles are decoded and instanced: a small
+    // file can instance one mesh a million times.
+    GltfSceneSize size = count_scene(doc);
+    size.file_bytes = bytes.size();
+    check_size(size);
+  }
 
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&skip_image, nullptr);

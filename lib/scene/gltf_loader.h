@@ -57,12 +57,27 @@
 // - a result without triangles ("no triangles in the default scene").
 #include "scene/scene.h"
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 
 namespace logpsm {
 
+// The size of what a glTF file will load, for refusing a scene too large for the memory at hand
+// before it is loaded. triangles is an upper bound (zero-area triangles are dropped later).
+struct GltfSceneSize {
+  uint64_t file_bytes = 0;
+  bool counted = false;  // false: only the file's size is known yet
+  double triangles = 0;  // every mesh instance reached from the scene's roots
+  double vertices = 0;   // world-space vertices: POSITION counts, once per mesh instance
+};
+// Called twice: with the file's size before it is read, then, once its JSON is parsed and
+// validated, with the counts from the accessors, before any buffer is read or triangle decoded.
+// It may throw (an InputError) to refuse the scene.
+using GltfSizeCheck = std::function<void(const GltfSceneSize&)>;
+
 // Loads the glTF 2.0 file (.gltf with external or data: buffers, or .glb) into a world-space
 // triangle soup with bounds, camera and light. Throws InputError as described above.
-Scene load_gltf(const std::filesystem::path& file);
+Scene load_gltf(const std::filesystem::path& file, const GltfSizeCheck& check_size = {});
 
 }  // namespace logpsm

@@ -357,7 +357,7 @@ SweepSummary run_sweep(const SweepConfig& c,
   validate_config(c);
   const auto start = std::chrono::steady_clock::now();
   fs::create_directories(c.out);
-  const FolderLock lock(c.out);
+  const FolderLock folder_lock(c.out);
   check_manifest(c);
 
   CsvAppender runs, hists;
@@ -475,6 +475,9 @@ SweepSummary run_sweep(const SweepConfig& c,
       } else {
         try {
           frame = render_algorithm(algo, *sc.scene, eye, settings);
+          // Only the lookup inside render_algorithm reads the depth maps (dram_bytes draws its
+          // own): the images frames would otherwise keep 4 bytes per texel per algorithm.
+          frame->maps = {};
         } catch (const InputError& e) {
           message = e.what();
         }

@@ -41,7 +41,7 @@ check bad_texels 2 no -- "$bin" render --scene plane-poles --texels 0
 check bad_image 2 no -- "$bin" render --scene plane-poles --image 100000x10
 check bad_fn 2 no -- "$bin" render --scene plane-poles "${small[@]}" --fn -3
 check bad_view_file 2 no -- "$bin" render --scene plane-poles "${small[@]}" --view "$work/none.json"
-check bad_memory 2 no -- "$bin" render --scene plane-poles --image 16384x16384
+check bad_memory 2 no -- env LOGPSM_MEMORY_LIMIT_GB=8 "$bin" render --scene plane-poles --image 16384x16384
 check bad_camera_away 2 no -- "$bin" render --scene plane-poles "${small[@]}" --camera-pos 0,1000,0 --camera-dir 0,1,0
 # The glTF camera is used when no view is given.
 if grep -q '"near"' "$work/good_gltf_camera/report.json"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAILED: camera report"; fi
@@ -69,13 +69,61 @@ mkdir -p "$work/scenes"
 echo '{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": []}]}' >"$work/scenes/empty.gltf"
 check bad_empty_scene 2 no -- "$bin" render --scene "$work/scenes/empty.gltf" "${small[@]}"
 if grep -q "no triangles" "$work/bad_empty_scene.stderr"; then pass; else fail "empty scene message"; fi
-# Runs beyond the memory limit are refused up front, saying how much they need.
-check bad_memory_image 2 no -- "$bin" render --scene plane-poles --image 16384x16384 --algo standard
-check bad_memory_texels 2 no -- "$bin" render --scene plane-poles --image 8192x8192 --texels 16384x16384 --algo standard,p,logp
+# Runs beyond the memory limit are refused up front, saying how much they need (a set limit, so
+# that the result does not depend on this machine's memory): 2.7e8 pixels at 192 bytes, 2.7e8
+# texels at 9 bytes.
+check bad_memory_image 2 no -- env LOGPSM_MEMORY_LIMIT_GB=8 "$bin" render --scene plane-poles --image 16384x16384 --algo standard
+check bad_memory_texels 2 no -- env LOGPSM_MEMORY_LIMIT_GB=2 "$bin" render --scene plane-poles --image 96x64 --texels 16384x16384 --algo standard,p,logp
 check bad_texels_cap 2 no -- "$bin" render --scene plane-poles --image 96x64 --texels 65536x65536
 for name in bad_memory_image bad_memory_texels; do
   if grep -qE "needs about [0-9.]+ GB" "$work/$name.stderr"; then pass; else fail "$name: no size in message"; fi
 done
+# A scene too large for the memory limit is refused before it is triangulated (glTF: from the
+# accessor counts) or, procedural, before its BVH is built, by every subcommand that loads one;
+# one message with the size and the limit's source, no output.
+engine="$models/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"
+tiny=(env LOGPSM_MEMORY_LIMIT_GB=0.02)
+check bad_memory_scene_gltf 2 no -- "${tiny[@]}" "$bin" render --scene "$engine" "${small[@]}" --algo logp
+check bad_memory_scene_town 2 no -- "${tiny[@]}" "$bin" render --scene town "${small[@]}" --algo logp
+check bad_memory_scene_sweep 2 no -- "${tiny[@]}" "$bin" sweep --scene "$engine" --image 96x64 --texels 256x256 --algo logp --lights 1
+check bad_memory_scene_hw 2 no -- "${tiny[@]}" "$bin" hw --scene town "${small[@]}" --algo logp
+for name in bad_memory_scene_gltf bad_memory_scene_town bad_memory_scene_sweep bad_memory_scene_hw; do
+  if grep -qE "scene .* needs about [0-9.]+ GB of memory, more than the limit of 0.02 GB \(set by LOGPSM_MEMORY_LIMIT_GB=0.02\)" "$work/$name.stderr"; then pass; else fail "$name: message"; fi
+done
+grep -q "up to 121496 triangles" "$work/bad_memory_scene_gltf.stderr" && pass || fail "engine: triangle bound"
+# bench --workload scene-map loads its scene the same way (it has no --out).
+if "${tiny[@]}" "$bin" bench --workload scene-map --scene town --quick >/dev/null 2>"$work/bench.stderr"; then
+  fail "bench scene-map: not refused"
+elif grep -q "scene town (157948 triangles) needs about" "$work/bench.stderr"; then pass; else fail "bench scene-map: message"; fi
+# A limit the engine fits in: the estimate is not far above what it needs (measured 56 MB peak).
+check good_memory_limit 0 yes -- env LOGPSM_MEMORY_LIMIT_GB=0.1 "$bin" render --scene "$engine" "${small[@]}" --algo logp
+check bad_memory_limit_value 2 no -- env LOGPSM_MEMORY_LIMIT_GB=lots "$bin" render --scene plane-poles "${small[@]}"
+# A 100 KB file that instances a 20,000-triangle mesh 100,000 times (2e9 triangles, about 800 GB)
+# is refused by the default limit at once: from the counts, before any triangle is decoded.
+python3 - "$work/scenes/instanced.glb" <<'EOF_PY'
+import json, struct, sys
+n = 100
+pos = b"".join(struct.pack("<3f", i / n, (i * j % 7) * 0.01, j / n) for j in range(n + 1) for i in range(n + 1))
+idx = b"".join(struct.pack("<6I", a, a + n + 1, a + 1, a + 1, a + n + 1, a + n + 2)
+               for a in (j * (n + 1) + i for j in range(n) for i in range(n)))
+doc = {"asset": {"version": "2.0"}, "scenes": [{"nodes": list(range(100000))}],
+       "nodes": [{"mesh": 0, "translation": [k % 300, 0, k // 300]} for k in range(100000)],
+       "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+       "buffers": [{"byteLength": len(pos) + len(idx)}],
+       "bufferViews": [{"buffer": 0, "byteLength": len(pos)},
+                       {"buffer": 0, "byteOffset": len(pos), "byteLength": len(idx)}],
+       "accessors": [{"bufferView": 0, "componentType": 5126, "count": (n + 1) ** 2, "type": "VEC3"},
+                     {"bufferView": 1, "componentType": 5125, "count": 6 * n * n, "type": "SCALAR"}]}
+js = json.dumps(doc).encode()
+js += b" " * (-len(js) % 4)
+binary = pos + idx
+with open(sys.argv[1], "wb") as f:
+    f.write(struct.pack("<4sII", b"glTF", 2, 28 + len(js) + len(binary)))
+    f.write(struct.pack("<I4s", len(js), b"JSON") + js + struct.pack("<I4s", len(binary), b"BIN\0") + binary)
+EOF_PY
+start=$(date +%s)
+check bad_memory_instanced 2 no -- "$bin" render --scene "$work/scenes/instanced.glb" "${small[@]}" --algo logp
+if grep -q "up to 2000000000 triangles" "$work/bad_memory_instanced.stderr" && [ $(($(date +%s) - start)) -lt 20 ]; then pass; else fail "instanced scene: not refused up front"; fi
 # Nothing half-written: a render killed (SIGKILL) while it writes leaves, under final names,
 # only complete files (each identical to the same file of an uninterrupted run; report.json
 # parses); stray temporary files are all it may leave, and a rerun into the same folder

@@ -726,6 +726,48 @@ TEST(GltfLoader, StripsFansAndIgnoredModes) {
   expect_refused(b.write(dir.path(), "onlylines.gltf"), {"no triangles in the default scene"});
 }
 
+// The size check sees the file's size first, then the counts the scene will have: an upper
+// bound on the triangles (zero-area ones are dropped later) before any is decoded.
+TEST(GltfLoader, SizeCheckSeesTheCountsBeforeDecoding) {
+  const fs::path file = model("2CylinderEngine-glTF-Binary/2CylinderEngine.glb");
+  std::vector<GltfSceneSize> seen;
+  const Scene scene = load_gltf(file, [&](const GltfSceneSize& s) { seen.push_back(s); });
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_FALSE(seen[0].counted);
+  EXPECT_EQ(seen[0].file_bytes, fs::file_size(file));
+  EXPECT_TRUE(seen[1].counted);
+  EXPECT_EQ(seen[1].triangles, double(implied_counts(file).triangles));
+  EXPECT_GE(seen[1].triangles, double(scene.triangle_count()));
+  EXPECT_EQ(seen[1].vertices, double(scene.positions.size()));
+
+  // Strips, fans and lines, one mesh instanced by two nodes (a third node is unreached).
+  TempDir dir;
+  GltfBuilder b;
+  const int positions = b.add_positions({0, 0, 0, 0, 1, 0, 1, 0, 0, 1, 1, 0, 2, 0, 0});
+  const int mesh = b.add_mesh(positions, -1, 5);  // a strip of 3
+  b.doc()["meshes"][0]["primitives"].push_back(
+      {{"attributes", {{"POSITION", positions}}}, {"mode", 6}});  // a fan of 3
+  b.doc()["meshes"][0]["primitives"].push_back(
+      {{"attributes", {{"POSITION", positions}}}, {"mode", 1}});  // lines: none
+  b.add_node({{"mesh", mesh}});
+  b.add_node({{"mesh", mesh}});
+  b.add_node({{"mesh", mesh}}, false);  // in no scene and nobody's child: not loaded
+  const fs::path two = b.write(dir.path(), "two.gltf");
+  seen.clear();
+  const Scene s2 = load_gltf(two, [&](const GltfSceneSize& s) { seen.push_back(s); });
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_EQ(seen[1].triangles, 12.0);
+  EXPECT_EQ(double(s2.triangle_count()), 12.0);
+  EXPECT_EQ(seen[1].vertices, 10.0);  // the shared POSITION accessor once per instance
+
+  // A check that throws stops the load.
+  EXPECT_THROW(load_gltf(two,
+                         [](const GltfSceneSize& s) {
+                           if (s.counted && s.triangles > 10) throw InputError("too large");
+                         }),
+               InputError);
+}
+
 TEST(GltfLoader, LeftoverVerticesAndZeroAreaTriangles) {
   TempDir dir;
   GltfBuilder b;
