@@ -98,7 +98,7 @@ elif grep -q "scene town (157948 triangles) needs about" "$work/bench.stderr"; t
 # A limit the engine fits in: the estimate is not far above what it needs (measured 56 MB peak).
 check good_memory_limit 0 yes -- env LOGPSM_MEMORY_LIMIT_GB=0.1 "$bin" render --scene "$engine" "${small[@]}" --algo logp
 check bad_memory_limit_value 2 no -- env LOGPSM_MEMORY_LIMIT_GB=lots "$bin" render --scene plane-poles "${small[@]}"
-# A 100 KB file that instances a 20,000-triangle mesh 100,000 times (2e9 triangles, about 800 GB)
+# A 5 MB file that instances a 20,000-triangle mesh 100,000 times (2e9 triangles, about 850 GB)
 # is refused by the default limit at once: from the counts, before any triangle is decoded.
 python3 - "$work/scenes/instanced.glb" <<'EOF_PY'
 import json, struct, sys
