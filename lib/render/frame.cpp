@@ -104,8 +104,13 @@ void refine_mismatches(const EyeFrame& eye, const ShadowSettings& settings, Algo
     const Partition& part = out.plan.partitions[pi];
     const std::vector<double>& row_p = out.row_p[pi];
     const MapPoint mp = part.map(x);
-    const long ti = std::clamp(long(std::floor(mp.s * part.res_s)), 0L, long(part.res_s) - 1);
-    const long tj = std::clamp(long(std::floor(mp.t * part.res_t)), 0L, long(part.res_t) - 1);
+    // The texel the lookup read, clamped in double first: a pixel looked up outside every map
+    // (counted as outside_map_pixels) can have a huge or NaN map position.
+    auto texel = [](double u, int n) {
+      const double f = std::floor(u * n);
+      return f >= 0 ? long(std::min(f, n - 1.0)) : 0L;
+    };
+    const long ti = texel(mp.s, part.res_s), tj = texel(mp.t, part.res_t);
     texel_pixels.push_back(i);
     auto add_probe = [&](double s, double p) {
       Vec3 q = x;

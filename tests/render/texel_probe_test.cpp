@@ -60,8 +60,8 @@ ProbeErrors probe_errors(const std::string& algo, double gamma_deg) {
     const size_t pi = size_t(a.partition[i]);
     const Partition& part = a.plan.partitions[pi];
     const MapPoint mp = part.map(x);
-    const long ti = std::clamp(long(std::floor(mp.s * part.res_s)), 0L, long(part.res_s) - 1);
-    const long tj = std::clamp(long(std::floor(mp.t * part.res_t)), 0L, long(part.res_t) - 1);
+    const long ti = long(std::clamp(std::floor(mp.s * part.res_s), 0.0, part.res_s - 1.0));
+    const long tj = long(std::clamp(std::floor(mp.t * part.res_t), 0.0, part.res_t - 1.0));
     const double s_c = (double(ti) + 0.5) / part.res_s;
     const double p_c = a.row_p[pi][size_t(tj)];
     const double t_c = part.warp.t_of_p(p_c);
