@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <utility>
 
@@ -81,6 +82,7 @@ bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, S
 void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> triangles,
                    TileBins& bins, BinnerCounts& counts) {
   const int T = layout.tile_size;
+  const int shift = std::countr_zero(unsigned(T));  // T is a power of two (setup.cpp)
   bins.tiles_x = (layout.width + T - 1) / T;
   bins.tiles_y = (layout.height + T - 1) / T;
   const size_t tile_count = size_t(bins.tiles_x) * size_t(bins.tiles_y);
@@ -104,7 +106,8 @@ void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> trian
     const auto [begin, end] = slice_range(slice);
     for (size_t index = begin; index < end; ++index) {
       const SetupTriangle& tri = triangles[index];
-      const int tx0 = tri.col0 / T, tx1 = tri.col1 / T, ty0 = tri.row0 / T, ty1 = tri.row1 / T;
+      const int tx0 = tri.col0 >> shift, tx1 = tri.col1 >> shift, ty0 = tri.row0 >> shift,
+                ty1 = tri.row1 >> shift;
       for (int ty = ty0; ty <= ty1; ++ty) {
         uint32_t* row = count + size_t(ty) * size_t(bins.tiles_x);
         for (int tx = tx0; tx <= tx1; ++tx) ++row[tx];
@@ -130,7 +133,8 @@ void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> trian
     const auto [begin, end] = slice_range(slice);
     for (size_t index = begin; index < end; ++index) {
       const SetupTriangle& tri = triangles[index];
-      const int tx0 = tri.col0 / T, tx1 = tri.col1 / T, ty0 = tri.row0 / T, ty1 = tri.row1 / T;
+      const int tx0 = tri.col0 >> shift, tx1 = tri.col1 >> shift, ty0 = tri.row0 >> shift,
+                ty1 = tri.row1 >> shift;
       for (int ty = ty0; ty <= ty1; ++ty) {
         uint32_t* row = cursor + size_t(ty) * size_t(bins.tiles_x);
         for (int tx = tx0; tx <= tx1; ++tx) bins.entries[row[tx]++] = uint32_t(index);

@@ -138,8 +138,9 @@ struct ShadowMapRasterizer::Impl {
   }
 
   uint64_t tile_entries(const SetupTriangle& tri) const {
-    const int T = layout.tile_size;
-    return uint64_t(tri.col1 / T - tri.col0 / T + 1) * uint64_t(tri.row1 / T - tri.row0 / T + 1);
+    const int shift = std::countr_zero(unsigned(layout.tile_size));  // a power of two
+    return uint64_t((tri.col1 >> shift) - (tri.col0 >> shift) + 1) *
+           uint64_t((tri.row1 >> shift) - (tri.row0 >> shift) + 1);
   }
 
   // Clip, fan, snap, set up and box the triangles of one chunk.
