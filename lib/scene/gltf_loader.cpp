@@ -1124,11 +1124,19 @@ GltfSceneSize count_scene(const json& doc) {
   const json& meshes = array("meshes");
   const json& nodes = array("nodes");
   const json& scenes = array("scenes");
+  // An index below `limit`. Only JSON integers: tinygltf reads an index written as 2.0 as absent
+  // (a "mode": 1.0 primitive is drawn as TRIANGLES, "indices": 1.0 as non-indexed), and so must
+  // this count, or it would not bound what is loaded.
+  const auto index_of = [](const json& v, size_t limit) -> std::optional<size_t> {
+    if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<uint64_t>() >= limit)
+      return std::nullopt;
+    return v.get<size_t>();
+  };
   const auto count_of = [&](const json& index) -> double {
-    if (!index.is_number_unsigned() || index.get<uint64_t>() >= accessors.size()) return 0;
-    const json& a = accessors[index.get<size_t>()];
-    const auto c = a.find("count");
-    return c != a.end() && c->is_number() ? c->get<double>() : 0;
+    const std::optional<size_t> i = index_of(index, accessors.size());
+    if (!i) return 0;
+    const auto c = accessors[*i].find("count");
+    return c != accessors[*i].end() && c->is_number() ? c->get<double>() : 0;
   };
   // Per mesh: (triangles, vertices) of one instance.
   std::vector<std::pair<double, double>> per_mesh(meshes.size(), {0, 0});
@@ -1140,38 +1148,40 @@ GltfSceneSize count_scene(const json& doc) {
       const auto attrs = prim.find("attributes");
       if (attrs == prim.end() || !attrs->is_object() || !attrs->contains("POSITION")) continue;
       const json& position = (*attrs)["POSITION"];
-      const int mode = prim.contains("mode") && prim["mode"].is_number_integer()
-                           ? prim["mode"].get<int>()
-                           : TINYGLTF_MODE_TRIANGLES;
+      const std::optional<size_t> given =
+          prim.contains("mode") ? index_of(prim["mode"], 16) : std::optional<size_t>();
+      const size_t mode = given ? *given : size_t(TINYGLTF_MODE_TRIANGLES);
       if (mode < TINYGLTF_MODE_TRIANGLES || mode > TINYGLTF_MODE_TRIANGLE_FAN) continue;
       const double vertices = count_of(position);
-      if (position.is_number_unsigned() && positions_seen.insert(position.get<uint64_t>()).second)
+      const std::optional<size_t> position_index = index_of(position, accessors.size());
+      if (position_index && positions_seen.insert(*position_index).second)
         per_mesh[m].second += vertices;
-      const double n = prim.contains("indices") ? count_of(prim["indices"]) : vertices;
+      const bool indexed =
+          prim.contains("indices") && index_of(prim["indices"], accessors.size()).has_value();
+      const double n = indexed ? count_of(prim["indices"]) : vertices;
       per_mesh[m].first +=
           mode == TINYGLTF_MODE_TRIANGLES ? std::floor(n / 3) : std::max(0.0, n - 2);
     }
   }
-  std::vector<uint64_t> stack;
+  std::vector<size_t> stack;
   const auto push_all = [&](const json& list) {
     if (!list.is_array()) return;
     for (auto it = list.rbegin(); it != list.rend(); ++it)
-      if (it->is_number_unsigned() && it->get<uint64_t>() < nodes.size())
-        stack.push_back(it->get<uint64_t>());
+      if (const std::optional<size_t> n = index_of(*it, nodes.size())) stack.push_back(*n);
   };
   const auto scene = doc.find("scene");
-  const size_t chosen =
-      scene != doc.end() && scene->is_number_unsigned() ? scene->get<size_t>() : 0;
+  // A "scene" that is not a JSON integer is absent for tinygltf too: scene 0.
+  const std::optional<size_t> chosen = scene != doc.end() && scene->is_number_integer()
+                                           ? index_of(*scene, scenes.size())
+                                           : std::optional<size_t>(0);
   if (!scenes.empty()) {
-    if (chosen < scenes.size() && scenes[chosen].contains("nodes"))
-      push_all(scenes[chosen]["nodes"]);
+    if (chosen && scenes[*chosen].contains("nodes")) push_all(scenes[*chosen]["nodes"]);
   } else {
     std::vector<char> is_child(nodes.size(), 0);
     for (const json& node : nodes)
       if (node.contains("children") && node["children"].is_array())
         for (const json& c : node["children"])
-          if (c.is_number_unsigned() && c.get<uint64_t>() < nodes.size())
-            is_child[c.get<size_t>()] = 1;
+          if (const std::optional<size_t> n = index_of(c, nodes.size())) is_child[*n] = 1;
     for (size_t i = nodes.size(); i-- > 0;)
       if (!is_child[i]) stack.push_back(i);
   }
@@ -1183,10 +1193,11 @@ GltfSceneSize count_scene(const json& doc) {
     reached[n] = 1;
     const json& node = nodes[n];
     const auto mesh = node.find("mesh");
-    if (mesh != node.end() && mesh->is_number_unsigned() && mesh->get<uint64_t>() < meshes.size()) {
-      size.triangles += per_mesh[mesh->get<size_t>()].first;
-      size.vertices += per_mesh[mesh->get<size_t>()].second;
-    }
+    if (mesh != node.end())
+      if (const std::optional<size_t> m = index_of(*mesh, meshes.size())) {
+        size.triangles += per_mesh[*m].first;
+        size.vertices += per_mesh[*m].second;
+      }
     if (node.contains("children")) push_all(node["children"]);
   }
   return size;
