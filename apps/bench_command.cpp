@@ -253,7 +253,10 @@ Json scene_map(const BenchOptions& o, const Loop& loop) {
 // Log rasterization against linear at equal work: the LogP plan of the scene's default frame
 // rasterized logarithmically, and the same map on the linear rasterizer with only the vertices
 // warped (t = W(p) per vertex after clipping at w = 1e-3; straight edges, the same texels up to
-// the curvature). The ratio is the cost of curved edges and the row table.
+// the curvature). The ratio is the cost of curved edges and the row table. The two do not cover
+// the same texels: a triangle large in p is bounded by curves in the log map and by chords in
+// the warped one (town: the log map covers ~16% more), so the ratio per covered texel is
+// reported next to the plain time ratio.
 Json log_ratio(const BenchOptions& o, const Loop& loop) {
   const std::vector<int> res = o.res.empty() ? std::vector<int>{2048, 4096} : o.res;
   const std::vector<int> threads = o.threads.empty() ? std::vector<int>{1} : o.threads;
@@ -277,21 +280,45 @@ Json log_ratio(const BenchOptions& o, const Loop& loop) {
         log_target.width = log_target.height = r;
         hw::MapTarget lin_target{r, r, {}};
         hw::ShadowMapRasterizer log_raster(config, log_target), lin_raster(config, lin_target);
-        const Timing tl = time_loop(
-            loop, [&] { log_raster.clear(); }, [&] { log_raster.draw(tris); });
-        const Timing tn = time_loop(
-            loop, [&] { lin_raster.clear(); }, [&] { lin_raster.draw(warped); });
-        rows.push_back(
-            {{"scene", s.label},
-             {"algorithm", o.algorithm},
-             {"res", r},
-             {"threads", th},
-             {"log_s", tl.median},
-             {"linear_s", tn.median},
-             {"log_over_linear", tl.median / tn.median},
-             {"log_texels_covered", counter(log_raster.counters(), "traversal.texels_covered")},
-             {"linear_texels_covered",
-              counter(lin_raster.counters(), "traversal.texels_covered")}});
+        // Interleaved: each repetition times the log map and then the linear one, so that a
+        // change of machine load between them hits both; the ratio is the median of the
+        // per-repetition ratios.
+        std::vector<double> log_times, lin_times, ratios;
+        double total = 0;
+        while ((int(ratios.size()) < loop.min_reps || total < loop.min_time) &&
+               int(ratios.size()) < loop.max_reps) {
+          const auto timed = [](hw::ShadowMapRasterizer& raster,
+                                const std::vector<hw::ClipTriangle>& input) {
+            raster.clear();
+            const auto start = Clock::now();
+            raster.draw(input);
+            return std::chrono::duration<double>(Clock::now() - start).count();
+          };
+          log_times.push_back(timed(log_raster, tris));
+          lin_times.push_back(timed(lin_raster, warped));
+          ratios.push_back(log_times.back() / lin_times.back());
+          total += log_times.back() + lin_times.back();
+        }
+        const Timing tl{median(log_times), *std::min_element(log_times.begin(), log_times.end()),
+                        int(log_times.size())};
+        const Timing tn{median(lin_times), *std::min_element(lin_times.begin(), lin_times.end()),
+                        int(lin_times.size())};
+        const uint64_t log_texels = counter(log_raster.counters(), "traversal.texels_covered");
+        const uint64_t lin_texels = counter(lin_raster.counters(), "traversal.texels_covered");
+        rows.push_back({{"scene", s.label},
+                        {"algorithm", o.algorithm},
+                        {"res", r},
+                        {"threads", th},
+                        {"log_s", tl.median},
+                        {"linear_s", tn.median},
+                        {"reps", tl.reps},
+                        {"log_over_linear", median(ratios)},
+                        {"log_texels_covered", log_texels},
+                        {"linear_texels_covered", lin_texels},
+                        {"log_over_linear_per_texel",
+                         log_texels > 0 && lin_texels > 0
+                             ? median(ratios) * double(lin_texels) / double(log_texels)
+                             : 0.0}});
       }
   }
   return rows;
@@ -433,7 +460,10 @@ std::vector<Target> targets(const Json& w) {
       t.push_back({"log / linear raster time, " + r["scene"].get<std::string>() + " " +
                        std::to_string(r["res"].get<int>()) + "^2, " +
                        std::to_string(r["threads"].get<int>()) + " thread(s)",
-                   "<= 1.10", fmt("%.3f", v), verdict(v <= 1.10)});
+                   "<= 1.10",
+                   fmt("%.3f", v) + fmt(" (per covered texel %.3f)",
+                                        r["log_over_linear_per_texel"].get<double>()),
+                   verdict(v <= 1.10)});
     }
   for (const auto& [leg, need] : std::vector<std::pair<int, double>>{{10, 5.0}, {50, 1.5}})
     if (const Json* r = fr(leg, 1, "linear")) {
@@ -516,12 +546,16 @@ void print_tables(const Json& doc) {
   if (w.contains("log_ratio")) {
     std::printf(
         "\nlog against linear at equal work (plan's map; linear = vertex-warped triangles)\n");
-    std::printf("%-22s %6s %7s %10s %10s %8s\n", "scene", "res", "threads", "log ms", "linear ms",
-                "ratio");
+    std::printf("%-22s %6s %7s %10s %10s %8s %12s %10s\n", "scene", "res", "threads", "log ms",
+                "linear ms", "ratio", "texels l/lin", "per texel");
     for (const Json& r : w["log_ratio"])
-      std::printf("%-22s %6d %7d %10.2f %10.2f %8.3f\n", r["scene"].get<std::string>().c_str(),
-                  r["res"].get<int>(), r["threads"].get<int>(), r["log_s"].get<double>() * 1e3,
-                  r["linear_s"].get<double>() * 1e3, r["log_over_linear"].get<double>());
+      std::printf("%-22s %6d %7d %10.2f %10.2f %8.3f %12.3f %10.3f\n",
+                  r["scene"].get<std::string>().c_str(), r["res"].get<int>(),
+                  r["threads"].get<int>(), r["log_s"].get<double>() * 1e3,
+                  r["linear_s"].get<double>() * 1e3, r["log_over_linear"].get<double>(),
+                  r["log_texels_covered"].get<double>() /
+                      std::max(1.0, r["linear_texels_covered"].get<double>()),
+                  r["log_over_linear_per_texel"].get<double>());
   }
   if (w.contains("lookup")) {
     const Json& r = w["lookup"];
