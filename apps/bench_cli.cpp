@@ -18,8 +18,9 @@ CommandHandle add_bench_command(CLI::App& cli) {
       "performance targets next to the measured numbers");
   cmd->add_flag("--json", o->json, "print JSON instead of tables");
   cmd->add_flag("--quick", o->quick, "a short run (fewer repetitions, smaller workloads)");
-  cmd->add_option("--workload", o->workload,
-                  "run one workload: fill-rate, scene-map, log-ratio, lookup, truth, exp-unit");
+  cmd->add_option(
+      "--workload", o->workload,
+      "run one workload: fill-rate, scene-map, log-ratio, lookup, truth, exp-unit, render");
   cmd->add_option("--scene", o->scene,
                   "scene-map, log-ratio, lookup, truth: town, plane-poles "
                   "or FILE.glb");

@@ -13,6 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <spawn.h>
+#include <sys/wait.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +23,8 @@
 #include <numbers>
 #include <random>
 #include <thread>
+
+extern char** environ;
 
 namespace logpsm::app {
 
@@ -422,6 +426,49 @@ Json exp_unit(const BenchOptions& o, const Loop& loop) {
   return rows;
 }
 
+// ---- the default render frame ----
+
+// `logpsm render --out DIR` on the bundled default scene, as a user runs it: this executable
+// started as a child process (scene generation, Embree, every algorithm, truth, metrics and the
+// output files), timed from start to exit, into a temporary folder removed afterwards.
+Json render_frame(const Loop& loop) {
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe");
+  std::string dir_template = (std::filesystem::temp_directory_path() / "logpsm-bench-XXXXXX");
+  if (mkdtemp(dir_template.data()) == nullptr)
+    throw std::runtime_error("bench: cannot create a temporary folder for the render workload");
+  const std::filesystem::path dir = dir_template;
+  const auto run_once = [&] {
+    const std::string out = (dir / "frame").string();
+    std::vector<std::string> args = {exe.string(), "render", "--out", out, "--quiet"};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
+      throw std::runtime_error("bench: cannot start " + exe.string());
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+      throw std::runtime_error("bench: the default `logpsm render` failed (status " +
+                               std::to_string(status) + ")");
+  };
+  Loop render_loop = loop;
+  render_loop.min_reps = std::min(loop.min_reps, 3);  // a frame is ~1-2 s
+  Timing t;
+  try {
+    t = time_loop(
+        render_loop, [] {}, run_once);
+  } catch (...) {
+    std::filesystem::remove_all(dir);
+    throw;
+  }
+  std::filesystem::remove_all(dir);
+  return {{"command", "logpsm render --out DIR"},
+          {"median_s", t.median},
+          {"min_s", t.min},
+          {"reps", t.reps}};
+}
+
 // ---- targets ----
 
 const Json* find_row(const Json& rows, const std::function<bool(const Json&)>& pred) {
@@ -509,8 +556,11 @@ std::vector<Target> targets(const Json& w) {
                        std::to_string(r["threads"].get<int>()) + " thread(s)",
                    ">= 80%", fmt("%.0f%%", 100 * v), verdict(v >= 0.8)});
     }
-  t.push_back(
-      {"default `logpsm render` frame", "< 10 s", "run `time logpsm render --out DIR`", "n/a"});
+  if (w.contains("render")) {
+    const double v = w["render"]["median_s"];
+    t.push_back({"default `logpsm render` frame (the whole command)", "< 10 s", fmt("%.2f s", v),
+                 verdict(v < 10)});
+  }
   return t;
 }
 
@@ -574,6 +624,11 @@ void print_tables(const Json& doc) {
                   r["truth_mrays_per_s"].get<double>(), r["raw_mrays_per_s"].get<double>(),
                   100 * r["truth_over_raw"].get<double>());
   }
+  if (w.contains("render")) {
+    std::printf(
+        "\ndefault frame: `logpsm render --out DIR`, whole command: median %.2f s (%d runs)\n",
+        w["render"]["median_s"].get<double>(), w["render"]["reps"].get<int>());
+  }
   if (w.contains("exp_unit")) {
     std::printf("\nexp unit: p = W^-1(t), k = 999\n%-11s %14s %18s\n", "mode", "ns/evaluation",
                 "4096-row table us");
@@ -601,11 +656,12 @@ int run_bench(const BenchOptions& o) {
   if (o.min_time_s >= 0) loop.min_time = o.min_time_s;
   for (const int t : o.threads)
     if (t < 1 || t > 256) throw InputError("--threads: " + std::to_string(t) + " is not in 1..256");
-  const std::vector<std::string> all = {"fill-rate", "scene-map", "log-ratio",
-                                        "lookup",    "truth",     "exp-unit"};
+  const std::vector<std::string> all = {"fill-rate", "scene-map", "log-ratio", "lookup",
+                                        "truth",     "exp-unit",  "render"};
   if (!o.workload.empty() && std::find(all.begin(), all.end(), o.workload) == all.end())
-    throw InputError("--workload: '" + o.workload +
-                     "' is not one of fill-rate, scene-map, log-ratio, lookup, truth, exp-unit");
+    throw InputError(
+        "--workload: '" + o.workload +
+        "' is not one of fill-rate, scene-map, log-ratio, lookup, truth, exp-unit, render");
   const auto want = [&](const char* w) { return o.workload.empty() || o.workload == w; };
   BenchOptions quick_o = o;
   if (o.quick && o.workload.empty()) {
@@ -626,6 +682,7 @@ int run_bench(const BenchOptions& o) {
   if (want("lookup")) w["lookup"] = lookup(quick_o, loop);
   if (want("truth")) w["truth"] = truth(quick_o, loop);
   if (want("exp-unit")) w["exp_unit"] = exp_unit(quick_o, loop);
+  if (want("render")) w["render"] = render_frame(loop);
   // The headline ratio: the largest-map, single-thread log/linear of the first scene.
   if (w.contains("log_ratio") && !w["log_ratio"].empty()) {
     double ratio = w["log_ratio"][0]["log_over_linear"];
