@@ -88,7 +88,8 @@ int run_sweep_command(const SweepOptions& o) {
     scenes.push_back(std::move(shared));
   }
   // Each scene passed resolve_scene's check alone; together they stay in memory with their
-  // BVHs, and --jobs lights are rendered at once, each keeping the frames of light 0's images.
+  // BVHs, and --jobs lights (at most all of them) are rendered at once, each keeping the frames
+  // of light 0's images.
   {
     double bytes = 0, pixels = 0;
     for (const auto& s : scenes)
@@ -97,8 +98,10 @@ int run_sweep_command(const SweepOptions& o) {
       pixels = std::max(pixels, double(c.view.width) * double(c.view.height));
     double texels = 0;
     for (uint64_t t : config.texels) texels = std::max(texels, double(t));
-    bytes +=
-        double(std::max(config.jobs, 1)) * frame_bytes(pixels, config.algorithms.size(), texels);
+    const size_t lights = config.lights > 0 ? size_t(config.lights) : config.gammas_deg.size();
+    const size_t parallel = std::max<size_t>(
+        1, std::min(size_t(std::max(config.jobs, 1)), lights * config.cases.size()));
+    bytes += double(parallel) * frame_bytes(pixels, config.algorithms.size(), texels);
     require_memory(bytes, "this sweep",
                    "lower --image, --texels, --jobs or the number of algorithms or scenes, or "
                    "raise the limit");
