@@ -95,6 +95,12 @@ grep -q "up to 121496 triangles" "$work/bad_memory_scene_gltf.stderr" && pass ||
 if "${tiny[@]}" "$bin" bench --workload scene-map --scene town --quick >/dev/null 2>"$work/bench.stderr"; then
   fail "bench scene-map: not refused"
 elif grep -q "scene town (157948 triangles) needs about" "$work/bench.stderr"; then pass; else fail "bench scene-map: message"; fi
+# The whole run, after the scene: a sweep's lights at once, hw's traced maps (40 bytes a texel).
+check bad_memory_sweep_jobs 2 no -- env LOGPSM_MEMORY_LIMIT_GB=0.2 "$bin" sweep --scene plane-poles --image 64x48 --texels 4096x4096 --algo standard,logp --lights 2 --jobs 2
+check bad_memory_hw_texels 2 no -- env LOGPSM_MEMORY_LIMIT_GB=0.5 "$bin" hw --scene plane-poles "${small[@]/256x256/4096x4096}" --algo logp
+for name in bad_memory_sweep_jobs bad_memory_hw_texels; do
+  if grep -qE "this (sweep|run) needs about [0-9.]+ GB of memory" "$work/$name.stderr"; then pass; else fail "$name: message"; fi
+done
 # A limit the engine fits in: the estimate is not far above what it needs (measured 56 MB peak).
 check good_memory_limit 0 yes -- env LOGPSM_MEMORY_LIMIT_GB=0.1 "$bin" render --scene "$engine" "${small[@]}" --algo logp
 check bad_memory_limit_value 2 no -- env LOGPSM_MEMORY_LIMIT_GB=lots "$bin" render --scene plane-poles "${small[@]}"
