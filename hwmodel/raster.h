@@ -69,6 +69,11 @@ struct RasterConfig {
   // Added: the traversal and depth counters (texels, per-level classes) are kept when true.
   // They never change the map; false measures their cost (docs/hardware-model.md, "Measured").
   bool count_events = true;
+  // Added (simulator, not model): the traversal kernel's instruction set. `automatic` picks the
+  // widest this machine runs (AVX2 on x86-64 with GCC); `baseline` forces the portable copy, so
+  // that tests can check the copies bit for bit against each other. Results never depend on it.
+  enum class Kernel { automatic, baseline };
+  Kernel kernel = Kernel::automatic;
   // Added: polygon offset in log space (docs/hardware-model.md, "Slope-scaled depth bias"):
   // every written depth is raised by slope_bias * m_j + constant_bias LSBs, where m_j is the
   // triangle's depth change across one texel of row j, |dz/ds| + |dz/dp| dY_j with dY_j the

@@ -31,6 +31,10 @@
 #include <cstring>
 #include <type_traits>
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>  // the AVX2 copy's row loop (row_avx2)
+#endif
+
 namespace logpsm::hw {
 namespace {
 enum class BlockClass { empty, full, partial };
@@ -60,7 +64,9 @@ namespace {
 namespace kernel_avx2 {
 namespace {
 #define LOGPSM_HW_LANES 8
+#define LOGPSM_HW_AVX2_ROW 1  // the row loop in AVX2 intrinsics (traversal_kernel.inc, row_avx2)
 #include "hwmodel/traversal_kernel.inc"
+#undef LOGPSM_HW_AVX2_ROW
 #undef LOGPSM_HW_LANES
 }  // namespace
 }  // namespace kernel_avx2
@@ -86,7 +92,7 @@ void traverse_tile(const MapLayout& layout, const int64_t* rows,
 #ifdef LOGPSM_HW_AVX2
   // Properties of the machine (and its OS), fixed for the process.
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) {
+  if (avx2 && !target.baseline_kernel) {
     kernel_avx2::traverse_tile_any(layout, rows, triangles, entries, tile_x, tile_y, target, counts,
                                    scratch, accesses);
     return;

@@ -47,6 +47,14 @@ class TriangleWalker {
     // Per-lane steps of this triangle, once per walk: A_k lane (32-bit when the budget holds)
     // and dZi lane (64-bit, modulo 2^64).
     for (int k = 0; k < kLanes; ++k) zstep_[k] = int64_t(uint64_t(tri.depth.dZi) * uint64_t(k));
+#ifdef LOGPSM_HW_AVX2_ROW
+    z_step_lo_ = _mm256_setr_epi64x(zstep_[0], zstep_[1], zstep_[2], zstep_[3]);
+    z_step_hi_ = _mm256_setr_epi64x(zstep_[4], zstep_[5], zstep_[6], zstep_[7]);
+    z_chunk_ = _mm256_set1_epi64x(int64_t(uint64_t(tri.depth.dZi) * kLanes));
+    if (tri.steps32) {
+      for (int e = 0; e < 3; ++e) edge_step_[e] = _mm256_set1_epi32(int32_t(tri.A[e] * kLanes));
+    }
+#endif
     if (tri.steps32) {
       for (int e = 0; e < 3; ++e) step32_[e] = int32_t(tri.A[e]) * lane_;
     } else {
@@ -55,6 +63,9 @@ class TriangleWalker {
       }
     }
     if (kInstrumented && target_.writer != nullptr) begin_access_stamps();
+#ifdef LOGPSM_HW_AVX2_ROW
+    depth_in_range_ = plane_within_format(bin_rect);
+#endif
     const int sub = layout_.sub_block_size, block = layout_.block_size;
     const int width = bin_rect.c1 - bin_rect.c0 + 1, height = bin_rect.r1 - bin_rect.r0 + 1;
     // Direct paths (rectangles no larger than a block skip the classification above them):
@@ -86,7 +97,7 @@ class TriangleWalker {
 
   // Row terms of row j (r_k(j) of the file comment, and the depth base at col_ref), computed on
   // first use per walk.
-  void ensure_row(int j) {
+  [[gnu::always_inline]] inline void ensure_row(int j) {
     const int slot = j - bin_row0_;
     if (row_stamp_[slot] == walk_id_) return;
     row_stamp_[slot] = walk_id_;
@@ -241,7 +252,15 @@ class TriangleWalker {
 
   // One row segment [c0, c1] of row j in chunks of 8 lanes inside the bin.
   template <bool kEdges, class Lane>
-  void row(int j, int c0, int c1) {
+  [[gnu::always_inline]] inline void row(int j, int c0, int c1) {
+#ifdef LOGPSM_HW_AVX2_ROW
+    if constexpr (!kInstrumented && (!kEdges || sizeof(Lane) == 4)) {
+      if (bin_col1_ - bin_col0_ + 1 >= kLanes) {
+        row_avx2<kEdges>(j, c0, c1);
+        return;
+      }
+    }
+#endif
     const int slot = j - bin_row0_;
     uint32_t* depth_row = target_.depth + size_t(j) * size_t(layout_.width);
     const bool chunks_fit = bin_col1_ - bin_col0_ + 1 >= kLanes;
@@ -326,6 +345,118 @@ class TriangleWalker {
     }
   }
 
+#ifdef LOGPSM_HW_AVX2_ROW
+  // True when the depth plane lies in [0, Zmax] over the whole rectangle, so that no covered
+  // texel's depth needs the clamp. Without a bias the row base is monotonic in P (a floor of a
+  // linear function) and each row is linear in the column, so the four corners bound the plane;
+  // with a bias the per-row offset depends on the row spacing, so the clamp stays.
+  bool plane_within_format(const Rect& r) {
+    if (target_.bias.enabled()) return false;
+    ensure_row(r.r0);
+    ensure_row(r.r1);
+    const DepthPlane& plane = tri_->depth;
+    for (const int j : {r.r0, r.r1}) {
+      for (const int c : {r.c0, r.c1}) {
+        const Int128 z = Int128(row_z_[j - bin_row0_]) + Int128(c - plane.col_ref) * plane.dZi;
+        if (z < 0 || z > Int128(format_.z_max)) return false;
+      }
+    }
+    return true;
+  }
+
+  // row() for 8 lanes with AVX2 intrinsics: the same integer arithmetic as chunk(), with the edge
+  // and depth lanes set up once per row and stepped by 8 columns per chunk (exact: the depth
+  // lanes are modulo 2^64 like the direct evaluation; an edge lane is its row start, saturated
+  // once, plus A_k times the columns from the row start, within the 32-bit budget for the T - 1
+  // columns of a bin row, as in traversal.cpp). A chunk moved left to stay in the bin steps
+  // back by the columns it moved. The clamp is skipped when plane_within_format holds.
+  template <bool kEdges>
+  [[gnu::always_inline]] inline void row_avx2(int j, int c0, int c1) {
+    const int slot = j - bin_row0_;
+    uint32_t* depth_row = target_.depth + size_t(j) * size_t(layout_.width);
+    const SetupTriangle& tri = *tri_;
+    const __m256i lane = __m256i(lane_);
+    __m256i edge[3] = {};
+    if constexpr (kEdges) {
+      for (int k = 0; k < 3; ++k) {
+        const int64_t start_value = tri.A[k] * c0 + row_e_[k][slot];
+        const int32_t saturated =
+            int32_t(std::clamp<int64_t>(start_value, -kSaturate32, kSaturate32));
+        edge[k] = _mm256_add_epi32(_mm256_set1_epi32(saturated), __m256i(step32_[k]));
+      }
+    }
+    const DepthPlane& plane = tri.depth;
+    const uint64_t z_base =
+        uint64_t(row_z_[slot]) + uint64_t(int64_t(c0) - plane.col_ref) * uint64_t(plane.dZi);
+    const __m256i zb = _mm256_set1_epi64x(int64_t(z_base));
+    __m256i z_lo = _mm256_add_epi64(zb, z_step_lo_), z_hi = _mm256_add_epi64(zb, z_step_hi_);
+    const __m256i zero = _mm256_setzero_si256();
+    const bool clamp = !depth_in_range_;
+    __m256i covered = zero, passed = zero;
+    for (int b = c0; b <= c1; b += kLanes) {
+      const int start = std::min(b, bin_col1_ - kLanes + 1);
+      const int hi = std::min(c1, b + kLanes - 1);
+      __m256i e0 = edge[0], e1 = edge[1], e2 = edge[2], zl = z_lo, zh = z_hi;
+      __m256i mask;
+      if (start == b && hi == b + kLanes - 1) {
+        mask = _mm256_cmpeq_epi32(zero, zero);
+      } else {
+        const __m256i column = _mm256_add_epi32(lane, _mm256_set1_epi32(start));
+        mask = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(b), column),
+                                   _mm256_cmpgt_epi32(_mm256_set1_epi32(hi + 1), column));
+        if (start != b) {  // moved left by `back` columns
+          const int back = b - start;
+          if constexpr (kEdges) {
+            e0 = _mm256_sub_epi32(e0, _mm256_set1_epi32(int32_t(tri.A[0] * back)));
+            e1 = _mm256_sub_epi32(e1, _mm256_set1_epi32(int32_t(tri.A[1] * back)));
+            e2 = _mm256_sub_epi32(e2, _mm256_set1_epi32(int32_t(tri.A[2] * back)));
+          }
+          const __m256i dz = _mm256_set1_epi64x(int64_t(uint64_t(plane.dZi) * uint64_t(back)));
+          zl = _mm256_sub_epi64(zl, dz);
+          zh = _mm256_sub_epi64(zh, dz);
+        }
+      }
+      if constexpr (kEdges) {
+        // All three non-negative iff the OR has a clear sign bit.
+        const __m256i any = _mm256_or_si256(_mm256_or_si256(e0, e1), e2);
+        mask = _mm256_andnot_si256(_mm256_srai_epi32(any, 31), mask);
+      }
+      if (clamp) {
+        zl = _mm256_and_si256(zl, _mm256_cmpgt_epi64(zl, zero));
+        zh = _mm256_and_si256(zh, _mm256_cmpgt_epi64(zh, zero));
+        zl = _mm256_blendv_epi8(zl, z_max_v_, _mm256_cmpgt_epi64(zl, z_max_v_));
+        zh = _mm256_blendv_epi8(zh, z_max_v_, _mm256_cmpgt_epi64(zh, z_max_v_));
+      }
+      // 0 <= z <= Zmax: the shifted value fits in 32 bits; the even dwords are the values.
+      zl = _mm256_srl_epi64(_mm256_add_epi64(zl, half_v_), guard_v_);
+      zh = _mm256_srl_epi64(_mm256_add_epi64(zh, half_v_), guard_v_);
+      const __m256i q = _mm256_blend_epi32(_mm256_permutevar8x32_epi32(zl, even_dwords_),
+                                           _mm256_permutevar8x32_epi32(zh, even_dwords_), 0xF0);
+      uint32_t* p = depth_row + start;
+      const __m256i old = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+      // q < old (unsigned) iff min(q, old) != old.
+      const __m256i not_less = _mm256_cmpeq_epi32(_mm256_min_epu32(q, old), old);
+      const __m256i pass = _mm256_andnot_si256(not_less, mask);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm256_blendv_epi8(old, q, pass));
+      if constexpr (kCounted) {
+        covered = _mm256_sub_epi32(covered, mask);
+        passed = _mm256_sub_epi32(passed, pass);
+      }
+      if constexpr (kEdges) {
+        edge[0] = _mm256_add_epi32(edge[0], edge_step_[0]);
+        edge[1] = _mm256_add_epi32(edge[1], edge_step_[1]);
+        edge[2] = _mm256_add_epi32(edge[2], edge_step_[2]);
+      }
+      z_lo = _mm256_add_epi64(z_lo, z_chunk_);
+      z_hi = _mm256_add_epi64(z_hi, z_chunk_);
+    }
+    if constexpr (kCounted) {
+      covered_acc_ -= I32x8(covered);
+      passed_acc_ -= I32x8(passed);
+    }
+  }
+#endif
+
   // Tile-access tracing: a stamp per depth tile of the bin, fresh per (triangle, bin), so each
   // tile is recorded once per triangle in the order first touched.
   void begin_access_stamps() {
@@ -368,6 +499,16 @@ class TriangleWalker {
   I32x8 step32_[3];
   I64x8 step64_[3];
   I64x8 zstep_;
+#ifdef LOGPSM_HW_AVX2_ROW
+  // Per walk: dZi lane (two halves), dZi 8, A_k 8; per walker: the depth format's constants.
+  __m256i z_step_lo_ = _mm256_setzero_si256(), z_step_hi_ = _mm256_setzero_si256();
+  __m256i z_chunk_ = _mm256_setzero_si256();
+  __m256i edge_step_[3] = {};
+  __m256i z_max_v_ = _mm256_set1_epi64x(format_.z_max), half_v_ = _mm256_set1_epi64x(format_.half);
+  __m128i guard_v_ = _mm_cvtsi32_si128(format_.guard_bits);
+  __m256i even_dwords_ = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
+  bool depth_in_range_ = false;
+#endif
   uint32_t row_stamp_[kMaxBin] = {};
   int64_t row_e_[3][kMaxBin];
   int64_t row_z_[kMaxBin];

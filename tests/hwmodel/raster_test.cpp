@@ -468,6 +468,44 @@ TEST(RasterThreads, OneAndTwoThreadsAreBitIdentical) {
   EXPECT_GT(counters1.find("traversal.sub_blocks_empty")->value, 0u);
 }
 
+// The traversal kernel exists in a portable copy and, on x86-64 with GCC, an AVX2 copy whose
+// rows are hand-written intrinsics (stepped edge and depth lanes, clamp skipped when the plane
+// stays in range). Both must give the same map and counters bit for bit, with and without the
+// slope-scaled bias (which keeps the clamp), counters on and off, on maps whose last bin is
+// narrower than a chunk (the generic row) and with depths outside [0, 1] (the clamp).
+TEST(RasterKernels, BaselineAndAutomaticAreBitIdentical) {
+  for (const MapTarget& target : {MapTarget{300, 200, Warp{}}, MapTarget{70, 133, log_warp(1e3)},
+                                  MapTarget{256, 256, log_warp(30.0)}}) {
+    const auto soup = random_soup(target.warp, 1500, 0.08, 23u);
+    for (const bool biased : {false, true}) {
+      for (const bool counted : {true, false}) {
+        auto run = [&](RasterConfig::Kernel kernel) {
+          RasterConfig config;
+          config.kernel = kernel;
+          config.count_events = counted;
+          config.depth_bits = 32;
+          if (biased) {
+            config.slope_bias = 0.6;
+            config.constant_bias = 2;
+          }
+          ShadowMapRasterizer raster(config, target);
+          raster.draw(soup);
+          return std::make_pair(raster.depth(), raster.counters());
+        };
+        const auto [base_depth, base_counters] = run(RasterConfig::Kernel::baseline);
+        const auto [auto_depth, auto_counters] = run(RasterConfig::Kernel::automatic);
+        EXPECT_EQ(count_differences(base_depth, auto_depth), 0)
+            << target.width << "x" << target.height << " biased " << biased;
+        EXPECT_GT(count_covered(base_depth), target.width * target.height / 4);
+        for (const char* path : {"traversal.texels_tested", "traversal.texels_covered",
+                                 "depth.passed", "traversal.sub_blocks_partial"}) {
+          EXPECT_EQ(base_counters.find(path)->value, auto_counters.find(path)->value) << path;
+        }
+      }
+    }
+  }
+}
+
 // The binner sorts slices of kBinSlice triangles in parallel; every tile list must still be in
 // submission order. With all depths equal, LESS keeps the first triangle in submission order at
 // every texel, so the writer trace shows any reordering. Reference: the same triangles drawn in
