@@ -111,10 +111,6 @@ class TriangleWalker {
                              uint64_t(depth_bias(tri.depth, target_.row_spacing[j], target_.bias)));
     }
   }
-  void ensure_rows(int r0, int r1) {
-    for (int j = r0; j <= r1; ++j) ensure_row(j);
-  }
-
   // Corner tests on e (exact, see the file comment): over the rectangle max e_k = A_k c_(A>0 ?
   // hi : lo) + r_k(B > 0 ? hi : lo), min e_k the opposite.
   BlockClass classify(const Rect& r) {
@@ -230,8 +226,10 @@ class TriangleWalker {
 
   // Trivially accepted rectangle: every texel is covered (depth only).
   void fill(const Rect& r) {
-    ensure_rows(r.r0, r.r1);
-    for (int j = r.r0; j <= r.r1; ++j) row<false, int32_t>(j, r.c0, r.c1);
+    for (int j = r.r0; j <= r.r1; ++j) {
+      ensure_row(j);
+      row<false, int32_t>(j, r.c0, r.c1);
+    }
   }
 
   void test_texels(const Rect& r) {
@@ -242,11 +240,16 @@ class TriangleWalker {
     test_rows(r);
   }
   void test_rows(const Rect& r) {
-    ensure_rows(r.r0, r.r1);
     if (tri_->steps32) {
-      for (int j = r.r0; j <= r.r1; ++j) row<true, int32_t>(j, r.c0, r.c1);
+      for (int j = r.r0; j <= r.r1; ++j) {
+        ensure_row(j);
+        row<true, int32_t>(j, r.c0, r.c1);
+      }
     } else {
-      for (int j = r.r0; j <= r.r1; ++j) row<true, int64_t>(j, r.c0, r.c1);
+      for (int j = r.r0; j <= r.r1; ++j) {
+        ensure_row(j);
+        row<true, int64_t>(j, r.c0, r.c1);
+      }
     }
   }
 
@@ -378,11 +381,18 @@ class TriangleWalker {
     const __m256i lane = __m256i(lane_);
     __m256i edge[3] = {};
     if constexpr (kEdges) {
+      // The three row starts A_k c0 + r_k(j) in 64-bit lanes at once (|A_k| < 2^24 under the
+      // 32-bit budget, so the signed 32x32 multiply is exact), saturated, narrowed, broadcast.
+      // The fourth lane reads B_0, the next member, and is ignored.
+      const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(tri.A));
+      const __m256i r = _mm256_setr_epi64x(row_e_[0][slot], row_e_[1][slot], row_e_[2][slot], 0);
+      __m256i v = _mm256_add_epi64(_mm256_mul_epi32(a, _mm256_set1_epi64x(c0)), r);
+      v = _mm256_blendv_epi8(v, saturate_low_, _mm256_cmpgt_epi64(saturate_low_, v));
+      v = _mm256_blendv_epi8(v, saturate_high_, _mm256_cmpgt_epi64(v, saturate_high_));
+      const __m256i starts = _mm256_permutevar8x32_epi32(v, even_dwords_);  // lanes 0-2
       for (int k = 0; k < 3; ++k) {
-        const int64_t start_value = tri.A[k] * c0 + row_e_[k][slot];
-        const int32_t saturated =
-            int32_t(std::clamp<int64_t>(start_value, -kSaturate32, kSaturate32));
-        edge[k] = _mm256_add_epi32(_mm256_set1_epi32(saturated), __m256i(step32_[k]));
+        edge[k] = _mm256_add_epi32(_mm256_permutevar8x32_epi32(starts, _mm256_set1_epi32(k)),
+                                   __m256i(step32_[k]));
       }
     }
     const DepthPlane& plane = tri.depth;
@@ -507,6 +517,8 @@ class TriangleWalker {
   __m256i z_max_v_ = _mm256_set1_epi64x(format_.z_max), half_v_ = _mm256_set1_epi64x(format_.half);
   __m128i guard_v_ = _mm_cvtsi32_si128(format_.guard_bits);
   __m256i even_dwords_ = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
+  __m256i saturate_low_ = _mm256_set1_epi64x(-kSaturate32),
+          saturate_high_ = _mm256_set1_epi64x(kSaturate32);
   bool depth_in_range_ = false;
 #endif
   uint32_t row_stamp_[kMaxBin] = {};
