@@ -52,7 +52,10 @@ class TriangleWalker {
     z_step_hi_ = _mm256_setr_epi64x(zstep_[4], zstep_[5], zstep_[6], zstep_[7]);
     z_chunk_ = _mm256_set1_epi64x(int64_t(uint64_t(tri.depth.dZi) * kLanes));
     if (tri.steps32) {
-      for (int e = 0; e < 3; ++e) edge_step_[e] = _mm256_set1_epi32(int32_t(tri.A[e] * kLanes));
+      for (int e = 0; e < 3; ++e) {
+        edge_step_[e] = _mm256_set1_epi32(int32_t(tri.A[e] * kLanes));
+        quad_step_[e] = _mm256_mullo_epi32(_mm256_set1_epi32(int32_t(tri.A[e])), quad_columns_);
+      }
     }
 #endif
     if (tri.steps32) {
@@ -191,6 +194,20 @@ class TriangleWalker {
       const auto flush = [&] {
         if (run_c0 < 0) return;
         const Rect run{run_c0, run_c1, r0, r1};
+#ifdef LOGPSM_HW_AVX2_ROW
+        // A run of one sub-block (half a chunk per row): one 4x4 kernel call instead of
+        // four half-empty row walks.
+        if (run_c0 / size == run_c1 / size && sub_block_kernel_fits(size, run_c0)) {
+          if (run_partial) {
+            sub_block_avx2<true>(run);
+          } else {
+            sub_block_avx2<false>(run);
+          }
+          run_c0 = -1;
+          run_partial = false;
+          return;
+        }
+#endif
         if (run_partial) {
           test_rows(run);
         } else {
@@ -237,6 +254,13 @@ class TriangleWalker {
       counts_.texels_tested += uint64_t(r.c1 - r.c0 + 1) * uint64_t(r.r1 - r.r0 + 1);
       if (!tri_->steps32) ++counts_.step64_rects;
     }
+#ifdef LOGPSM_HW_AVX2_ROW
+    const int sub = layout_.sub_block_size;
+    if (r.c0 / sub == r.c1 / sub && r.r1 - r.r0 < sub && sub_block_kernel_fits(sub, r.c0)) {
+      sub_block_avx2<true>(r);
+      return;
+    }
+#endif
     test_rows(r);
   }
   void test_rows(const Rect& r) {
@@ -365,6 +389,100 @@ class TriangleWalker {
       }
     }
     return true;
+  }
+
+  // The 4x4 kernel applies to 4-texel sub-blocks wholly inside the bin (a map whose width is not
+  // a multiple of 4 has a last sub-block that is not), for triangles under the 32-bit budget,
+  // without the per-texel instrumentation.
+  bool sub_block_kernel_fits(int size, int c0) const {
+    return !kInstrumented && size == 4 && tri_->steps32 && (c0 & ~3) + 3 <= bin_col1_;
+  }
+
+  // One sub-block (a rectangle inside an aligned 4x4 block, up to 4 rows) in two 8-lane halves of
+  // two rows each: lane l is column (c0 & ~3) + (l & 3) of row r0 + 2 h + (l >> 2). The same
+  // integer arithmetic as chunk(): per row the edge start at the block's first column saturated
+  // once plus A_k times the column (at most 3 steps), the depth plane modulo 2^64, clamp (unless
+  // plane_within_format), quantize, LESS. Columns outside [c0, c1] and rows past r1 are masked;
+  // a row past r1 is neither loaded nor stored (it may lie outside the map).
+  template <bool kEdges>
+  void sub_block_avx2(const Rect& r) {
+    const SetupTriangle& tri = *tri_;
+    const DepthPlane& plane = tri.depth;
+    const int cs = r.c0 & ~3;
+    const __m256i column = _mm256_add_epi32(quad_columns_, _mm256_set1_epi32(cs));
+    const __m256i column_mask =
+        _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(r.c0), column),
+                            _mm256_cmpgt_epi32(_mm256_set1_epi32(r.c1 + 1), column));
+    __m256i a_cs = _mm256_setzero_si256();
+    if constexpr (kEdges) {
+      a_cs = _mm256_mul_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(tri.A)),
+                              _mm256_set1_epi64x(cs));
+    }
+    const uint64_t column_offset = uint64_t(int64_t(cs) - plane.col_ref) * uint64_t(plane.dZi);
+    __m256i covered = _mm256_setzero_si256(), passed = _mm256_setzero_si256();
+    for (int ra = r.r0; ra <= r.r1; ra += 2) {
+      const bool has_b = ra + 1 <= r.r1;
+      ensure_row(ra);
+      if (has_b) ensure_row(ra + 1);
+      const int sa = ra - bin_row0_, sb = has_b ? sa + 1 : sa;
+      __m256i mask = has_b ? column_mask : _mm256_and_si256(column_mask, low_half_);
+      if constexpr (kEdges) {
+        __m256i va = _mm256_add_epi64(
+            a_cs, _mm256_setr_epi64x(row_e_[0][sa], row_e_[1][sa], row_e_[2][sa], 0));
+        __m256i vb = _mm256_add_epi64(
+            a_cs, _mm256_setr_epi64x(row_e_[0][sb], row_e_[1][sb], row_e_[2][sb], 0));
+        va = _mm256_blendv_epi8(va, saturate_low_, _mm256_cmpgt_epi64(saturate_low_, va));
+        va = _mm256_blendv_epi8(va, saturate_high_, _mm256_cmpgt_epi64(va, saturate_high_));
+        vb = _mm256_blendv_epi8(vb, saturate_low_, _mm256_cmpgt_epi64(saturate_low_, vb));
+        vb = _mm256_blendv_epi8(vb, saturate_high_, _mm256_cmpgt_epi64(vb, saturate_high_));
+        // [s0 s1 s2 - | s0 s1 s2 -] of rows a and b.
+        const __m256i starts =
+            _mm256_blend_epi32(_mm256_permutevar8x32_epi32(va, even_dwords_),
+                               _mm256_permutevar8x32_epi32(vb, even_dwords_), 0xF0);
+        __m256i any = _mm256_setzero_si256();
+        for (int k = 0; k < 3; ++k) {
+          any = _mm256_or_si256(
+              any, _mm256_add_epi32(_mm256_permutevar8x32_epi32(starts, quad_edge_index_[k]),
+                                    quad_step_[k]));
+        }
+        mask = _mm256_andnot_si256(_mm256_srai_epi32(any, 31), mask);
+      }
+      __m256i zl = _mm256_add_epi64(
+          _mm256_set1_epi64x(int64_t(uint64_t(row_z_[sa]) + column_offset)), z_step_lo_);
+      __m256i zh = _mm256_add_epi64(
+          _mm256_set1_epi64x(int64_t(uint64_t(row_z_[sb]) + column_offset)), z_step_lo_);
+      if (!depth_in_range_) {
+        const __m256i zero = _mm256_setzero_si256();
+        zl = _mm256_and_si256(zl, _mm256_cmpgt_epi64(zl, zero));
+        zh = _mm256_and_si256(zh, _mm256_cmpgt_epi64(zh, zero));
+        zl = _mm256_blendv_epi8(zl, z_max_v_, _mm256_cmpgt_epi64(zl, z_max_v_));
+        zh = _mm256_blendv_epi8(zh, z_max_v_, _mm256_cmpgt_epi64(zh, z_max_v_));
+      }
+      zl = _mm256_srl_epi64(_mm256_add_epi64(zl, half_v_), guard_v_);
+      zh = _mm256_srl_epi64(_mm256_add_epi64(zh, half_v_), guard_v_);
+      const __m256i q = _mm256_blend_epi32(_mm256_permutevar8x32_epi32(zl, even_dwords_),
+                                           _mm256_permutevar8x32_epi32(zh, even_dwords_), 0xF0);
+      uint32_t* pa = target_.depth + size_t(ra) * size_t(layout_.width) + size_t(cs);
+      uint32_t* pb = pa + layout_.width;
+      const __m128i old_a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(pa));
+      const __m128i old_b =
+          has_b ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(pb)) : _mm_setzero_si128();
+      const __m256i old = _mm256_set_m128i(old_b, old_a);
+      const __m256i not_less = _mm256_cmpeq_epi32(_mm256_min_epu32(q, old), old);
+      const __m256i pass = _mm256_andnot_si256(not_less, mask);
+      const __m256i merged = _mm256_blendv_epi8(old, q, pass);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(pa), _mm256_castsi256_si128(merged));
+      if (has_b)
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(pb), _mm256_extracti128_si256(merged, 1));
+      if constexpr (kCounted) {
+        covered = _mm256_sub_epi32(covered, mask);
+        passed = _mm256_sub_epi32(passed, pass);
+      }
+    }
+    if constexpr (kCounted) {
+      covered_acc_ -= I32x8(covered);
+      passed_acc_ -= I32x8(passed);
+    }
   }
 
   // row() for 8 lanes with AVX2 intrinsics: the same integer arithmetic as chunk(), with the edge
@@ -519,6 +637,14 @@ class TriangleWalker {
   __m256i even_dwords_ = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
   __m256i saturate_low_ = _mm256_set1_epi64x(-kSaturate32),
           saturate_high_ = _mm256_set1_epi64x(kSaturate32);
+  // The 4x4 kernel: lane columns, the lower-half mask, per edge the start index of each half
+  // and (per walk) A_k times the lane's column.
+  __m256i quad_columns_ = _mm256_setr_epi32(0, 1, 2, 3, 0, 1, 2, 3);
+  __m256i low_half_ = _mm256_setr_epi32(-1, -1, -1, -1, 0, 0, 0, 0);
+  __m256i quad_edge_index_[3] = {_mm256_setr_epi32(0, 0, 0, 0, 4, 4, 4, 4),
+                                 _mm256_setr_epi32(1, 1, 1, 1, 5, 5, 5, 5),
+                                 _mm256_setr_epi32(2, 2, 2, 2, 6, 6, 6, 6)};
+  __m256i quad_step_[3] = {};
   bool depth_in_range_ = false;
 #endif
   uint32_t row_stamp_[kMaxBin] = {};

@@ -473,10 +473,30 @@ TEST(RasterThreads, OneAndTwoThreadsAreBitIdentical) {
 // stays in range). Both must give the same map and counters bit for bit, with and without the
 // slope-scaled bias (which keeps the clamp), counters on and off, on maps whose last bin is
 // narrower than a chunk (the generic row) and with depths outside [0, 1] (the clamp).
+// Small triangles with vertices on texel centres of a linear map: their edges run exactly through
+// other texel centres (e = 0), where only the top-left rule decides, in the 4x4 sub-block kernel.
+std::vector<ClipTriangle> texel_centre_triangles(int width, int height, int count, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> col(0, width - 1), row(0, height - 1), step(-3, 3);
+  std::vector<ClipTriangle> out;
+  for (int n = 0; n < count; ++n) {
+    const int i = col(rng), j = row(rng);
+    ClipTriangle tri;
+    for (int v = 0; v < 3; ++v) {
+      const int di = v == 0 ? 0 : step(rng), dj = v == 0 ? 0 : step(rng);
+      tri.v[v] = {(i + di + 0.5) / width, (j + dj + 0.5) / height, 0.3 + 0.1 * v, 1.0};
+    }
+    out.push_back(tri);
+  }
+  return out;
+}
+
 TEST(RasterKernels, BaselineAndAutomaticAreBitIdentical) {
+  std::vector<ClipTriangle> on_centres = texel_centre_triangles(300, 200, 4000, 29u);
   for (const MapTarget& target : {MapTarget{300, 200, Warp{}}, MapTarget{70, 133, log_warp(1e3)},
                                   MapTarget{256, 256, log_warp(30.0)}}) {
-    const auto soup = random_soup(target.warp, 1500, 0.08, 23u);
+    auto soup = random_soup(target.warp, 1500, 0.08, 23u);
+    if (!target.warp.logarithmic) soup.insert(soup.end(), on_centres.begin(), on_centres.end());
     for (const bool biased : {false, true}) {
       for (const bool counted : {true, false}) {
         auto run = [&](RasterConfig::Kernel kernel) {
