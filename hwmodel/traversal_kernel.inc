@@ -75,8 +75,9 @@ class TriangleWalker {
     // a rectangle inside one aligned sub-block is tested at once; one whose width and height are
     // at most a block (aligned or not) is tested row by row, 8 lanes at a time, because a
     // block's rows are two chunks, cheaper than classifying its sub-blocks.
-    if (sub < block && bin_rect.c0 / sub == bin_rect.c1 / sub &&
-        bin_rect.r0 / sub == bin_rect.r1 / sub) {
+    const int sub_shift = std::countr_zero(unsigned(sub));  // sizes are powers of two
+    if (sub < block && bin_rect.c0 >> sub_shift == bin_rect.c1 >> sub_shift &&
+        bin_rect.r0 >> sub_shift == bin_rect.r1 >> sub_shift) {
       if constexpr (kCounted) ++counts_.direct_sub_block;
       test_texels(bin_rect);
     } else if (block < layout_.tile_size && width <= block && height <= block) {
@@ -172,9 +173,11 @@ class TriangleWalker {
       merged_sub_blocks(r, size);
       return;
     }
-    for (int by = r.r0 / size; by <= r.r1 / size; ++by) {
+    // Block indices by shifts, not divisions by the run-time size (~25 cycles each).
+    const int shift = std::countr_zero(unsigned(size));
+    for (int by = r.r0 >> shift; by <= r.r1 >> shift; ++by) {
       const int r0 = std::max(r.r0, by * size), r1 = std::min(r.r1, by * size + size - 1);
-      for (int bx = r.c0 / size; bx <= r.c1 / size; ++bx) {
+      for (int bx = r.c0 >> shift; bx <= r.c1 >> shift; ++bx) {
         const int c0 = std::max(r.c0, bx * size), c1 = std::min(r.c1, bx * size + size - 1);
         visit(Rect{c0, c1, r0, r1}, level);
       }
@@ -187,7 +190,9 @@ class TriangleWalker {
   // half empty. The edge test is exact, so a full sub-block tested with its partial neighbours
   // gives the same texels; the counters are those of the per-sub-block walk.
   void merged_sub_blocks(const Rect& r, int size) {
-    for (int by = r.r0 / size; by <= r.r1 / size; ++by) {
+    // Block indices by shifts, not divisions by the run-time size (~25 cycles each).
+    const int shift = std::countr_zero(unsigned(size));
+    for (int by = r.r0 >> shift; by <= r.r1 >> shift; ++by) {
       const int r0 = std::max(r.r0, by * size), r1 = std::min(r.r1, by * size + size - 1);
       int run_c0 = -1, run_c1 = -1;
       bool run_partial = false;
@@ -197,7 +202,7 @@ class TriangleWalker {
 #ifdef LOGPSM_HW_AVX2_ROW
         // A run of one sub-block (half a chunk per row): one 4x4 kernel call instead of
         // four half-empty row walks.
-        if (run_c0 / size == run_c1 / size && sub_block_kernel_fits(size, run_c0)) {
+        if (run_c0 >> shift == run_c1 >> shift && sub_block_kernel_fits(size, run_c0)) {
           if (run_partial) {
             sub_block_avx2<true>(run);
           } else {
@@ -216,7 +221,7 @@ class TriangleWalker {
         run_c0 = -1;
         run_partial = false;
       };
-      for (int bx = r.c0 / size; bx <= r.c1 / size; ++bx) {
+      for (int bx = r.c0 >> shift; bx <= r.c1 >> shift; ++bx) {
         const int c0 = std::max(r.c0, bx * size), c1 = std::min(r.c1, bx * size + size - 1);
         const BlockClass k = classify(Rect{c0, c1, r0, r1});
         if constexpr (kCounted) {
@@ -256,7 +261,7 @@ class TriangleWalker {
     }
 #ifdef LOGPSM_HW_AVX2_ROW
     const int sub = layout_.sub_block_size;
-    if (r.c0 / sub == r.c1 / sub && r.r1 - r.r0 < sub && sub_block_kernel_fits(sub, r.c0)) {
+    if (r.c0 >> 2 == r.c1 >> 2 && r.r1 - r.r0 < sub && sub_block_kernel_fits(sub, r.c0)) {
       sub_block_avx2<true>(r);
       return;
     }
