@@ -1,10 +1,12 @@
 #include "hwmodel/binner.h"
 
+#include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <functional>
 #include <utility>
 
 namespace logpsm::hw {
@@ -101,11 +103,15 @@ void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> trian
     const size_t begin = std::min(triangles.size(), slice * slice_size);
     return std::pair{begin, std::min(triangles.size(), begin + slice_size)};
   };
+  // (Empty slots of the in-place setup, col1 < col0, make no entries and are not triangles.)
+  tbb::combinable<uint64_t> binned([] { return uint64_t{0}; });
   tbb::parallel_for(size_t{0}, slice_count, [&](size_t slice) {
     uint32_t* count = &bins.slice_counts[slice * tile_count];
     const auto [begin, end] = slice_range(slice);
+    uint64_t& slice_binned = binned.local();
     for (size_t index = begin; index < end; ++index) {
       const SetupTriangle& tri = triangles[index];
+      slice_binned += tri.col0 <= tri.col1;
       const int tx0 = tri.col0 >> shift, tx1 = tri.col1 >> shift, ty0 = tri.row0 >> shift,
                 ty1 = tri.row1 >> shift;
       for (int ty = ty0; ty <= ty1; ++ty) {
@@ -141,7 +147,7 @@ void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> trian
       }
     }
   });
-  counts.triangles_binned += triangles.size();
+  counts.triangles_binned += binned.combine(std::plus<>());
   counts.tile_entries += total;
 }
 

@@ -143,10 +143,15 @@ struct ShadowMapRasterizer::Impl {
            uint64_t((tri.row1 >> shift) - (tri.row0 >> shift) + 1);
   }
 
-  // Clip, fan, snap, set up and box the triangles of one chunk.
-  void setup_chunk(std::span<const ClipTriangle> input, SetupChunk& chunk) const {
+  // Clip, fan, snap, set up and box the triangles of one chunk. With `slots`, the set-up
+  // triangles go straight to slots[0 .. kSetupChunk) (the unused rest marked empty: a texel box
+  // with col1 < col0, which the binner skips) and the function returns false if there were more
+  // (clipping fans); without, they go to chunk.triangles.
+  bool setup_chunk(std::span<const ClipTriangle> input, SetupChunk& chunk,
+                   SetupTriangle* slots = nullptr) const {
     chunk.triangles.clear();
     chunk.tile_entries = 0;
+    size_t written = 0;
     ScreenVertex* polygon = chunk.polygon.data();
     for (const ClipTriangle& triangle : input) {
       const int count = clip_triangle(triangle, config.clip_w_epsilon, polygon, chunk.clip);
@@ -169,9 +174,24 @@ struct ShadowMapRasterizer::Impl {
           continue;
         }
         chunk.tile_entries += tile_entries(tri);
-        chunk.triangles.push_back(tri);
+        if (slots == nullptr) {
+          chunk.triangles.push_back(tri);
+        } else if (written < kSetupChunk) {
+          slots[written++] = tri;
+        } else {
+          return false;
+        }
       }
     }
+    if (slots != nullptr) {
+      for (; written < kSetupChunk; ++written) {
+        slots[written].col0 = 0;
+        slots[written].col1 = -1;
+        slots[written].row0 = 0;
+        slots[written].row1 = -1;
+      }
+    }
+    return true;
   }
 
   void bin_and_traverse(std::span<const SetupTriangle> triangles) {
@@ -249,14 +269,32 @@ struct ShadowMapRasterizer::Impl {
     if (chunks.size() < chunk_count) chunks.resize(chunk_count);
     run([&] {
       const auto setup_start = Clock::now();
-      tbb::parallel_for(size_t{0}, chunk_count, [&](size_t c) {
-        SetupChunk& chunk = chunks[c];
-        chunk.clip = {};
-        chunk.setup = {};
-        chunk.bin = {};
-        const size_t begin = c * kSetupChunk, end = std::min(input.size(), begin + kSetupChunk);
-        setup_chunk(input.subspan(begin, end - begin), chunk);
-      });
+      // Usually the set-up triangles are written in place, chunk c at slots c kSetupChunk ..: no
+      // copy into one list afterwards. Not with tracing (the trace numbers the triangles that
+      // reach traversal, so it wants no empty slots), and not if a chunk's clipped fans
+      // overflow its slots (then the whole draw is set up again into per-chunk lists).
+      const bool in_place = !trace && chunk_count * kSetupChunk < size_t{UINT32_MAX};
+      bool fits = in_place;
+      if (in_place && pass_triangles.size() < chunk_count * kSetupChunk) {
+        pass_triangles.resize(chunk_count * kSetupChunk);
+      }
+      const auto set_up = [&](bool into_slots) {
+        tbb::combinable<bool> overflow([] { return false; });
+        tbb::parallel_for(size_t{0}, chunk_count, [&](size_t c) {
+          SetupChunk& chunk = chunks[c];
+          chunk.clip = {};
+          chunk.setup = {};
+          chunk.bin = {};
+          const size_t begin = c * kSetupChunk, end = std::min(input.size(), begin + kSetupChunk);
+          SetupTriangle* slots = into_slots ? pass_triangles.data() + begin : nullptr;
+          if (!setup_chunk(input.subspan(begin, end - begin), chunk, slots)) {
+            overflow.local() = true;
+          }
+        });
+        return !overflow.combine([](bool a, bool b) { return a || b; });
+      };
+      if (in_place) fits = set_up(true);
+      if (!fits) set_up(false);
       uint64_t total_entries = 0;
       for (size_t c = 0; c < chunk_count; ++c) {
         const SetupChunk& chunk = chunks[c];
@@ -265,8 +303,16 @@ struct ShadowMapRasterizer::Impl {
         bin_counts.triangles_without_texels += chunk.bin.triangles_without_texels;
         total_entries += chunk.tile_entries;
       }
+      if (fits && total_entries <= kMaxTileEntriesPerPass) {
+        stage_seconds.setup += seconds_between(setup_start, Clock::now());
+        bin_and_traverse(std::span(pass_triangles.data(), chunk_count * kSetupChunk));
+        return;
+      }
+      if (fits) {  // too many entries for one pass: the per-chunk lists after all
+        set_up(false);
+      }
       if (total_entries <= kMaxTileEntriesPerPass) {
-        // One pass (the usual case): the chunks are concatenated in parallel.
+        // One pass: the chunks are concatenated in parallel.
         std::vector<size_t> offset(chunk_count + 1, 0);
         for (size_t c = 0; c < chunk_count; ++c) {
           offset[c + 1] = offset[c] + chunks[c].triangles.size();

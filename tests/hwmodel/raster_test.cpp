@@ -526,6 +526,40 @@ TEST(RasterKernels, BaselineAndAutomaticAreBitIdentical) {
   }
 }
 
+// Setup normally writes a chunk's triangles in place (kSetupChunk slots per chunk of input); a
+// chunk whose clipped fans make more triangles than that is set up again into per-chunk lists.
+// Both must rasterize the same: one draw of large triangles that the guard band cuts into fans
+// (several outputs each, overflowing the slots) against the same triangles in small draws.
+TEST(RasterSetup, OverflowingClippedFansGiveTheSameMap) {
+  const MapTarget target{256, 256, Warp{}};
+  std::mt19937 rng(41u);
+  std::uniform_real_distribution<double> far(-4.0, 5.0), depth(0.1, 0.9);
+  std::vector<ClipTriangle> fans;
+  for (int n = 0; n < 6000; ++n) {
+    ClipTriangle tri;
+    for (ClipVertex& v : tri.v) v = {far(rng), far(rng), depth(rng), 1.0};
+    fans.push_back(tri);
+  }
+  auto run = [&](size_t batch) {
+    RasterConfig config;
+    ShadowMapRasterizer raster(config, target);
+    for (size_t begin = 0; begin < fans.size(); begin += batch) {
+      raster.draw(std::span(fans).subspan(begin, std::min(batch, fans.size() - begin)));
+    }
+    return std::make_pair(raster.depth(), raster.counters());
+  };
+  const auto [one_depth, one_counters] = run(fans.size());
+  const auto [small_depth, small_counters] = run(50);
+  // The fans do overflow: more set-up triangles than inputs per chunk.
+  ASSERT_GT(one_counters.find("setup.triangles_set_up")->value, fans.size() + 500);
+  EXPECT_EQ(count_differences(one_depth, small_depth), 0);
+  for (const char* path :
+       {"clipper.triangles_out", "setup.triangles_set_up", "binner.triangles_binned",
+        "binner.tile_entries", "traversal.texels_covered", "depth.passed"}) {
+    EXPECT_EQ(one_counters.find(path)->value, small_counters.find(path)->value) << path;
+  }
+}
+
 // The binner sorts slices of kBinSlice triangles in parallel; every tile list must still be in
 // submission order. With all depths equal, LESS keeps the first triangle in submission order at
 // every texel, so the writer trace shows any reordering. Reference: the same triangles drawn in
