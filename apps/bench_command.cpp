@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <numbers>
 #include <random>
 #include <thread>
@@ -129,34 +130,52 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
     for (const bool log : modes) {
       const hw::MapTarget target{kMap, kMap, log ? log_warp_k999() : hw::Warp{}};
       const std::vector<hw::ClipTriangle> tris = fill_triangles(kMap, leg, count, target.warp);
+      // One rasterizer per thread count, timed alternately repetition by repetition, so that a
+      // change of machine speed between them hits all of them; the speed-up over the first
+      // thread count is the median of the per-repetition ratios.
+      std::vector<std::unique_ptr<hw::ShadowMapRasterizer>> rasters;
       for (const int th : threads) {
         hw::RasterConfig config;
         config.threads = th;
         config.depth_bits = 32;  // the workload: exact per-texel 32-bit depth
-        hw::ShadowMapRasterizer raster(config, target);
-        std::vector<hw::RasterStageSeconds> stages;
-        const Timing t = time_loop(
-            loop, [&] { raster.clear(); },
-            [&] {
-              raster.draw(tris);
-              stages.push_back(raster.stage_seconds());
-            });
-        const double covered = double(counter(raster.counters(), "traversal.texels_covered"));
+        rasters.push_back(std::make_unique<hw::ShadowMapRasterizer>(config, target));
+      }
+      std::vector<std::vector<double>> times(threads.size());
+      std::vector<std::vector<hw::RasterStageSeconds>> stages(threads.size());
+      std::vector<std::vector<double>> speedups(threads.size());
+      double total = 0;
+      while ((int(times[0].size()) < loop.min_reps || total < loop.min_time) &&
+             int(times[0].size()) < loop.max_reps) {
+        for (size_t k = 0; k < threads.size(); ++k) {
+          rasters[k]->clear();
+          const auto start = Clock::now();
+          rasters[k]->draw(tris);
+          const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+          times[k].push_back(seconds);
+          stages[k].push_back(rasters[k]->stage_seconds());
+          speedups[k].push_back(times[0].back() / seconds);
+          total += seconds;
+        }
+      }
+      for (size_t k = 0; k < threads.size(); ++k) {
+        const double med = median(times[k]);
+        const double covered = double(counter(rasters[k]->counters(), "traversal.texels_covered"));
         const auto share = [&](double hw::RasterStageSeconds::*stage) {
           std::vector<double> f;
-          for (const hw::RasterStageSeconds& st : stages)
+          for (const hw::RasterStageSeconds& st : stages[k])
             f.push_back(st.total() > 0 ? st.*stage / st.total() : 0.0);
           return median(f);
         };
         rows.push_back({{"leg", leg},
                         {"mode", log ? "log" : "linear"},
-                        {"threads", th},
+                        {"threads", threads[k]},
                         {"triangles", count},
-                        {"median_s", t.median},
-                        {"reps", t.reps},
-                        {"mtris_per_s", count / t.median / 1e6},
-                        {"gtexels_per_s", count * per_tri / t.median / 1e9},
+                        {"median_s", med},
+                        {"reps", times[k].size()},
+                        {"mtris_per_s", count / med / 1e6},
+                        {"gtexels_per_s", count * per_tri / med / 1e9},
                         {"covered_texels_per_triangle", covered / count},
+                        {"speedup_over_first_thread_count", median(speedups[k])},
                         {"stage_share",
                          {{"setup", share(&hw::RasterStageSeconds::setup)},
                           {"binning", share(&hw::RasterStageSeconds::binning)},
@@ -528,7 +547,12 @@ std::vector<Target> targets(const Json& w) {
   for (const int leg : {50, 100, 250, 500})
     if (const Json* a = fr(leg, 1, "linear"))
       if (const Json* b = fr(leg, 2, "linear")) {
-        const double v = (*a)["median_s"].get<double>() / (*b)["median_s"].get<double>();
+        // The median of the per-repetition ratios when 1 thread was the first count measured
+        // (interleaved, robust to drift), else the ratio of the medians.
+        const double v = (*b).contains("speedup_over_first_thread_count") &&
+                                 (*a)["speedup_over_first_thread_count"].get<double>() == 1.0
+                             ? (*b)["speedup_over_first_thread_count"].get<double>()
+                             : (*a)["median_s"].get<double>() / (*b)["median_s"].get<double>();
         t.push_back({"2 threads / 1 thread, " + std::to_string(leg) + "-texel legs, linear",
                      ">= 1.7x", fmt("%.2fx", v), verdict(v >= 1.7)});
       }
