@@ -1,6 +1,7 @@
 // The one-texel probe behind `mismatch.beyond_one_texel` (render/frame.cpp, refine_mismatches):
 // its points must be where the map actually sampled, and its shadow rays must be cast as the
 // truth's are. Both went wrong in the hard cases of docs/robustness.md (findings F1, F2, F4).
+#include "common/ground_view.h"
 #include "render/frame.h"
 #include "render/metrics.h"
 #include "scene/procedural.h"
@@ -120,15 +121,7 @@ struct LampScene {
   Light light;
   Scene scene;
   LampScene() {
-    ViewLightSpec spec;
-    spec.camera_position = Vec3(0, 2, 10);
-    spec.camera_direction = Vec3(0, -0.15, -1);
-    spec.fov_deg = 60;
-    spec.near = 0.1;
-    spec.far = 100;
-    spec.width = 64;
-    spec.height = 48;
-    view = resolve_view(spec, View{});
+    view = test::ground_view();  // the view of Geometry.TriangleCrossingThePointLightPlane
     light.kind = LightKind::point;
     light.position = Vec3(0, 5, -3);
     append_quad(scene, Vec3(-30, 0, -30), Vec3(-30, 0, 30), Vec3(30, 0, 30), Vec3(30, 0, -30));

@@ -3,6 +3,7 @@
 // the whole map, a scene of one triangle, an empty scene. Each scene is rendered with every
 // algorithm (point-light cases with those that take point lights) and must give finite outputs,
 // no pixel outside the maps, and mismatches only within one texel of a true shadow edge.
+#include "common/ground_view.h"
 #include "core/error.h"
 #include "robustness/robustness_util.h"
 #include "scene/gltf_loader.h"
@@ -26,18 +27,7 @@ using robustness::takes_point_lights;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// The eye 2 m above a ground plane at y = 0, looking along -z, slightly down.
-View ground_view() {
-  ViewLightSpec spec;
-  spec.camera_position = Vec3(0, 2, 10);
-  spec.camera_direction = Vec3(0, -0.15, -1);
-  spec.fov_deg = 60;
-  spec.near = 0.1;
-  spec.far = 100;
-  spec.width = 64;
-  spec.height = 48;
-  return resolve_view(spec, View{});
-}
+using test::ground_view;  // the eye 2 m above a ground plane (tests/common)
 
 Light sun(const View& v) {
   Light l;
