@@ -53,7 +53,8 @@ CommandHandle add_analyze_command(CLI::App& cli) {
   cv->add_option("--azimuth", f->curve.azimuth, "light azimuth around the view direction, deg")
       ->capture_default_str();
   cv->add_option("--out", f->curve.out, "CSV file")->required();
-  cv->add_option("--plot", f->curve.plot, "SVG plot of S against gamma (log axis)");
+  cv->add_option("--plot", f->curve.plot,
+                 "plot of S against gamma (log axis) as FILE.svg, and FILE.png next to it");
 
   CLI::App* fc = sub->add_subcommand(
       "face", "delta_b, delta_l and M-tilde along a frustum face (Figs. 19-27)");

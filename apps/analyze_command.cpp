@@ -5,6 +5,7 @@
 #include "cli_common.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "plot/raster.h"
 #include "scene/view_spec.h"
 
 #include <cstdio>
@@ -70,8 +71,10 @@ int run_analyze_curve(const CurveOptions& o) {
   const auto points = analysis::compute_curve(names, o.common.fn, o.common.fov, o.steps, o.azimuth,
                                               o.common.cos_theta);
   write_text(o.out, analysis::curve_csv(points));
-  if (!o.plot.empty())
-    write_text(o.plot, analysis::curve_svg(points, o.common.fn, o.common.fov, o.common.cos_theta));
+  if (!o.plot.empty())  // NAME.svg and NAME.png
+    plot::write_plot(o.plot,
+                     analysis::curve_plot(points, o.common.fn, o.common.fov, o.common.cos_theta),
+                     {.svg = {.xml_prolog = true}});
   return 0;
 }
 

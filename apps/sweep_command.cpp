@@ -118,7 +118,7 @@ int run_sweep_command(const SweepOptions& o) {
         s.rows, s.failed_in_all, s.run, s.failed, s.skipped, s.seconds);
     print_table(config.out);
     std::printf(
-        "wrote runs.csv, histograms.csv, cdf.csv, curve.csv, plots/*.svg in the --out "
+        "wrote runs.csv, histograms.csv, cdf.csv, curve.csv, plots/*.svg and *.png in the --out "
         "folder; `logpsm report --from DIR --out DIR/report` makes the HTML page\n");
   }
   return 0;

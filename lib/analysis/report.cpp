@@ -1,6 +1,6 @@
 #include "analysis/report.h"
 
-#include "analysis/svg_plot.h"
+#include "plot/canvas.h"
 
 #include <cmath>
 #include <cstdio>
@@ -146,27 +146,44 @@ std::string curve_csv(const std::vector<CurvePoint>& points) {
   return s;
 }
 
-std::string curve_svg(const std::vector<CurvePoint>& points, double fn, double fov_deg,
-                      bool cos_theta) {
-  std::vector<PlotSeries> series;
+plot::XYPlot curve_plot_layout() {
+  plot::XYPlot p;
+  p.x_fixed = plot::FixedRange{0, 180, 30};
+  p.log_y = true;
+  p.y_decades = true;
+  p.markers = false;
+  p.line_width = 1.5;
+  p.width = 800;
+  p.height = 500;
+  return p;
+}
+
+plot::PlotCanvas curve_plot(const std::vector<CurvePoint>& points, double fn, double fov_deg,
+                            bool cos_theta) {
+  std::vector<plot::XYSeries> series;
   std::map<std::string, size_t> index;
   for (const CurvePoint& c : points) {
     auto it = index.find(c.algorithm);
     if (it == index.end()) {
       it = index.emplace(c.algorithm, series.size()).first;
-      series.push_back({c.algorithm, {}, {}});
+      series.push_back({c.algorithm, {}, {}, {}});
     }
     series[it->second].x.push_back(c.gamma_deg);
     series[it->second].y.push_back(c.sample.S);
   }
-  PlotSpec spec;
+  plot::XYPlot p = curve_plot_layout();
   char title[160];
   std::snprintf(title, sizeof title, "Storage factor S against gamma (f/n = %g, fov %g deg%s)", fn,
                 fov_deg, cos_theta ? ", with 1/cos^2(theta)" : "");
-  spec.title = title;
-  spec.x_label = "gamma (degrees between view direction and direction to the light)";
-  spec.y_label = "S (log scale)";
-  return svg_log_plot(spec, series);
+  p.title = title;
+  p.x_label = "gamma (degrees between view direction and direction to the light)";
+  p.y_label = "S (log scale)";
+  return plot::xy_plot(p, series);
+}
+
+std::string curve_svg(const std::vector<CurvePoint>& points, double fn, double fov_deg,
+                      bool cos_theta) {
+  return plot::to_svg(curve_plot(points, fn, fov_deg, cos_theta), {.xml_prolog = true});
 }
 
 std::string face_csv(const FaceProfile& p) {

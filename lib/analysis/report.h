@@ -3,6 +3,7 @@
 // no field contains a comma) and Markdown. Non-finite numbers never reach the text: a field
 // that would hold one is left empty (and compute_* already count such samples as failures).
 #include "analysis/storage.h"
+#include "plot/xy_plot.h"
 
 #include <string>
 
@@ -23,7 +24,14 @@ std::string table4_markdown(const Table4& t);
 
 // algorithm,gamma_deg,azimuth_deg,S,R_s,R_t,maps
 std::string curve_csv(const std::vector<CurvePoint>& points);
-// The S(gamma) plot on a log axis (one series per algorithm).
+// The layout of an S(gamma) plot, without title or labels: gamma over 0..180 degrees (a tick every
+// 30), S on a log axis over whole decades, lines without markers, 800x500 (also used for a sweep's
+// curve.csv, lib/sweep/plots.cpp).
+plot::XYPlot curve_plot_layout();
+// The S(gamma) plot (one series per algorithm), and its SVG text with an XML prolog (a
+// standalone file; plot::write_plot writes it with the PNG).
+plot::PlotCanvas curve_plot(const std::vector<CurvePoint>& points, double fn, double fov_deg,
+                            bool cos_theta);
 std::string curve_svg(const std::vector<CurvePoint>& points, double fn, double fov_deg,
                       bool cos_theta);
 

@@ -1,8 +1,8 @@
 #include "sweep/html_report.h"
 
-#include "analysis/svg_plot.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "plot/canvas.h"
 #include "sweep/plots.h"
 
 #include <nlohmann/json.hpp>
@@ -16,8 +16,8 @@
 namespace logpsm::sweep {
 
 namespace fs = std::filesystem;
-using analysis::xml_escape;
 using nlohmann::json;
+using plot::xml_escape;
 
 namespace {
 
@@ -195,7 +195,7 @@ ReportSummary write_html_report(const fs::path& from, const fs::path& out) {
       std::string svg = read_file(out / "plots" / p.file);
       body += "<div class=plot><h3>" + xml_escape(p.title) + "</h3>\n" + svg + "<figcaption>" +
               xml_escape(p.caption) + " <a href=\"plots/" + xml_escape(p.file) +
-              "\">SVG</a></figcaption></div>\n";
+              "\">SVG</a> <a href=\"plots/" + xml_escape(p.png) + "\">PNG</a></figcaption></div>\n";
     }
   }
   for (const fs::path& dir : find_render_outputs(from)) {

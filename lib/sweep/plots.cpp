@@ -1,8 +1,9 @@
 #include "sweep/plots.h"
 
-#include "analysis/svg_plot.h"
+#include "analysis/report.h"
 #include "core/error.h"
-#include "io/atomic_file.h"
+#include "plot/raster.h"
+#include "plot/xy_plot.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,173 +14,16 @@
 namespace logpsm::sweep {
 
 namespace fs = std::filesystem;
-using analysis::xml_escape;
+using plot::XYPlot;
+using plot::XYSeries;
 
 namespace {
 
-const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
-                          "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
-
-std::string fmt(double v, const char* f = "%.4g") {
+std::string fmt(double v, const char* f) {
   char b[40];
   std::snprintf(b, sizeof b, f, v);
   return b;
 }
-
-// An axis maps data to pixels and proposes ticks: decades (with 2 and 5 when the range is
-// short) on a log axis, 1-2-5 steps on a linear one.
-struct Axis {
-  bool log = false;
-  double lo = 0, hi = 1;
-  double a = 0, b = 1;  // pixel positions of lo and hi
-
-  double u(double v) const { return log ? std::log10(v) : v; }
-  double px(double v) const { return a + (u(v) - u(lo)) / (u(hi) - u(lo)) * (b - a); }
-
-  void fit(double mn, double mx) {
-    if (log) {
-      // The nearest 1-2-5 values around the data, so a short range is not padded to decades.
-      const auto below = [](double v) {
-        const double d = std::pow(10.0, std::floor(std::log10(v)));
-        for (double m : {5.0, 2.0, 1.0})
-          if (m * d <= v * (1 + 1e-12)) return m * d;
-        return d;
-      };
-      const auto above = [](double v) {
-        const double d = std::pow(10.0, std::floor(std::log10(v)));
-        for (double m : {1.0, 2.0, 5.0, 10.0})
-          if (m * d >= v * (1 - 1e-12)) return m * d;
-        return 10 * d;
-      };
-      lo = below(mn);
-      hi = above(mx);
-      if (hi <= lo) hi = lo * 2;
-    } else {
-      if (mx <= mn) {
-        mx = mn + (mn == 0 ? 1 : std::fabs(mn) * 0.1);
-      }
-      const double step = nice_step(mx - mn);
-      lo = std::floor(mn / step) * step;
-      hi = std::ceil(mx / step) * step;
-      if (mn >= 0 && lo < 0) lo = 0;
-    }
-  }
-  static double nice_step(double range) {
-    const double raw = range / 5.0;
-    const double p = std::pow(10.0, std::floor(std::log10(raw)));
-    for (double m : {1.0, 2.0, 5.0, 10.0})
-      if (m * p >= raw) return m * p;
-    return 10 * p;
-  }
-  std::vector<double> ticks() const {
-    std::vector<double> t;
-    if (log) {
-      const int d0 = int(std::floor(std::log10(lo) + 1e-9)),
-                d1 = int(std::floor(std::log10(hi) + 1e-9));
-      const bool fine = d1 - d0 <= 2;
-      for (int d = d0; d <= d1; ++d)
-        for (double m : fine ? std::vector<double>{1, 2, 5} : std::vector<double>{1}) {
-          const double v = m * std::pow(10.0, d);
-          if (v >= lo * 0.999 && v <= hi * 1.001) t.push_back(v);
-        }
-    } else {
-      const double step = nice_step(hi - lo);
-      for (double v = lo; v <= hi + step * 1e-6; v += step)
-        t.push_back(std::fabs(v) < step * 1e-9 ? 0 : v);
-    }
-    return t;
-  }
-};
-
-bool usable(double v, bool log) {
-  return std::isfinite(v) && (!log || v > 0);
-}
-
-}  // namespace
-
-std::string svg_xy_plot(const XYPlot& p, const std::vector<XYSeries>& series) {
-  const double left = 80, right = 190, top = 40, bottom = 60;
-  Axis ax{p.log_x}, ay{p.log_y};
-  ax.a = left;
-  ax.b = p.width - right;
-  ay.a = p.height - bottom;
-  ay.b = top;
-  double xmn = INFINITY, xmx = -INFINITY, ymn = INFINITY, ymx = -INFINITY;
-  for (const XYSeries& s : series)
-    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
-      if (usable(s.x[i], p.log_x) && usable(s.y[i], p.log_y)) {
-        xmn = std::min(xmn, s.x[i]);
-        xmx = std::max(xmx, s.x[i]);
-        ymn = std::min(ymn, s.y[i]);
-        ymx = std::max(ymx, s.y[i]);
-      }
-  std::string svg;
-  const std::string w = std::to_string(p.width), h = std::to_string(p.height);
-  svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + w + "\" height=\"" + h +
-         "\" viewBox=\"0 0 " + w + " " + h + "\" font-family=\"sans-serif\" font-size=\"12\">\n";
-  svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  svg += "<text x=\"" + fmt(p.width / 2.0) +
-         "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" + xml_escape(p.title) + "</text>\n";
-  if (!std::isfinite(xmn)) {
-    svg += "<text x=\"" + fmt(p.width / 2.0) + "\" y=\"" + fmt(p.height / 2.0) +
-           "\" text-anchor=\"middle\">no data</text>\n</svg>\n";
-    return svg;
-  }
-  ax.fit(xmn, xmx);
-  ay.fit(ymn, ymx);
-  // Frame, grid and ticks.
-  svg += "<g stroke=\"#ddd\" stroke-width=\"1\">\n";
-  for (double t : ax.ticks())
-    svg += "<line x1=\"" + fmt(ax.px(t)) + "\" y1=\"" + fmt(ay.a) + "\" x2=\"" + fmt(ax.px(t)) +
-           "\" y2=\"" + fmt(ay.b) + "\"/>\n";
-  for (double t : ay.ticks())
-    svg += "<line x1=\"" + fmt(ax.a) + "\" y1=\"" + fmt(ay.px(t)) + "\" x2=\"" + fmt(ax.b) +
-           "\" y2=\"" + fmt(ay.px(t)) + "\"/>\n";
-  svg += "</g>\n<rect x=\"" + fmt(ax.a) + "\" y=\"" + fmt(ay.b) + "\" width=\"" + fmt(ax.b - ax.a) +
-         "\" height=\"" + fmt(ay.a - ay.b) + "\" fill=\"none\" stroke=\"black\"/>\n";
-  for (double t : ax.ticks())
-    svg += "<text x=\"" + fmt(ax.px(t)) + "\" y=\"" + fmt(ay.a + 16) +
-           "\" text-anchor=\"middle\">" + fmt(t, "%.3g") + "</text>\n";
-  for (double t : ay.ticks())
-    svg += "<text x=\"" + fmt(ax.a - 6) + "\" y=\"" + fmt(ay.px(t) + 4) +
-           "\" text-anchor=\"end\">" + fmt(t, "%.3g") + "</text>\n";
-  svg += "<text x=\"" + fmt((ax.a + ax.b) / 2) + "\" y=\"" + fmt(p.height - 18.0) +
-         "\" text-anchor=\"middle\">" + xml_escape(p.x_label) + "</text>\n";
-  svg += "<text transform=\"translate(18," + fmt((ay.a + ay.b) / 2) +
-         ") rotate(-90)\" text-anchor=\"middle\">" + xml_escape(p.y_label) + "</text>\n";
-  // Series.
-  for (size_t k = 0; k < series.size(); ++k) {
-    const XYSeries& s = series[k];
-    const std::string colour = kColours[k % std::size(kColours)];
-    std::string path;
-    std::string marks;
-    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-      if (!usable(s.x[i], p.log_x) || !usable(s.y[i], p.log_y)) continue;
-      const std::string x = fmt(ax.px(s.x[i]), "%.2f"), y = fmt(ay.px(s.y[i]), "%.2f");
-      path += (path.empty() ? "M" : " L") + x + " " + y;
-      if (p.markers) {
-        marks += "<circle cx=\"" + x + "\" cy=\"" + y + "\" r=\"3.5\" fill=\"" + colour + "\"/>\n";
-        if (i < s.point_labels.size() && !s.point_labels[i].empty())
-          marks += "<text x=\"" + fmt(ax.px(s.x[i]) + 5, "%.2f") + "\" y=\"" +
-                   fmt(ay.px(s.y[i]) - 5, "%.2f") + "\" font-size=\"10\" fill=\"" + colour + "\">" +
-                   xml_escape(s.point_labels[i]) + "</text>\n";
-      }
-    }
-    if (p.lines && !path.empty())
-      svg += "<path d=\"" + path + "\" fill=\"none\" stroke=\"" + colour +
-             "\" stroke-width=\"1.8\"/>\n";
-    svg += marks;
-    const double ly = top + 10 + 18.0 * double(k);
-    svg += "<line x1=\"" + fmt(ax.b + 15) + "\" y1=\"" + fmt(ly) + "\" x2=\"" + fmt(ax.b + 40) +
-           "\" y2=\"" + fmt(ly) + "\" stroke=\"" + colour + "\" stroke-width=\"2.5\"/>\n";
-    svg += "<text x=\"" + fmt(ax.b + 46) + "\" y=\"" + fmt(ly + 4) + "\">" + xml_escape(s.label) +
-           "</text>\n";
-  }
-  svg += "</svg>\n";
-  return svg;
-}
-
-namespace {
 
 double median(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
@@ -274,9 +118,9 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
   std::vector<PlotFile> plots;
   fs::create_directories(plots_dir);
   const auto emit = [&](const std::string& file, const std::string& title,
-                        const std::string& caption, const std::string& svg) {
-    write_text_atomically(plots_dir / file, svg);
-    plots.push_back({file, title, caption});
+                        const std::string& caption, const plot::PlotCanvas& canvas) {
+    const fs::path png = plot::write_plot(plots_dir / file, canvas);
+    plots.push_back({file, png.filename().string(), title, caption});
   };
   // Algorithms in the order they first appear in runs.csv, so that colours follow the command
   // line and are the same in every plot.
@@ -318,24 +162,24 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
       emit("pareto_mismatch_" + base + ".svg", p.title + " (mismatch)",
            "Mismatch against ray-traced truth, against the time of shadow-map generation and "
            "lookup; one line per algorithm, one point per texel budget (labels).",
-           svg_xy_plot(p, series(secs, mis)));
+           plot::xy_plot(p, series(secs, mis)));
       p.y_label = "max m_d, pixels (median over lights)";
       emit("pareto_md_" + base + ".svg", p.title + " (max m_d)",
            "The largest projected texel diagonal m_d (Eq. 85) in the frame, median over the "
            "lights, against raster + lookup seconds.",
-           svg_xy_plot(p, series(secs, mdx)));
+           plot::xy_plot(p, series(secs, mdx)));
       p.title = "Error against storage: " + sv;
       p.x_label = "atlas bytes (4 per texel)";
       p.y_label = "mismatch % (mean over lights)";
       emit("storage_" + base + ".svg", p.title,
            "Mismatch against the bytes of the texel atlas holding every partition's map.",
-           svg_xy_plot(p, series([](const RunAggregate& g) { return g.atlas_bytes_mean; }, mis)));
+           plot::xy_plot(p, series([](const RunAggregate& g) { return g.atlas_bytes_mean; }, mis)));
       p.title = "Error against DRAM traffic: " + sv;
       p.x_label = "DRAM bytes: depth generation + lookup fetches (hardware model)";
       emit("dram_" + base + ".svg", p.title,
            "Mismatch against the memory model's DRAM bytes (depth tile cache with compression, "
            "lookup texture cache), mean over the lights.",
-           svg_xy_plot(p, series([](const RunAggregate& g) { return g.dram_bytes_mean; }, mis)));
+           plot::xy_plot(p, series([](const RunAggregate& g) { return g.dram_bytes_mean; }, mis)));
     }
   }
   if (fs::exists(dir / "cdf.csv")) {
@@ -387,27 +231,27 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
                : "Cumulative distribution of per-pixel " + metric +
                      " pooled over every visible pixel of every light direction (Fig. 18 in "
                      "spirit).",
-           svg_xy_plot(p, series));
+           plot::xy_plot(p, series));
     }
   }
   if (fs::exists(dir / "curve.csv")) {
     const CsvTable curve = read_csv(dir / "curve.csv");
     const size_t ca = curve.require("algorithm", "curve.csv"),
                  cg = curve.require("gamma_deg", "curve.csv"), cs = curve.require("S", "curve.csv");
-    std::vector<analysis::PlotSeries> series;
+    std::vector<XYSeries> series;
     for (const auto& r : curve.rows) {
-      if (series.empty() || series.back().label != r[ca]) series.push_back({r[ca], {}, {}});
+      if (series.empty() || series.back().label != r[ca]) series.push_back({r[ca], {}, {}, {}});
       series.back().x.push_back(to_double(r[cg]));
       series.back().y.push_back(to_double(r[cs]));
     }
-    analysis::PlotSpec spec;
-    spec.title = "Storage factor S against gamma (analysis, the view's f/n and field of view)";
-    spec.x_label = "gamma (degrees)";
-    spec.y_label = "S (without 1/cos^2(theta))";
+    XYPlot p = analysis::curve_plot_layout();
+    p.title = "Storage factor S against gamma (analysis, the view's f/n and field of view)";
+    p.x_label = "gamma (degrees)";
+    p.y_label = "S (without 1/cos^2(theta))";
     emit("curve_S_gamma.svg", "S against gamma",
          "The analytic storage factor S of each algorithm as the light turns from the view "
          "direction (gamma 0) to behind the eye (180), azimuth 0 (logpsm analyze curve).",
-         analysis::svg_log_plot(spec, series));
+         plot::xy_plot(p, series));
   }
   return plots;
 }

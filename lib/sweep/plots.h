@@ -1,7 +1,7 @@
 #pragma once
-// Plots and summary tables of a sweep folder (runs.csv, cdf.csv, curve.csv), as SVG written by
-// a small C++ writer: no plotting library to install, the same output on every machine, and
-// SVG embeds directly in the HTML report (docs/reports.md says why not PNG).
+// Plots and summary tables of a sweep folder (runs.csv, cdf.csv, curve.csv). Each plot is written
+// as SVG and PNG by the project's own plot writer (lib/plot): no plotting library to install, the
+// same output on every machine, and the SVG embeds directly in the HTML report (docs/reports.md).
 #include "sweep/csv.h"
 
 #include <filesystem>
@@ -9,24 +9,6 @@
 #include <vector>
 
 namespace logpsm::sweep {
-
-struct XYSeries {
-  std::string label;
-  std::vector<double> x, y;
-  std::vector<std::string> point_labels;  // optional, one per point (e.g. the texel budget)
-};
-
-struct XYPlot {
-  std::string title, x_label, y_label;
-  bool log_x = false, log_y = false;
-  bool lines = true;  // connect the points of a series (in the order given)
-  bool markers = true;
-  int width = 760, height = 480;
-};
-
-// The SVG document. Points with non-finite coordinates, or <= 0 on a log axis, are skipped;
-// a plot without any point says so in its body.
-std::string svg_xy_plot(const XYPlot& plot, const std::vector<XYSeries>& series);
 
 // One (scene, view, algorithm, texel budget) over the sweep's lights (status ok rows only).
 struct RunAggregate {
@@ -44,11 +26,13 @@ struct RunAggregate {
 std::vector<RunAggregate> aggregate_runs(const CsvTable& runs);
 
 struct PlotFile {
-  std::string file;  // name inside the plots folder
+  std::string file;  // the SVG's name inside the plots folder
+  std::string png;   // the PNG's name, next to it
   std::string title, caption;
 };
 
-// Writes every plot that the folder's CSVs support into `plots_dir` and returns them in the
+// Writes every plot that the folder's CSVs support into `plots_dir`, each as NAME.svg and
+// NAME.png (plot::write_plot), and returns them in the
 // order a report shows them: per scene and view the Pareto plots (mismatch % and max m_d
 // against raster+lookup seconds), error against storage and against DRAM bytes, the error CDFs;
 // then S against gamma.

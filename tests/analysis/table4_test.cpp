@@ -2,7 +2,7 @@
 // the paper's qualitative claims. Fewer light directions than the CLI's default keep this fast.
 #include "analysis/report.h"
 #include "analysis/storage.h"
-#include "analysis/svg_plot.h"
+#include "plot/canvas.h"
 #include "scene/view_spec.h"
 
 #include <gtest/gtest.h>
@@ -288,7 +288,7 @@ TEST(Output, SvgIsWellFormedWithAxesAndLegend) {
   EXPECT_EQ(polylines, 4u);
   for (const char* label : {">standard<", ">logp<", ">bound<", ">1e0<", ">1e6<", ">180<", "gamma"})
     EXPECT_NE(svg.find(label), std::string::npos) << label;
-  EXPECT_EQ(xml_escape("a<b&\"c\">"), "a&lt;b&amp;&quot;c&quot;&gt;");
+  EXPECT_EQ(plot::xml_escape("a<b&\"c\">"), "a&lt;b&amp;&quot;c&quot;&gt;");
 }
 
 }  // namespace
