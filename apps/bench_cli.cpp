@@ -30,6 +30,9 @@ CommandHandle add_bench_command(CLI::App& cli) {
   cmd->add_option("--leg", o->legs, "fill-rate: triangle legs in texels");
   cmd->add_option("--mode", o->mode, "fill-rate: linear or log (default both)");
   cmd->add_option("--algo", o->algorithm, "lookup, log-ratio: the plan")->capture_default_str();
+  cmd->add_flag("--counters", o->counters,
+                "rasterizer workloads: time the hardware model with its event counters (the "
+                "classified bin/block/sub-block hierarchy) instead of the functional traversal");
   cmd->add_option("--min-reps", o->min_reps, "minimum repetitions (default 5, quick 2)");
   cmd->add_option("--min-time", o->min_time_s, "minimum seconds per measurement (default 0.5)");
   return {cmd, [o]() { return run_bench(*o); }};

@@ -23,6 +23,7 @@
 #include <memory>
 #include <numbers>
 #include <random>
+#include <span>
 #include <thread>
 
 extern char** environ;
@@ -82,6 +83,28 @@ uint64_t counter(const hw::CounterGroup& g, const char* path) {
   return c ? c->value : 0;
 }
 
+// The rasterizer configuration of a timed workload: counters off by default, so that the
+// traversal is the functional one (raster.h, RasterConfig::count_events), which gives the same
+// map as the classified hierarchy that the counters describe.
+hw::RasterConfig timed_config(const BenchOptions& o, int threads) {
+  hw::RasterConfig config;
+  config.threads = threads;
+  config.count_events = o.counters;
+  return config;
+}
+
+// Texels covered by one draw (the traversal counter; an extra, untimed, counted draw when the
+// timed rasterizer has its counters off).
+uint64_t texels_covered(const hw::ShadowMapRasterizer& timed, const hw::RasterConfig& config,
+                        const hw::MapTarget& target, std::span<const hw::ClipTriangle> tris) {
+  if (config.count_events) return counter(timed.counters(), "traversal.texels_covered");
+  hw::RasterConfig counted = config;
+  counted.count_events = true;
+  hw::ShadowMapRasterizer raster(counted, target);
+  raster.draw(tris);
+  return counter(raster.counters(), "traversal.texels_covered");
+}
+
 hw::Warp log_warp_k999() {  // f/n = 1000 (Eq. 75 with k = 999), as in apps/bench/raster_bench.cpp
   const double k = 999.0;
   return hw::Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
@@ -134,9 +157,9 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
       // change of machine speed between them hits all of them; the speed-up over the first
       // thread count is the median of the per-repetition ratios.
       std::vector<std::unique_ptr<hw::ShadowMapRasterizer>> rasters;
+      hw::RasterConfig config;
       for (const int th : threads) {
-        hw::RasterConfig config;
-        config.threads = th;
+        config = timed_config(o, th);
         config.depth_bits = 32;  // the workload: exact per-texel 32-bit depth
         rasters.push_back(std::make_unique<hw::ShadowMapRasterizer>(config, target));
       }
@@ -157,9 +180,10 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
           total += seconds;
         }
       }
+      // Covered texels do not depend on the thread count.
+      const double covered = double(texels_covered(*rasters[0], config, target, tris));
       for (size_t k = 0; k < threads.size(); ++k) {
         const double med = median(times[k]);
-        const double covered = double(counter(rasters[k]->counters(), "traversal.texels_covered"));
         const auto share = [&](double hw::RasterStageSeconds::*stage) {
           std::vector<double> f;
           for (const hw::RasterStageSeconds& st : stages[k])
@@ -253,9 +277,9 @@ Json scene_map(const BenchOptions& o, const Loop& loop) {
       if (r < 16 || r > 16384)
         throw InputError("--res: " + std::to_string(r) + " is not in 16..16384");
       for (const int th : threads) {
-        hw::RasterConfig config;
-        config.threads = th;
-        hw::ShadowMapRasterizer raster(config, hw::MapTarget{r, r, {}});
+        const hw::RasterConfig config = timed_config(o, th);
+        const hw::MapTarget target{r, r, {}};
+        hw::ShadowMapRasterizer raster(config, target);
         const Timing t = time_loop(
             loop, [&] { raster.clear(); }, [&] { raster.draw(tris); });
         rows.push_back({{"scene", s.label},
@@ -265,7 +289,7 @@ Json scene_map(const BenchOptions& o, const Loop& loop) {
                         {"median_s", t.median},
                         {"reps", t.reps},
                         {"mtris_per_s", double(tris.size()) / t.median / 1e6},
-                        {"texels_covered", counter(raster.counters(), "traversal.texels_covered")},
+                        {"texels_covered", texels_covered(raster, config, target, tris)},
                         {"light_dir", {dir.x, dir.y, dir.z}}});
       }
     }
@@ -297,8 +321,7 @@ Json log_ratio(const BenchOptions& o, const Loop& loop) {
     const std::vector<hw::ClipTriangle> warped = vertex_warped(tris, part.warp);
     for (const int r : res)
       for (const int th : threads) {
-        hw::RasterConfig config;
-        config.threads = th;
+        const hw::RasterConfig config = timed_config(o, th);
         hw::MapTarget log_target = map_target(part);
         log_target.width = log_target.height = r;
         hw::MapTarget lin_target{r, r, {}};
@@ -326,8 +349,8 @@ Json log_ratio(const BenchOptions& o, const Loop& loop) {
                         int(log_times.size())};
         const Timing tn{median(lin_times), *std::min_element(lin_times.begin(), lin_times.end()),
                         int(lin_times.size())};
-        const uint64_t log_texels = counter(log_raster.counters(), "traversal.texels_covered");
-        const uint64_t lin_texels = counter(lin_raster.counters(), "traversal.texels_covered");
+        const uint64_t log_texels = texels_covered(log_raster, config, log_target, tris);
+        const uint64_t lin_texels = texels_covered(lin_raster, config, lin_target, warped);
         rows.push_back({{"scene", s.label},
                         {"algorithm", o.algorithm},
                         {"res", r},
@@ -590,8 +613,9 @@ std::vector<Target> targets(const Json& w) {
 
 void print_tables(const Json& doc) {
   const Json& w = doc["workloads"];
-  std::printf("logpsm bench: %d hardware threads%s\n",
+  std::printf("logpsm bench: %d hardware threads, %s traversal%s\n",
               doc["machine"]["hardware_threads"].get<int>(),
+              doc["traversal"].get<std::string>().c_str(),
               doc["quick"].get<bool>() ? " (quick run: indicative only)" : "");
   if (w.contains("fill_rate")) {
     std::printf(
@@ -698,6 +722,7 @@ int run_bench(const BenchOptions& o) {
   doc["quick"] = o.quick;
   doc["timing"] = {
       {"statistic", "median"}, {"min_reps", loop.min_reps}, {"min_time_s", loop.min_time}};
+  doc["traversal"] = o.counters ? "hierarchical (counters on)" : "functional (counters off)";
   Json& w = doc["workloads"];
   w = Json::object();
   if (want("fill-rate")) w["fill_rate"] = fill_rate(quick_o, loop);

@@ -22,8 +22,11 @@ struct BenchOptions {
   std::vector<int> legs;           // fill-rate
   std::string mode;                // fill-rate: linear | log (default both)
   std::string algorithm = "logp";  // lookup, log-ratio
-  int min_reps = 0;                // 0: 5 (quick: 2)
-  double min_time_s = -1;          // < 0: 0.5 s (quick: 0.02 s)
+  // Rasterizer workloads: time the hardware model with its event counters on (the classified
+  // hierarchy of bins, blocks and sub-blocks) instead of the functional traversal (same map).
+  bool counters = false;
+  int min_reps = 0;        // 0: 5 (quick: 2)
+  double min_time_s = -1;  // < 0: 0.5 s (quick: 0.02 s)
 };
 
 int run_bench(const BenchOptions& options);

@@ -5,6 +5,7 @@
 #include "hwmodel/binner.h"
 #include "hwmodel/clipper.h"
 #include "hwmodel/exp_unit.h"
+#include "hwmodel/huge_pages.h"
 #include "hwmodel/setup.h"
 #include "hwmodel/trace.h"
 #include "hwmodel/traversal.h"
@@ -100,7 +101,7 @@ struct ShadowMapRasterizer::Impl {
   RasterStageSeconds stage_seconds;
 
   std::vector<SetupChunk> chunks;  // scratch, reused between draws
-  std::vector<SetupTriangle> pass_triangles;
+  std::vector<SetupTriangle, HugePageAllocator<SetupTriangle>> pass_triangles;
   TileBins bins;
 
   template <class F>

@@ -67,7 +67,11 @@ struct RasterConfig {
   // Added: the near clip plane is w >= clip_w_epsilon (w in the units of M_s's last row).
   double clip_w_epsilon = 1e-6;
   // Added: the traversal and depth counters (texels, per-level classes) are kept when true.
-  // They never change the map; false measures their cost (docs/hardware-model.md, "Measured").
+  // They never change the map. false also selects the functional traversal (simulator, not
+  // model, as gem5's functional mode): per row of a (triangle, bin) pair the exact span of covered
+  // columns, then depth-only chunks, instead of the classified bin/block/sub-block hierarchy
+  // whose classes the counters describe. Same texels, same depths, bit for bit
+  // (docs/hardware-model.md, "Functional traversal").
   bool count_events = true;
   // Added (simulator, not model): the traversal kernel's instruction set. `automatic` picks the
   // widest this machine runs (AVX2 on x86-64 with GCC); `baseline` forces the portable copy, so

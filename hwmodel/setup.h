@@ -101,7 +101,7 @@ struct DepthPlane {
   int col_ref = 0;
   int64_t dZi = 0;
   Int128 RS = 0;  // QS (S_ref - S0) + 2^(shift-1): the row-independent part of base()
-  int64_t row_base(int64_t row_P) const {
+  [[gnu::always_inline]] inline int64_t row_base(int64_t row_P) const {
     const Int128 t = (RS + Int128(QP) * Int128(row_P - P0)) >> shift;
     return int64_t(uint64_t(Z0) + uint64_t(int64_t(t)));  // int128 -> int64 is modular in C++20
   }

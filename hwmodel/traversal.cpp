@@ -26,6 +26,8 @@
 // dZi (i - col_ref), a clamp, a shift, LESS and a select: no per-texel branch.
 #include "hwmodel/traversal.h"
 
+#include "hwmodel/row_span.h"
+
 #include <algorithm>
 #include <bit>
 #include <cstring>

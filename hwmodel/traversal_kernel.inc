@@ -44,33 +44,34 @@ class TriangleWalker {
       covered_acc_ = I32x8{};
       passed_acc_ = I32x8{};
     }
-    // Per-lane steps of this triangle, once per walk: A_k lane (32-bit when the budget holds)
-    // and dZi lane (64-bit, modulo 2^64).
+    // Per-lane steps of this triangle, once per walk: dZi lane (64-bit, modulo 2^64) and A_k lane
+    // (32-bit when the budget holds; the functional path tests edges per row, not per lane).
     for (int k = 0; k < kLanes; ++k) zstep_[k] = int64_t(uint64_t(tri.depth.dZi) * uint64_t(k));
+    for (int k = 0; k < 3; ++k) row_offset_[k] = tri.A[k] * layout_.s_half + tri.C[k];
 #ifdef LOGPSM_HW_AVX2_ROW
     z_step_lo_ = _mm256_setr_epi64x(zstep_[0], zstep_[1], zstep_[2], zstep_[3]);
     z_step_hi_ = _mm256_setr_epi64x(zstep_[4], zstep_[5], zstep_[6], zstep_[7]);
     z_chunk_ = _mm256_set1_epi64x(int64_t(uint64_t(tri.depth.dZi) * kLanes));
-    if (tri.steps32) {
-      for (int e = 0; e < 3; ++e) {
-        edge_step_[e] = _mm256_set1_epi32(int32_t(tri.A[e] * kLanes));
-        quad_step_[e] = _mm256_mullo_epi32(_mm256_set1_epi32(int32_t(tri.A[e])), quad_columns_);
-      }
-    }
-#endif
-    if (tri.steps32) {
-      for (int e = 0; e < 3; ++e) step32_[e] = int32_t(tri.A[e]) * lane_;
-    } else {
-      for (int e = 0; e < 3; ++e) {
-        for (int k = 0; k < kLanes; ++k) step64_[e][k] = tri.A[e] * k;
-      }
-    }
-    if (kInstrumented && target_.writer != nullptr) begin_access_stamps();
-#ifdef LOGPSM_HW_AVX2_ROW
     depth_in_range_ = plane_within_format(bin_rect);
 #endif
-    const int sub = layout_.sub_block_size, block = layout_.block_size;
     const int width = bin_rect.c1 - bin_rect.c0 + 1, height = bin_rect.r1 - bin_rect.r0 + 1;
+    if constexpr (!kCounted) {
+      // Nothing counts the hierarchy's classes: the functional path gives the same texels and
+      // depths without it. Rectangles of at most a chunk's width and a block's height are
+      // tested per lane (one chunk per row is cheaper than the row's span).
+      if (!(tri.steps32 && width <= 2 * kLanes && height <= layout_.block_size)) {
+        for (int k = 0; k < 3; ++k) inverse_a_[k] = tri.A[k] == 0 ? 0.0 : 1.0 / double(tri.A[k]);
+        row_spans(bin_rect);
+        return;
+      }
+    }
+    prepare_edge_lanes(tri);
+    if (kInstrumented && target_.writer != nullptr) begin_access_stamps();
+    if constexpr (!kCounted) {
+      test_texels(bin_rect);
+      return;
+    }
+    const int sub = layout_.sub_block_size, block = layout_.block_size;
     // Direct paths (rectangles no larger than a block skip the classification above them):
     // a rectangle inside one aligned sub-block is tested at once; one whose width and height are
     // at most a block (aligned or not) is tested row by row, 8 lanes at a time, because a
@@ -93,6 +94,26 @@ class TriangleWalker {
   }
 
  private:
+  // Per-lane edge steps of the walk's triangle: A_k times the lane (32-bit when the budget
+  // holds), per chunk and per 4x4 sub-block lane.
+  void prepare_edge_lanes(const SetupTriangle& tri) {
+#ifdef LOGPSM_HW_AVX2_ROW
+    if (tri.steps32) {
+      for (int e = 0; e < 3; ++e) {
+        edge_step_[e] = _mm256_set1_epi32(int32_t(tri.A[e] * kLanes));
+        quad_step_[e] = _mm256_mullo_epi32(_mm256_set1_epi32(int32_t(tri.A[e])), quad_columns_);
+      }
+    }
+#endif
+    if (tri.steps32) {
+      for (int e = 0; e < 3; ++e) step32_[e] = int32_t(tri.A[e]) * lane_;
+    } else {
+      for (int e = 0; e < 3; ++e) {
+        for (int k = 0; k < kLanes; ++k) step64_[e][k] = tri.A[e] * k;
+      }
+    }
+  }
+
   static int64_t reduce(I32x8 v) {
     int64_t sum = 0;
     for (int k = 0; k < kLanes; ++k) sum += v[k];
@@ -107,13 +128,17 @@ class TriangleWalker {
     row_stamp_[slot] = walk_id_;
     const SetupTriangle& tri = *tri_;
     const int sb = layout_.subtexel_bits;
-    const int64_t P = rows_[j], half = layout_.s_half;
-    for (int k = 0; k < 3; ++k) row_e_[k][slot] = (tri.A[k] * half + tri.B[k] * P + tri.C[k]) >> sb;
-    row_z_[slot] = tri.depth.row_base(P);
-    if (target_.bias.enabled()) {  // polygon offset of row j (setup.h, DepthBias)
-      row_z_[slot] = int64_t(uint64_t(row_z_[slot]) +
-                             uint64_t(depth_bias(tri.depth, target_.row_spacing[j], target_.bias)));
-    }
+    const int64_t P = rows_[j];
+    for (int k = 0; k < 3; ++k) row_e_[k][slot] = (tri.B[k] * P + row_offset_[k]) >> sb;
+    row_z_[slot] = depth_base(j, P);
+  }
+  // The depth plane at col_ref of row j (P = rows_[j]), with the polygon offset of the row.
+  [[gnu::always_inline]] inline int64_t depth_base(int j, int64_t P) const {
+    const DepthPlane& plane = tri_->depth;
+    const int64_t base = plane.row_base(P);
+    if (!target_.bias.enabled()) return base;
+    return int64_t(uint64_t(base) +
+                   uint64_t(depth_bias(plane, target_.row_spacing[j], target_.bias)));
   }
   // Corner tests on e (exact, see the file comment): over the rectangle max e_k = A_k c_(A>0 ?
   // hi : lo) + r_k(B > 0 ? hi : lo), min e_k the opposite.
@@ -132,6 +157,63 @@ class TriangleWalker {
       accept &= e_min >= 0;
     }
     return accept ? BlockClass::full : BlockClass::partial;
+  }
+
+  // The functional traversal (counters off): per row of the rectangle, the exact span of covered
+  // columns from the three edges (row_span.h), then depth-only chunks over it: exactly the
+  // hierarchical walk's covered texels, and with them the same depth tests.
+  void row_spans(const Rect& r) {
+    const SetupTriangle& tri = *tri_;
+    const int sb = layout_.subtexel_bits;
+    // Edges that hold over the whole rectangle (corner test, as classify()) bound no row; one that
+    // fails at every corner empties it. Edges along the rows (A = 0) are tested per row.
+    int active[3], n_active = 0;
+    const int64_t P0 = rows_[r.r0], P1 = rows_[r.r1];
+    for (int k = 0; k < 3; ++k) {
+      const int64_t A = tri.A[k], B = tri.B[k];
+      const int64_t e0 = (B * P0 + row_offset_[k]) >> sb, e1 = (B * P1 + row_offset_[k]) >> sb;
+      const int64_t r_hi = B > 0 ? e1 : e0, r_lo = B > 0 ? e0 : e1;
+      if (A * (A > 0 ? r.c1 : r.c0) + r_hi < 0) return;
+      if (A * (A > 0 ? r.c0 : r.c1) + r_lo < 0) active[n_active++] = k;
+    }
+    const double x_lo = double(r.c0) - 2.0, x_hi = double(r.c1) + 2.0;
+    bool seen = false;
+    for (int j = r.r0; j <= r.r1; ++j) {
+      const int64_t P = rows_[j];
+      int64_t lo = r.c0, hi = r.c1;
+      double left = x_lo, right = x_hi;  // the rounded bounds, for the early exit below
+      for (int a = 0; a < n_active; ++a) {
+        const int k = active[a];
+        const int64_t A = tri.A[k], e = (tri.B[k] * P + row_offset_[k]) >> sb;  // r_k(j)
+        if (A == 0) {  // an edge along the rows: all columns or none
+          if (e < 0) {
+            hi = lo - 1;
+            left = x_hi;
+          }
+          continue;
+        }
+        const double x = clamped_bound(e, inverse_a_[k], x_lo, x_hi);
+        if (A > 0) {
+          lo = std::max(lo, first_covered_column(A, e, x));
+          left = std::max(left, x);
+        } else {
+          hi = std::min(hi, last_covered_column(A, e, x));
+          right = std::min(right, x);
+        }
+      }
+      if (lo > hi) {
+        // The triangle's continuous cross-section with the rectangle's columns is an interval of
+        // rows (both are convex). x is within one column of it (the floor in r_k, plus 2^-31), so
+        // once a row has covered texels, a later row whose bounds are more than three columns
+        // apart, or two beyond the rectangle, starts the empty rest.
+        if (seen && (left > right + 3.0 || left >= x_hi || right <= x_lo)) return;
+        continue;
+      }
+      seen = true;
+      // The depth-only row reads the base from its slot (no row stamp: each row once per walk).
+      row_z_[j - bin_row0_] = depth_base(j, P);
+      row<false, int32_t>(j, int(lo), int(hi));
+    }
   }
 
   LevelCounts& level_counts(int level) {
@@ -653,6 +735,8 @@ class TriangleWalker {
   bool depth_in_range_ = false;
 #endif
   uint32_t row_stamp_[kMaxBin] = {};
+  int64_t row_offset_[3] = {};  // A_k 2^(sb-1) + C_k: the row-independent part of r_k
+  double inverse_a_[3] = {};    // 1 / A_k (row_spans)
   int64_t row_e_[3][kMaxBin];
   int64_t row_z_[kMaxBin];
   int tile_x0_ = 0, tile_y0_ = 0, stamp_stride_ = 1;

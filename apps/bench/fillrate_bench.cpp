@@ -6,7 +6,8 @@
 // and is written), exact per-texel 32-bit depth. items/s = triangles/s; Gtexel/s counts L^2/2
 // texels per triangle (the counters also report the texels actually covered). Linear and log
 // (f/n = 1000: the triangle is placed in (s, t) and its vertices mapped to p by the exact
-// inverse warp, so both modes cover about the same texels), 1 and 2 threads.
+// inverse warp, so both modes cover about the same texels), 1 and 2 threads. Timed with the
+// counters off (the functional traversal: the same map, raster.h RasterConfig::count_events).
 //   logpsm_bench --benchmark_filter=Fillrate --benchmark_repetitions=5
 //
 // EngineMap: the scene-map workload, a uniform orthographic depth map of the bounding box of
@@ -68,6 +69,16 @@ std::vector<ClipTriangle> fillrate_triangles(int leg, const Warp& warp) {
   return out;
 }
 
+// Texels covered by one counted draw (the timed rasterizers run with their counters off: the
+// functional traversal, raster.h RasterConfig::count_events; CounterOverhead times them on).
+double texels_covered(RasterConfig config, const MapTarget& target,
+                      const std::vector<ClipTriangle>& triangles) {
+  config.count_events = true;
+  ShadowMapRasterizer raster(config, target);
+  raster.draw(triangles);
+  return double(raster.counters().find("traversal.texels_covered")->value);
+}
+
 // Args: leg (texels), log (0/1), threads.
 void Fillrate(benchmark::State& state) {
   const int leg = int(state.range(0));
@@ -76,6 +87,7 @@ void Fillrate(benchmark::State& state) {
   config.depth_bits = 32;
   config.threads = int(state.range(2));
   config.exp.mode = ExpMode::exact;
+  config.count_events = false;
   const MapTarget target{kMap, kMap, logarithmic ? log_warp_1000() : Warp{}};
   const std::vector<ClipTriangle> triangles = fillrate_triangles(leg, target.warp);
   ShadowMapRasterizer raster(config, target);
@@ -90,8 +102,7 @@ void Fillrate(benchmark::State& state) {
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(triangles.size()));
   state.counters["Gtexel/s"] = benchmark::Counter(
       double(state.iterations()) * n * 0.5 * leg * leg * 1e-9, benchmark::Counter::kIsRate);
-  const CounterGroup counters = raster.counters();
-  state.counters["covered/tri"] = double(counters.find("traversal.texels_covered")->value) / n;
+  state.counters["covered/tri"] = texels_covered(config, target, triangles) / n;
   state.counters["tris"] = n;
   state.SetLabel(logarithmic ? "log f/n=1000" : "linear");
 }
@@ -103,8 +114,9 @@ BENCHMARK(Fillrate)
     ->UseRealTime();
 
 // Counter overhead: the fill-rate workload (linear, 1 thread) with the traversal counters off
-// (raster.counters = false), on (the default), and with per-texel coverage counting on as well
-// (the overdraw heatmap's instrumentation). Args: leg, mode (0 off, 1 counters, 2 + coverage).
+// (raster.counters = false: the functional traversal), on (the default: the classified
+// hierarchy), and with per-texel coverage counting on as well (the overdraw heatmap's
+// instrumentation). Args: leg, mode (0 off, 1 counters, 2 + coverage).
 void CounterOverhead(benchmark::State& state) {
   const int leg = int(state.range(0));
   const int mode = int(state.range(1));
@@ -182,6 +194,7 @@ void EngineMap(benchmark::State& state) {
   RasterConfig config;
   config.depth_bits = 32;
   config.threads = int(state.range(1));
+  config.count_events = false;
   const bool logarithmic = state.range(0) != 0;
   const MapTarget target{kMap, kMap, logarithmic ? log_warp_1000() : Warp{}};
   ShadowMapRasterizer raster(config, target);
@@ -193,8 +206,7 @@ void EngineMap(benchmark::State& state) {
     benchmark::DoNotOptimize(raster.depth().texels.data());
   }
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(triangles->size()));
-  const CounterGroup counters = raster.counters();
-  state.counters["texels_covered"] = double(counters.find("traversal.texels_covered")->value);
+  state.counters["texels_covered"] = texels_covered(config, target, *triangles);
   state.counters["tris"] = double(triangles->size());
   state.SetLabel(logarithmic ? "log f/n=1000" : "linear");
 }

@@ -14,6 +14,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace logpsm::hw {
@@ -159,11 +160,14 @@ TEST(RasterFans, ThousandRandomClosedFansCoverEachTexelOnce) {
 // piglit triangle-rasterization: triangles of 3/16 texel around a texel centre, shifted across it
 // one sub-texel step at a time, in several shapes and both windings; the model must equal the
 // per-texel reference exactly, linear and log, and the centre texel's coverage must follow the
-// exact edge test (some shifts cover it, some do not).
+// exact edge test (some shifts cover it, some do not). With the counters off the traversal
+// takes the functional path (row spans instead of the classified hierarchy): the same.
 TEST(RasterPiglit, SmallTrianglesAroundATexelCentre) {
-  for (const Warp& warp : {Warp{}, log_warp(1e3)}) {
+  for (const auto& [warp, counted] : {std::pair{Warp{}, true}, std::pair{log_warp(1e3), true},
+                                      std::pair{Warp{}, false}, std::pair{log_warp(1e3), false}}) {
     RasterConfig config;
     config.exp.mode = ExpMode::exact;
+    config.count_events = counted;
     const MapTarget target{16, 16, warp};
     ShadowMapRasterizer raster(config, target);
     const int64_t one = int64_t(raster.s_scale()) / 16;  // 256 sub-texel steps
@@ -214,11 +218,15 @@ TEST(RasterPiglit, SmallTrianglesAroundATexelCentre) {
 // Extreme input: vertices at the guard-band limit (s, p = -1 and 2), far beyond it (clipped),
 // one-unit slivers, f/n = 1e5, vertex depths of +-1e6 (saturated to the unit's input range),
 // w at the near epsilon, and big maps. Run in the sanitizer build with signed-overflow checks:
-// no reports; the model still equals the reference.
+// no reports; the model still equals the reference, with the counters on (the classified
+// hierarchy) and off (the functional row spans).
 TEST(RasterExtreme, RangeLimitsSliversAndHugeDepthsMatchTheReference) {
-  for (const double fn : {0.0, 1e3, 1e5}) {
+  for (const auto& [fn, counted] :
+       {std::pair{0.0, true}, std::pair{1e3, true}, std::pair{1e5, true}, std::pair{0.0, false},
+        std::pair{1e3, false}, std::pair{1e5, false}}) {
     RasterConfig config;
     config.exp.mode = ExpMode::exact;
+    config.count_events = counted;
     config.depth_bits = fn == 1e3 ? 32 : 24;
     const MapTarget target{256, 256, fn > 0 ? log_warp(fn) : Warp{}};
     ShadowMapRasterizer raster(config, target);
@@ -250,18 +258,23 @@ TEST(RasterExtreme, RangeLimitsSliversAndHugeDepthsMatchTheReference) {
     EXPECT_GT(raster.counters().find("clipper.triangles_clipped")->value, 0u);
   }
   // The largest map at the largest subtexel budget that the int64 edge budget allows.
-  RasterConfig config;
-  config.subtexel_bits = 16;
-  config.exp.mode = ExpMode::exact;
-  const MapTarget target{8192, 64, log_warp(1e5)};
-  ShadowMapRasterizer raster(config, target);
-  const std::vector<ClipTriangle> tris = {{{{-1, -1, 0.2, 1}, {2, -1, 0.4, 1}, {2, 2, 0.9, 1}}},
-                                          {{{-1, 2, 0.2, 1}, {2, -1, 0.4, 1}, {0.5, 0.5, 0.9, 1}}}};
-  raster.draw(tris);
-  EXPECT_EQ(raster.depth().texels, rasterize_reference(config, target, tris, true).texels);
-  EXPECT_GT(raster.counters().find("traversal.texels_covered")->value, 8192u * 4u);
-  // Edges spanning the map in p exceed the 32-bit stepping budget: the 64-bit lanes ran.
-  EXPECT_GT(raster.counters().find("traversal.triangles_step64")->value, 0u);
+  for (const bool counted : {true, false}) {
+    RasterConfig config;
+    config.subtexel_bits = 16;
+    config.exp.mode = ExpMode::exact;
+    config.count_events = counted;
+    const MapTarget target{8192, 64, log_warp(1e5)};
+    ShadowMapRasterizer raster(config, target);
+    const std::vector<ClipTriangle> tris = {
+        {{{-1, -1, 0.2, 1}, {2, -1, 0.4, 1}, {2, 2, 0.9, 1}}},
+        {{{-1, 2, 0.2, 1}, {2, -1, 0.4, 1}, {0.5, 0.5, 0.9, 1}}}};
+    raster.draw(tris);
+    EXPECT_EQ(raster.depth().texels, rasterize_reference(config, target, tris, true).texels);
+    if (!counted) continue;
+    EXPECT_GT(raster.counters().find("traversal.texels_covered")->value, 8192u * 4u);
+    // Edges spanning the map in p exceed the 32-bit stepping budget: the 64-bit lanes ran.
+    EXPECT_GT(raster.counters().find("traversal.triangles_step64")->value, 0u);
+  }
 }
 
 // The depth unit against a double-precision plane (DESIGN.md: "within one step of a 24-bit

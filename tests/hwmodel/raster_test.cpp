@@ -475,16 +475,20 @@ TEST(RasterThreads, OneAndTwoThreadsAreBitIdentical) {
 // narrower than a chunk (the generic row) and with depths outside [0, 1] (the clamp).
 // Small triangles with vertices on texel centres of a linear map: their edges run exactly through
 // other texel centres (e = 0), where only the top-left rule decides, in the 4x4 sub-block kernel.
-std::vector<ClipTriangle> texel_centre_triangles(int width, int height, int count, uint32_t seed) {
+std::vector<ClipTriangle> texel_centre_triangles(int width, int height, int count, uint32_t seed,
+                                                 int max_step = 3) {
   std::mt19937 rng(seed);
-  std::uniform_int_distribution<int> col(0, width - 1), row(0, height - 1), step(-3, 3);
+  std::uniform_int_distribution<int> col(0, width - 1), row(0, height - 1),
+      step(-max_step, max_step);
   std::vector<ClipTriangle> out;
   for (int n = 0; n < count; ++n) {
     const int i = col(rng), j = row(rng);
     ClipTriangle tri;
     for (int v = 0; v < 3; ++v) {
       const int di = v == 0 ? 0 : step(rng), dj = v == 0 ? 0 : step(rng);
-      tri.v[v] = {(i + di + 0.5) / width, (j + dj + 0.5) / height, 0.3 + 0.1 * v, 1.0};
+      // Each triangle nearer than the last: a texel one triangle misses keeps an older depth.
+      const double z = 0.95 - 0.9 * n / count + 0.01 * v;
+      tri.v[v] = {(i + di + 0.5) / width, (j + dj + 0.5) / height, z, 1.0};
     }
     out.push_back(tri);
   }
@@ -521,6 +525,45 @@ TEST(RasterKernels, BaselineAndAutomaticAreBitIdentical) {
                                  "depth.passed", "traversal.sub_blocks_partial"}) {
           EXPECT_EQ(base_counters.find(path)->value, auto_counters.find(path)->value) << path;
         }
+      }
+    }
+  }
+}
+
+// With the counters off the traversal skips the classified hierarchy and walks each row's exact
+// span of covered columns (traversal_kernel.inc, row_spans). The map must be the hierarchy's bit
+// for bit: both kernels, with and without bias, linear and log maps (one narrower than a chunk),
+// edges through texel centres, depths outside [0, 1] and triangles much larger than a bin.
+TEST(RasterFunctional, RowSpansGiveTheHierarchysMap) {
+  // Vertices on texel centres up to 40 texels apart: many edges run exactly through texel
+  // centres (x = -e / A an integer), where a rounded span bound is one column off.
+  std::vector<ClipTriangle> on_centres = texel_centre_triangles(300, 200, 6000, 31u, 40);
+  for (const MapTarget& target : {MapTarget{300, 200, Warp{}}, MapTarget{70, 133, log_warp(1e3)},
+                                  MapTarget{6, 90, Warp{}}, MapTarget{512, 512, log_warp(1e4)}}) {
+    auto soup = random_soup(target.warp, 1500, 0.08, 37u);
+    const auto large = random_soup(target.warp, 40, 0.7, 41u);
+    soup.insert(soup.end(), large.begin(), large.end());
+    if (target.width == 300) soup.insert(soup.end(), on_centres.begin(), on_centres.end());
+    for (const bool biased : {false, true}) {
+      for (const RasterConfig::Kernel kernel :
+           {RasterConfig::Kernel::baseline, RasterConfig::Kernel::automatic}) {
+        auto run = [&](bool counted) {
+          RasterConfig config;
+          config.kernel = kernel;
+          config.count_events = counted;
+          config.depth_bits = 32;
+          if (biased) {
+            config.slope_bias = 0.6;
+            config.constant_bias = 2;
+          }
+          ShadowMapRasterizer raster(config, target);
+          raster.draw(soup);
+          return raster.depth();
+        };
+        const DepthMap hierarchy = run(true);
+        EXPECT_EQ(count_differences(hierarchy, run(false)), 0)
+            << target.width << "x" << target.height << " biased " << biased;
+        EXPECT_GT(count_covered(hierarchy), target.width * target.height / 4);
       }
     }
   }
