@@ -311,6 +311,20 @@ TEST(Report, ReferencesOnlyFilesThatExist) {
     ++files;
   }
   EXPECT_GE(files, 5u);
+  // Every plot as SVG and PNG, the page linking both; no temporary file left in the folder.
+  size_t svgs = 0;
+  for (const auto& e : fs::directory_iterator(d / "html" / "plots")) {
+    const fs::path f = e.path();
+    EXPECT_NE(f.filename().string().front(), '.') << f;
+    if (f.extension() != ".svg") continue;
+    ++svgs;
+    fs::path png = f;
+    png.replace_extension(".png");
+    EXPECT_TRUE(fs::exists(png)) << png;
+    EXPECT_NE(html.find("href=\"plots/" + png.filename().string() + "\""), std::string::npos)
+        << png.filename();
+  }
+  EXPECT_EQ(svgs, r.plots);
   EXPECT_THROW(write_html_report(d / "missing", d / "html2"), InputError);
   fs::remove_all(d);
 }
