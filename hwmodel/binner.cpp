@@ -81,8 +81,8 @@ bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, S
   return true;
 }
 
-void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> triangles,
-                   TileBins& bins, BinnerCounts& counts) {
+void bin_triangles(const MapLayout& layout, std::span<const TexelBox> triangles, TileBins& bins,
+                   BinnerCounts& counts) {
   const int T = layout.tile_size;
   const int shift = std::countr_zero(unsigned(T));  // T is a power of two (setup.cpp)
   bins.tiles_x = (layout.width + T - 1) / T;
@@ -110,7 +110,7 @@ void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> trian
     const auto [begin, end] = slice_range(slice);
     uint64_t& slice_binned = binned.local();
     for (size_t index = begin; index < end; ++index) {
-      const SetupTriangle& tri = triangles[index];
+      const TexelBox& tri = triangles[index];
       slice_binned += tri.col0 <= tri.col1;
       const int tx0 = tri.col0 >> shift, tx1 = tri.col1 >> shift, ty0 = tri.row0 >> shift,
                 ty1 = tri.row1 >> shift;
@@ -138,7 +138,7 @@ void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> trian
     uint32_t* cursor = &bins.slice_counts[slice * tile_count];
     const auto [begin, end] = slice_range(slice);
     for (size_t index = begin; index < end; ++index) {
-      const SetupTriangle& tri = triangles[index];
+      const TexelBox& tri = triangles[index];
       const int tx0 = tri.col0 >> shift, tx1 = tri.col1 >> shift, ty0 = tri.row0 >> shift,
                 ty1 = tri.row1 >> shift;
       for (int ty = ty0; ty <= ty1; ++ty) {

@@ -15,6 +15,16 @@ namespace logpsm::hw {
 // p box), clamped to the map. Returns false when no texel centre lies in the box.
 bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, SetupTriangle& tri);
 
+// A set-up triangle's texel box (SetupTriangle::col0 .. row1), on its own: the binner reads only
+// this, twice per triangle, and a dense array of 16-byte boxes streams where the triangles'
+// 224-byte records (one cache line of four read) would wait on memory.
+struct TexelBox {
+  int col0 = 0, col1 = -1, row0 = 0, row1 = -1;  // empty (no texel) by default
+};
+inline TexelBox texel_box(const SetupTriangle& tri) {
+  return {tri.col0, tri.col1, tri.row0, tri.row1};
+}
+
 struct BinnerCounts {
   uint64_t triangles_binned = 0;
   uint64_t triangles_without_texels = 0;  // no texel centre in the box (e.g. off the map)
@@ -37,8 +47,9 @@ inline constexpr size_t kBinSlice = 8192;
 inline constexpr size_t kMaxSliceCounters = size_t{1} << 22;
 
 // Counting sort of the triangles' tile rectangles into bins (reuses bins' storage), in parallel
-// (TBB, in the caller's arena) with the same result for any thread count.
-void bin_triangles(const MapLayout& layout, std::span<const SetupTriangle> triangles,
-                   TileBins& bins, BinnerCounts& counts);
+// (TBB, in the caller's arena) with the same result for any thread count. boxes[i] is triangle
+// i's texel box; an empty box (col1 < col0) is an unused slot, not a triangle.
+void bin_triangles(const MapLayout& layout, std::span<const TexelBox> boxes, TileBins& bins,
+                   BinnerCounts& counts);
 
 }  // namespace logpsm::hw

@@ -102,6 +102,7 @@ struct ShadowMapRasterizer::Impl {
 
   std::vector<SetupChunk> chunks;  // scratch, reused between draws
   std::vector<SetupTriangle, HugePageAllocator<SetupTriangle>> pass_triangles;
+  std::vector<TexelBox> pass_boxes;  // pass_triangles' texel boxes (binner.h, TexelBox)
   TileBins bins;
 
   template <class F>
@@ -149,7 +150,7 @@ struct ShadowMapRasterizer::Impl {
   // with col1 < col0, which the binner skips) and the function returns false if there were more
   // (clipping fans); without, they go to chunk.triangles.
   bool setup_chunk(std::span<const ClipTriangle> input, SetupChunk& chunk,
-                   SetupTriangle* slots = nullptr) const {
+                   SetupTriangle* slots = nullptr, TexelBox* slot_boxes = nullptr) const {
     chunk.triangles.clear();
     chunk.tile_entries = 0;
     size_t written = 0;
@@ -178,6 +179,7 @@ struct ShadowMapRasterizer::Impl {
         if (slots == nullptr) {
           chunk.triangles.push_back(tri);
         } else if (written < kSetupChunk) {
+          slot_boxes[written] = texel_box(tri);
           slots[written++] = tri;
         } else {
           return false;
@@ -190,15 +192,21 @@ struct ShadowMapRasterizer::Impl {
         slots[written].col1 = -1;
         slots[written].row0 = 0;
         slots[written].row1 = -1;
+        slot_boxes[written] = TexelBox{};
       }
     }
     return true;
   }
 
-  void bin_and_traverse(std::span<const SetupTriangle> triangles) {
+  // boxes_ready: pass_boxes already holds the triangles' boxes (the in-place setup writes them).
+  void bin_and_traverse(std::span<const SetupTriangle> triangles, bool boxes_ready = false) {
     if (triangles.empty()) return;
     const auto bin_start = Clock::now();
-    bin_triangles(layout, triangles, bins, bin_counts);
+    if (!boxes_ready) {
+      pass_boxes.resize(triangles.size());
+      for (size_t k = 0; k < triangles.size(); ++k) pass_boxes[k] = texel_box(triangles[k]);
+    }
+    bin_triangles(layout, std::span(pass_boxes.data(), triangles.size()), bins, bin_counts);
     const auto traverse_start = Clock::now();
     stage_seconds.binning += seconds_between(bin_start, traverse_start);
     TraversalTarget traversal_target;
@@ -279,6 +287,9 @@ struct ShadowMapRasterizer::Impl {
       if (in_place && pass_triangles.size() < chunk_count * kSetupChunk) {
         pass_triangles.resize(chunk_count * kSetupChunk);
       }
+      if (in_place && pass_boxes.size() < chunk_count * kSetupChunk) {
+        pass_boxes.resize(chunk_count * kSetupChunk);
+      }
       const auto set_up = [&](bool into_slots) {
         tbb::combinable<bool> overflow([] { return false; });
         tbb::parallel_for(size_t{0}, chunk_count, [&](size_t c) {
@@ -288,7 +299,8 @@ struct ShadowMapRasterizer::Impl {
           chunk.bin = {};
           const size_t begin = c * kSetupChunk, end = std::min(input.size(), begin + kSetupChunk);
           SetupTriangle* slots = into_slots ? pass_triangles.data() + begin : nullptr;
-          if (!setup_chunk(input.subspan(begin, end - begin), chunk, slots)) {
+          TexelBox* slot_boxes = into_slots ? pass_boxes.data() + begin : nullptr;
+          if (!setup_chunk(input.subspan(begin, end - begin), chunk, slots, slot_boxes)) {
             overflow.local() = true;
           }
         });
@@ -306,7 +318,7 @@ struct ShadowMapRasterizer::Impl {
       }
       if (fits && total_entries <= kMaxTileEntriesPerPass) {
         stage_seconds.setup += seconds_between(setup_start, Clock::now());
-        bin_and_traverse(std::span(pass_triangles.data(), chunk_count * kSetupChunk));
+        bin_and_traverse(std::span(pass_triangles.data(), chunk_count * kSetupChunk), true);
         return;
       }
       if (fits) {  // too many entries for one pass: the per-chunk lists after all

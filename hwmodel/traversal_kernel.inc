@@ -26,6 +26,7 @@ class TriangleWalker {
         scratch_(scratch),
         accesses_(accesses),
         format_(uint32_t(target.depth_max)),
+        biased_(target.bias.enabled()),
         bin_col0_(bin_col0),
         bin_col1_(bin_col1),
         bin_row0_(bin_row0) {
@@ -136,7 +137,7 @@ class TriangleWalker {
   [[gnu::always_inline]] inline int64_t depth_base(int j, int64_t P) const {
     const DepthPlane& plane = tri_->depth;
     const int64_t base = plane.row_base(P);
-    if (!target_.bias.enabled()) return base;
+    if (!biased_) return base;
     return int64_t(uint64_t(base) +
                    uint64_t(depth_bias(plane, target_.row_spacing[j], target_.bias)));
   }
@@ -176,9 +177,46 @@ class TriangleWalker {
       if (A * (A > 0 ? r.c1 : r.c0) + r_hi < 0) return;
       if (A * (A > 0 ? r.c0 : r.c1) + r_lo < 0) active[n_active++] = k;
     }
+    // Rows where an edge misses the rectangle's columns altogether (its largest value over them,
+    // A_k c + r_k(j) at c = c1 or c0, is negative) hold no texel. That value is monotonic in j
+    // (r_k is, the row table is increasing), so each edge's rows are found by bisection: thin
+    // triangles crossing a bin diagonally leave most of its rows out.
+    int j0 = r.r0, j1 = r.r1;
+    if (j1 - j0 >= kBisectRows) {
+      for (int a = 0; a < n_active; ++a) {
+        const int k = active[a];
+        const int64_t A = tri.A[k], B = tri.B[k];
+        if (B == 0) continue;  // the same in every row (the corner test kept it)
+        const int64_t a_c = A * (A > 0 ? r.c1 : r.c0);
+        const auto reaches = [&](int j) {
+          return ((B * rows_[j] + row_offset_[k]) >> sb) + a_c >= 0;
+        };
+        int lo = j0, hi = j1;
+        if (B > 0) {  // false, then true: the first row that reaches
+          while (lo < hi) {
+            const int mid = lo + (hi - lo) / 2;
+            if (reaches(mid))
+              hi = mid;
+            else
+              lo = mid + 1;
+          }
+          j0 = lo;
+        } else {  // true, then false: the last row that reaches
+          while (lo < hi) {
+            const int mid = hi - (hi - lo) / 2;
+            if (reaches(mid))
+              lo = mid;
+            else
+              hi = mid - 1;
+          }
+          j1 = lo;
+        }
+        if (j0 > j1) return;
+      }
+    }
     const double x_lo = double(r.c0) - 2.0, x_hi = double(r.c1) + 2.0;
     bool seen = false;
-    for (int j = r.r0; j <= r.r1; ++j) {
+    for (int j = j0; j <= j1; ++j) {
       const int64_t P = rows_[j];
       int64_t lo = r.c0, hi = r.c1;
       double left = x_lo, right = x_hi;  // the rounded bounds, for the early exit below
@@ -698,6 +736,7 @@ class TriangleWalker {
   }
 
   static constexpr int kMaxBin = 128;
+  static constexpr int kBisectRows = 8;  // row_spans: rectangles of more rows bisect each edge
   const MapLayout& layout_;
   const int64_t* rows_;
   const TraversalTarget& target_;
@@ -705,6 +744,7 @@ class TriangleWalker {
   TraversalScratch& scratch_;
   std::vector<uint32_t>* accesses_;
   const DepthFormat format_;
+  const bool biased_;  // target_.bias.enabled(), read per row
   const int bin_col0_, bin_col1_, bin_row0_;
   I32x8 lane_;
   const SetupTriangle* tri_ = nullptr;
