@@ -9,6 +9,7 @@
 #include "scene/view_spec.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 namespace logpsm::app {
@@ -68,6 +69,10 @@ int run_analyze_curve(const CurveOptions& o) {
     if (n != analysis::kBoundName && !is_algorithm_name(n))
       std::fprintf(stderr, "logpsm analyze curve: %s: not implemented in this build, skipped\n",
                    n.c_str());
+  // A bad plot name is refused before anything is written (no CSV without its plot).
+  if (!o.plot.empty() && std::filesystem::path(o.plot).extension() != ".svg")
+    throw InputError("--plot: '" + o.plot +
+                     "' must end in .svg (the PNG is written next to it as NAME.png)");
   const auto points = analysis::compute_curve(names, o.common.fn, o.common.fov, o.steps, o.azimuth,
                                               o.common.cos_theta);
   write_text(o.out, analysis::curve_csv(points));

@@ -165,5 +165,18 @@ for delay in 0.01 0.1 0.3 0.5 0.8 1.2; do
 done
 if "$bin" render "${big[@]}" --quiet --out "$killed/out1" >/dev/null 2>&1 && cmp -s "$killed/out1/standard/frame.exr" "$ref/standard/frame.exr"; then pass; else fail "rerun after kill"; fi
 rm -rf "$killed"
+# analyze curve --plot: the plot pair (NAME.svg, NAME.png) next to the CSV; a name that does not
+# end in .svg is refused before anything is written.
+curve="$work/curve"
+mkdir -p "$curve"
+if "$bin" analyze curve --algo logp --steps 8 --out "$curve/c.csv" --plot "$curve/c.svg" >/dev/null 2>&1 &&
+   [ -s "$curve/c.csv" ] && [ -s "$curve/c.svg" ] && [ -s "$curve/c.png" ]; then pass; else fail "analyze curve --plot"; fi
+"$bin" analyze curve --algo logp --steps 8 --out "$curve/d.csv" --plot "$curve/d.png" >/dev/null 2>"$curve/err"
+status=$?
+if [ $status = 2 ] && [ "$(wc -l <"$curve/err")" = 1 ] && [ ! -e "$curve/d.csv" ] && [ ! -e "$curve/d.png" ]; then
+  pass
+else
+  fail "analyze curve --plot NAME.png (status $status)"
+fi
 echo "cli: $passed passed, $failed failed"
 [ "$failed" = 0 ]
