@@ -167,7 +167,7 @@ class TriangleWalker {
     const SetupTriangle& tri = *tri_;
     const int sb = layout_.subtexel_bits;
     // Edges that hold over the whole rectangle (corner test, as classify()) bound no row; one that
-    // fails at every corner empties it. Edges along the rows (A = 0) are tested per row.
+    // fails at every corner empties it.
     int active[3], n_active = 0;
     const int64_t P0 = rows_[r.r0], P1 = rows_[r.r1];
     for (int k = 0; k < 3; ++k) {
@@ -180,71 +180,69 @@ class TriangleWalker {
     // Rows where an edge misses the rectangle's columns altogether (its largest value over them,
     // A_k c + r_k(j) at c = c1 or c0, is negative) hold no texel. That value is monotonic in j
     // (r_k is, the row table is increasing), so each edge's rows are found by bisection: thin
-    // triangles crossing a bin diagonally leave most of its rows out.
+    // triangles crossing a bin diagonally leave most of its rows out. An edge along the rows
+    // (A = 0) bounds only rows, so after its bisection it drops out of the row loop.
     int j0 = r.r0, j1 = r.r1;
-    if (j1 - j0 >= kBisectRows) {
-      for (int a = 0; a < n_active; ++a) {
-        const int k = active[a];
-        const int64_t A = tri.A[k], B = tri.B[k];
-        if (B == 0) continue;  // the same in every row (the corner test kept it)
-        const int64_t a_c = A * (A > 0 ? r.c1 : r.c0);
-        const auto reaches = [&](int j) {
-          return ((B * rows_[j] + row_offset_[k]) >> sb) + a_c >= 0;
-        };
-        int lo = j0, hi = j1;
-        if (B > 0) {  // false, then true: the first row that reaches
-          while (lo < hi) {
-            const int mid = lo + (hi - lo) / 2;
-            if (reaches(mid))
-              hi = mid;
-            else
-              lo = mid + 1;
-          }
-          j0 = lo;
-        } else {  // true, then false: the last row that reaches
-          while (lo < hi) {
-            const int mid = hi - (hi - lo) / 2;
-            if (reaches(mid))
-              lo = mid;
-            else
-              hi = mid - 1;
-          }
-          j1 = lo;
+    SpanEdge left[3], right[3];
+    int n_left = 0, n_right = 0;
+    for (int a = 0; a < n_active; ++a) {
+      const int k = active[a];
+      const int64_t A = tri.A[k], B = tri.B[k];
+      if (A > 0) left[n_left++] = {A, B, row_offset_[k], inverse_a_[k]};
+      if (A < 0) right[n_right++] = {A, B, row_offset_[k], inverse_a_[k]};
+      if (B == 0 || (A != 0 && j1 - j0 < kBisectRows)) continue;
+      const int64_t a_c = A * (A > 0 ? r.c1 : r.c0);
+      const auto reaches = [&](int j) {
+        return ((B * rows_[j] + row_offset_[k]) >> sb) + a_c >= 0;
+      };
+      int lo = j0, hi = j1;
+      if (B > 0) {  // false, then true: the first row that reaches
+        while (lo < hi) {
+          const int mid = lo + (hi - lo) / 2;
+          if (reaches(mid))
+            hi = mid;
+          else
+            lo = mid + 1;
         }
-        if (j0 > j1) return;
+        j0 = lo;
+      } else {  // true, then false: the last row that reaches
+        while (lo < hi) {
+          const int mid = hi - (hi - lo) / 2;
+          if (reaches(mid))
+            lo = mid;
+          else
+            hi = mid - 1;
+        }
+        j1 = lo;
       }
+      if (j0 > j1) return;
     }
     const double x_lo = double(r.c0) - 2.0, x_hi = double(r.c1) + 2.0;
     bool seen = false;
     for (int j = j0; j <= j1; ++j) {
       const int64_t P = rows_[j];
       int64_t lo = r.c0, hi = r.c1;
-      double left = x_lo, right = x_hi;  // the rounded bounds, for the early exit below
-      for (int a = 0; a < n_active; ++a) {
-        const int k = active[a];
-        const int64_t A = tri.A[k], e = (tri.B[k] * P + row_offset_[k]) >> sb;  // r_k(j)
-        if (A == 0) {  // an edge along the rows: all columns or none
-          if (e < 0) {
-            hi = lo - 1;
-            left = x_hi;
-          }
-          continue;
-        }
-        const double x = clamped_bound(e, inverse_a_[k], x_lo, x_hi);
-        if (A > 0) {
-          lo = std::max(lo, first_covered_column(A, e, x));
-          left = std::max(left, x);
-        } else {
-          hi = std::min(hi, last_covered_column(A, e, x));
-          right = std::min(right, x);
-        }
+      double left_x = x_lo, right_x = x_hi;  // the rounded bounds, for the early exit below
+      for (int a = 0; a < n_left; ++a) {
+        const SpanEdge& edge = left[a];
+        const int64_t e = (edge.B * P + edge.offset) >> sb;  // r_k(j)
+        const double x = clamped_bound(e, edge.inverse_a, x_lo, x_hi);
+        lo = std::max(lo, first_covered_column(edge.A, e, x));
+        left_x = std::max(left_x, x);
+      }
+      for (int a = 0; a < n_right; ++a) {
+        const SpanEdge& edge = right[a];
+        const int64_t e = (edge.B * P + edge.offset) >> sb;
+        const double x = clamped_bound(e, edge.inverse_a, x_lo, x_hi);
+        hi = std::min(hi, last_covered_column(edge.A, e, x));
+        right_x = std::min(right_x, x);
       }
       if (lo > hi) {
         // The triangle's continuous cross-section with the rectangle's columns is an interval of
         // rows (both are convex). x is within one column of it (the floor in r_k, plus 2^-31), so
         // once a row has covered texels, a later row whose bounds are more than three columns
         // apart, or two beyond the rectangle, starts the empty rest.
-        if (seen && (left > right + 3.0 || left >= x_hi || right <= x_lo)) return;
+        if (seen && (left_x > right_x + 3.0 || left_x >= x_hi || right_x <= x_lo)) return;
         continue;
       }
       seen = true;
@@ -618,6 +616,12 @@ class TriangleWalker {
   // back by the columns it moved. The clamp is skipped when plane_within_format holds.
   template <bool kEdges>
   [[gnu::always_inline]] inline void row_avx2(int j, int c0, int c1) {
+    if constexpr (!kEdges) {
+      if (c1 - c0 < kLanes) {
+        short_row_avx2(j, c0, c1);
+        return;
+      }
+    }
     const int slot = j - bin_row0_;
     uint32_t* depth_row = target_.depth + size_t(j) * size_t(layout_.width);
     const SetupTriangle& tri = *tri_;
@@ -710,6 +714,43 @@ class TriangleWalker {
   }
 #endif
 
+#ifdef LOGPSM_HW_AVX2_ROW
+  // A depth-only row segment of at most one chunk (the common row of a thin triangle): one chunk
+  // at the segment's start, moved left to stay in the bin, lanes outside [c0, c1] masked; the
+  // same arithmetic as row_avx2.
+  [[gnu::always_inline]] inline void short_row_avx2(int j, int c0, int c1) {
+    const DepthPlane& plane = tri_->depth;
+    const int start = std::min(c0, bin_col1_ - kLanes + 1);
+    const uint64_t z_start = uint64_t(row_z_[j - bin_row0_]) +
+                             uint64_t(int64_t(start) - plane.col_ref) * uint64_t(plane.dZi);
+    const __m256i zb = _mm256_set1_epi64x(int64_t(z_start));
+    __m256i zl = _mm256_add_epi64(zb, z_step_lo_), zh = _mm256_add_epi64(zb, z_step_hi_);
+    const __m256i column = _mm256_add_epi32(__m256i(lane_), _mm256_set1_epi32(start));
+    const __m256i mask = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(c0), column),
+                                             _mm256_cmpgt_epi32(_mm256_set1_epi32(c1 + 1), column));
+    if (!depth_in_range_) {
+      const __m256i zero = _mm256_setzero_si256();
+      zl = _mm256_and_si256(zl, _mm256_cmpgt_epi64(zl, zero));
+      zh = _mm256_and_si256(zh, _mm256_cmpgt_epi64(zh, zero));
+      zl = _mm256_blendv_epi8(zl, z_max_v_, _mm256_cmpgt_epi64(zl, z_max_v_));
+      zh = _mm256_blendv_epi8(zh, z_max_v_, _mm256_cmpgt_epi64(zh, z_max_v_));
+    }
+    zl = _mm256_srl_epi64(_mm256_add_epi64(zl, half_v_), guard_v_);
+    zh = _mm256_srl_epi64(_mm256_add_epi64(zh, half_v_), guard_v_);
+    const __m256i q = _mm256_blend_epi32(_mm256_permutevar8x32_epi32(zl, even_dwords_),
+                                         _mm256_permutevar8x32_epi32(zh, even_dwords_), 0xF0);
+    uint32_t* p = target_.depth + size_t(j) * size_t(layout_.width) + size_t(start);
+    const __m256i old = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+    const __m256i not_less = _mm256_cmpeq_epi32(_mm256_min_epu32(q, old), old);
+    const __m256i pass = _mm256_andnot_si256(not_less, mask);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm256_blendv_epi8(old, q, pass));
+    if constexpr (kCounted) {
+      covered_acc_ += I32x8(mask);  // -1 per covered lane, as in chunk()
+      passed_acc_ += I32x8(pass);
+    }
+  }
+#endif
+
   // Tile-access tracing: a stamp per depth tile of the bin, fresh per (triangle, bin), so each
   // tile is recorded once per triangle in the order first touched.
   void begin_access_stamps() {
@@ -735,6 +776,11 @@ class TriangleWalker {
     accesses_->push_back(uint32_t(ty) * uint32_t(target_.access_tiles_x) + uint32_t(tx));
   }
 
+  // One edge of row_spans' row loop: its coefficients, the row-independent part of r_k and 1 / A.
+  struct SpanEdge {
+    int64_t A, B, offset;
+    double inverse_a;
+  };
   static constexpr int kMaxBin = 128;
   static constexpr int kBisectRows = 8;  // row_spans: rectangles of more rows bisect each edge
   const MapLayout& layout_;
