@@ -218,34 +218,22 @@ class TriangleWalker {
       if (j0 > j1) return;
     }
     const double x_lo = double(r.c0) - 2.0, x_hi = double(r.c1) + 2.0;
-    bool seen = false;
     for (int j = j0; j <= j1; ++j) {
       const int64_t P = rows_[j];
       int64_t lo = r.c0, hi = r.c1;
-      double left_x = x_lo, right_x = x_hi;  // the rounded bounds, for the early exit below
       for (int a = 0; a < n_left; ++a) {
         const SpanEdge& edge = left[a];
         const int64_t e = (edge.B * P + edge.offset) >> sb;  // r_k(j)
-        const double x = clamped_bound(e, edge.inverse_a, x_lo, x_hi);
-        lo = std::max(lo, first_covered_column(edge.A, e, x));
-        left_x = std::max(left_x, x);
+        lo = std::max(
+            lo, first_covered_column(edge.A, e, clamped_bound(e, edge.inverse_a, x_lo, x_hi)));
       }
       for (int a = 0; a < n_right; ++a) {
         const SpanEdge& edge = right[a];
         const int64_t e = (edge.B * P + edge.offset) >> sb;
-        const double x = clamped_bound(e, edge.inverse_a, x_lo, x_hi);
-        hi = std::min(hi, last_covered_column(edge.A, e, x));
-        right_x = std::min(right_x, x);
+        hi = std::min(hi,
+                      last_covered_column(edge.A, e, clamped_bound(e, edge.inverse_a, x_lo, x_hi)));
       }
-      if (lo > hi) {
-        // The triangle's continuous cross-section with the rectangle's columns is an interval of
-        // rows (both are convex). x is within one column of it (the floor in r_k, plus 2^-31), so
-        // once a row has covered texels, a later row whose bounds are more than three columns
-        // apart, or two beyond the rectangle, starts the empty rest.
-        if (seen && (left_x > right_x + 3.0 || left_x >= x_hi || right_x <= x_lo)) return;
-        continue;
-      }
-      seen = true;
+      if (lo > hi) continue;
       // The depth-only row reads the base from its slot (no row stamp: each row once per walk).
       row_z_[j - bin_row0_] = depth_base(j, P);
       row<false, int32_t>(j, int(lo), int(hi));

@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -534,16 +535,41 @@ TEST(RasterKernels, BaselineAndAutomaticAreBitIdentical) {
 // span of covered columns (traversal_kernel.inc, row_spans). The map must be the hierarchy's bit
 // for bit: both kernels, with and without bias, linear and log maps (one narrower than a chunk),
 // edges through texel centres, depths outside [0, 1] and triangles much larger than a bin.
+// Long slivers a fraction of a texel to two texels wide, at every angle (nearly horizontal ones
+// have small A: their rounded bounds cross between texel centres), each nearer than the last.
+std::vector<ClipTriangle> slivers(int count, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<ClipTriangle> out;
+  for (int n = 0; n < count; ++n) {
+    // Half of them within 2e-5 radians of a row or column: edges with |A| or |B| of a few units.
+    const double angle = n % 2 ? 2.0 * std::numbers::pi * unit(rng)
+                               : (n / 2 % 4) * std::numbers::pi / 2 + 2e-5 * (unit(rng) - 0.5);
+    const double length = 0.05 + 0.5 * unit(rng);
+    const double width = (0.1 + 2.0 * unit(rng)) / 300.0;  // in map units of a 300-texel map
+    const double s0 = unit(rng), p0 = unit(rng), ds = std::cos(angle), dp = std::sin(angle);
+    const double z = 0.95 - 0.9 * n / count;
+    ClipTriangle tri;
+    tri.v[0] = {s0, p0, z, 1.0};
+    tri.v[1] = {s0 + length * ds, p0 + length * dp, z, 1.0};
+    tri.v[2] = {s0 + length * ds - width * dp, p0 + length * dp + width * ds, z + 0.01, 1.0};
+    out.push_back(tri);
+  }
+  return out;
+}
+
 TEST(RasterFunctional, RowSpansGiveTheHierarchysMap) {
   // Vertices on texel centres up to 40 texels apart: many edges run exactly through texel
   // centres (x = -e / A an integer), where a rounded span bound is one column off.
   std::vector<ClipTriangle> on_centres = texel_centre_triangles(300, 200, 6000, 31u, 40);
+  const std::vector<ClipTriangle> thin = slivers(3000, 43u);
   for (const MapTarget& target : {MapTarget{300, 200, Warp{}}, MapTarget{70, 133, log_warp(1e3)},
                                   MapTarget{6, 90, Warp{}}, MapTarget{512, 512, log_warp(1e4)}}) {
     auto soup = random_soup(target.warp, 1500, 0.08, 37u);
     const auto large = random_soup(target.warp, 40, 0.7, 41u);
     soup.insert(soup.end(), large.begin(), large.end());
     if (target.width == 300) soup.insert(soup.end(), on_centres.begin(), on_centres.end());
+    soup.insert(soup.end(), thin.begin(), thin.end());
     for (const bool biased : {false, true}) {
       for (const RasterConfig::Kernel kernel :
            {RasterConfig::Kernel::baseline, RasterConfig::Kernel::automatic}) {
