@@ -164,7 +164,7 @@ inline uint32_t quantize_depth(double z, double max_value) {
 // Top-left ownership of the directed edge (dS, dP) of a counter-clockwise triangle (raster.h):
 // left (dP < 0) or top (dP == 0, dS > 0).
 inline bool owns_edge(int64_t dS, int64_t dP) {
-  return dP < 0 || (dP == 0 && dS > 0);
+  return (dP < 0) | ((dP == 0) & (dS > 0));  // bitwise: no branch on the random edge direction
 }
 
 // Twice the signed area in fixed point (> 0: counter-clockwise in (s, p)).

@@ -69,6 +69,20 @@ class TriangleWalker {
     prepare_edge_lanes(tri);
     if (kInstrumented && target_.writer != nullptr) begin_access_stamps();
     if constexpr (!kCounted) {
+#ifdef LOGPSM_HW_AVX2_ROW
+      // Each row once, so its terms are computed without the row stamp (whose outcome, true
+      // only for the rows plane_within_format computed, a branch predicts badly).
+      const bool one_sub_block = bin_rect.c0 >> 2 == bin_rect.c1 >> 2 &&
+                                 bin_rect.r1 - bin_rect.r0 < layout_.sub_block_size &&
+                                 sub_block_kernel_fits(layout_.sub_block_size, bin_rect.c0);
+      if (!one_sub_block && bin_col1_ - bin_col0_ + 1 >= kLanes) {  // else the 4x4 kernel
+        for (int j = bin_rect.r0; j <= bin_rect.r1; ++j) {
+          compute_row(j);
+          row_avx2<true>(j, bin_rect.c0, bin_rect.c1);
+        }
+        return;
+      }
+#endif
       test_texels(bin_rect);
       return;
     }
@@ -127,6 +141,11 @@ class TriangleWalker {
     const int slot = j - bin_row0_;
     if (row_stamp_[slot] == walk_id_) return;
     row_stamp_[slot] = walk_id_;
+    compute_row(j);
+  }
+  // The row terms of row j into its slot, unconditionally (without the stamp).
+  [[gnu::always_inline]] inline void compute_row(int j) {
+    const int slot = j - bin_row0_;
     const SetupTriangle& tri = *tri_;
     const int sb = layout_.subtexel_bits;
     const int64_t P = rows_[j];
@@ -638,28 +657,25 @@ class TriangleWalker {
     const __m256i zero = _mm256_setzero_si256();
     const bool clamp = !depth_in_range_;
     __m256i covered = zero, passed = zero;
+    // The lanes in [b, c1] of each chunk, by two compares against the columns (no branch on
+    // whether the chunk is full: rows of one or two chunks make that outcome random).
+    const __m256i past_end = _mm256_set1_epi32(c1 + 1);
     for (int b = c0; b <= c1; b += kLanes) {
       const int start = std::min(b, bin_col1_ - kLanes + 1);
-      const int hi = std::min(c1, b + kLanes - 1);
       __m256i e0 = edge[0], e1 = edge[1], e2 = edge[2], zl = z_lo, zh = z_hi;
-      __m256i mask;
-      if (start == b && hi == b + kLanes - 1) {
-        mask = _mm256_cmpeq_epi32(zero, zero);
-      } else {
-        const __m256i column = _mm256_add_epi32(lane, _mm256_set1_epi32(start));
-        mask = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(b), column),
-                                   _mm256_cmpgt_epi32(_mm256_set1_epi32(hi + 1), column));
-        if (start != b) {  // moved left by `back` columns
-          const int back = b - start;
-          if constexpr (kEdges) {
-            e0 = _mm256_sub_epi32(e0, _mm256_set1_epi32(int32_t(tri.A[0] * back)));
-            e1 = _mm256_sub_epi32(e1, _mm256_set1_epi32(int32_t(tri.A[1] * back)));
-            e2 = _mm256_sub_epi32(e2, _mm256_set1_epi32(int32_t(tri.A[2] * back)));
-          }
-          const __m256i dz = _mm256_set1_epi64x(int64_t(uint64_t(plane.dZi) * uint64_t(back)));
-          zl = _mm256_sub_epi64(zl, dz);
-          zh = _mm256_sub_epi64(zh, dz);
+      const __m256i column = _mm256_add_epi32(lane, _mm256_set1_epi32(start));
+      __m256i mask = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(b), column),
+                                         _mm256_cmpgt_epi32(past_end, column));
+      if (start != b) {  // moved left by `back` columns (the last chunk of a bin row)
+        const int back = b - start;
+        if constexpr (kEdges) {
+          e0 = _mm256_sub_epi32(e0, _mm256_set1_epi32(int32_t(tri.A[0] * back)));
+          e1 = _mm256_sub_epi32(e1, _mm256_set1_epi32(int32_t(tri.A[1] * back)));
+          e2 = _mm256_sub_epi32(e2, _mm256_set1_epi32(int32_t(tri.A[2] * back)));
         }
+        const __m256i dz = _mm256_set1_epi64x(int64_t(uint64_t(plane.dZi) * uint64_t(back)));
+        zl = _mm256_sub_epi64(zl, dz);
+        zh = _mm256_sub_epi64(zh, dz);
       }
       if constexpr (kEdges) {
         // All three non-negative iff the OR has a clear sign bit.
