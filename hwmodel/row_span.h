@@ -18,20 +18,15 @@ inline double clamped_bound(int64_t e, double inverse_a, double x_lo, double x_h
 }
 // From x = clamped_bound(e, 1 / A, ...): for A > 0 the first column i with A i + e >= 0, for
 // A < 0 the last. Columns outside the clamp window [x_lo + 1, x_hi - 1] come back as any value on
-// the correct side of it (the caller intersects with its rectangle). Inside the window x is
-// within 2^-31 of -e / A, so an x more than kRoundingMargin from every integer rounds to the
-// answer directly; the rest (edges through texel centres, clamped values) take the exact tests.
-inline constexpr double kRoundingMargin = 0x1p-20;
+// the correct side of it (the caller intersects with its rectangle). The two exact tests run for
+// every x, not only for those near an integer: a branch to skip them would depend on the data
+// (edges through texel centres, clamped values) and mispredict more than the tests cost.
 inline int64_t first_covered_column(int64_t A, int64_t e, double x) {
-  const double c = std::ceil(x);
-  if (c - x > kRoundingMargin && x - (c - 1.0) > kRoundingMargin) return int64_t(c);
-  const int64_t n = int64_t(c);
+  const int64_t n = int64_t(std::ceil(x));
   return n - 1 + int64_t(A * (n - 1) + e < 0) + int64_t(A * n + e < 0);
 }
 inline int64_t last_covered_column(int64_t A, int64_t e, double x) {
-  const double f = std::floor(x);
-  if (x - f > kRoundingMargin && (f + 1.0) - x > kRoundingMargin) return int64_t(f);
-  const int64_t n = int64_t(f);
+  const int64_t n = int64_t(std::floor(x));
   return n + 1 - int64_t(A * (n + 1) + e < 0) - int64_t(A * n + e < 0);
 }
 
