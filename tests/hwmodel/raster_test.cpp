@@ -496,6 +496,20 @@ std::vector<ClipTriangle> texel_centre_triangles(int width, int height, int coun
   return out;
 }
 
+// 32-bit depth with the given kernel copy and counters, optionally with a slope-scaled and a
+// constant bias (which keep the depth clamp in the AVX2 rows).
+RasterConfig kernel_config(RasterConfig::Kernel kernel, bool counted, bool biased) {
+  RasterConfig config;
+  config.kernel = kernel;
+  config.count_events = counted;
+  config.depth_bits = 32;
+  if (biased) {
+    config.slope_bias = 0.6;
+    config.constant_bias = 2;
+  }
+  return config;
+}
+
 TEST(RasterKernels, BaselineAndAutomaticAreBitIdentical) {
   std::vector<ClipTriangle> on_centres = texel_centre_triangles(300, 200, 4000, 29u);
   for (const MapTarget& target : {MapTarget{300, 200, Warp{}}, MapTarget{70, 133, log_warp(1e3)},
@@ -505,15 +519,7 @@ TEST(RasterKernels, BaselineAndAutomaticAreBitIdentical) {
     for (const bool biased : {false, true}) {
       for (const bool counted : {true, false}) {
         auto run = [&](RasterConfig::Kernel kernel) {
-          RasterConfig config;
-          config.kernel = kernel;
-          config.count_events = counted;
-          config.depth_bits = 32;
-          if (biased) {
-            config.slope_bias = 0.6;
-            config.constant_bias = 2;
-          }
-          ShadowMapRasterizer raster(config, target);
+          ShadowMapRasterizer raster(kernel_config(kernel, counted, biased), target);
           raster.draw(soup);
           return std::make_pair(raster.depth(), raster.counters());
         };
@@ -574,15 +580,7 @@ TEST(RasterFunctional, RowSpansGiveTheHierarchysMap) {
       for (const RasterConfig::Kernel kernel :
            {RasterConfig::Kernel::baseline, RasterConfig::Kernel::automatic}) {
         auto run = [&](bool counted) {
-          RasterConfig config;
-          config.kernel = kernel;
-          config.count_events = counted;
-          config.depth_bits = 32;
-          if (biased) {
-            config.slope_bias = 0.6;
-            config.constant_bias = 2;
-          }
-          ShadowMapRasterizer raster(config, target);
+          ShadowMapRasterizer raster(kernel_config(kernel, counted, biased), target);
           raster.draw(soup);
           return raster.depth();
         };
