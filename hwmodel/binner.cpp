@@ -81,7 +81,7 @@ bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, S
   return true;
 }
 
-void bin_triangles(const MapLayout& layout, std::span<const TexelBox> triangles, TileBins& bins,
+void bin_triangles(const MapLayout& layout, std::span<const TexelBox> boxes, TileBins& bins,
                    BinnerCounts& counts) {
   const int T = layout.tile_size;
   const int shift = std::countr_zero(unsigned(T));  // T is a power of two (setup.cpp)
@@ -96,12 +96,12 @@ void bin_triangles(const MapLayout& layout, std::span<const TexelBox> triangles,
   // is capped so that the per-slice counts stay within kMaxSliceCounters (large maps).
   const size_t max_slices = std::max<size_t>(1, kMaxSliceCounters / tile_count);
   const size_t slice_count =
-      std::clamp<size_t>((triangles.size() + kBinSlice - 1) / kBinSlice, 1, max_slices);
-  const size_t slice_size = (triangles.size() + slice_count - 1) / slice_count;
+      std::clamp<size_t>((boxes.size() + kBinSlice - 1) / kBinSlice, 1, max_slices);
+  const size_t slice_size = (boxes.size() + slice_count - 1) / slice_count;
   bins.slice_counts.assign(slice_count * tile_count, 0);  // [slice][tile]
   const auto slice_range = [&](size_t slice) {
-    const size_t begin = std::min(triangles.size(), slice * slice_size);
-    return std::pair{begin, std::min(triangles.size(), begin + slice_size)};
+    const size_t begin = std::min(boxes.size(), slice * slice_size);
+    return std::pair{begin, std::min(boxes.size(), begin + slice_size)};
   };
   // (Empty slots of the in-place setup, col1 < col0, make no entries and are not triangles.)
   tbb::combinable<uint64_t> binned([] { return uint64_t{0}; });
@@ -110,7 +110,7 @@ void bin_triangles(const MapLayout& layout, std::span<const TexelBox> triangles,
     const auto [begin, end] = slice_range(slice);
     uint64_t& slice_binned = binned.local();
     for (size_t index = begin; index < end; ++index) {
-      const TexelBox& tri = triangles[index];
+      const TexelBox& tri = boxes[index];
       slice_binned += tri.col0 <= tri.col1;
       const int tx0 = tri.col0 >> shift, tx1 = tri.col1 >> shift, ty0 = tri.row0 >> shift,
                 ty1 = tri.row1 >> shift;
@@ -138,7 +138,7 @@ void bin_triangles(const MapLayout& layout, std::span<const TexelBox> triangles,
     uint32_t* cursor = &bins.slice_counts[slice * tile_count];
     const auto [begin, end] = slice_range(slice);
     for (size_t index = begin; index < end; ++index) {
-      const TexelBox& tri = triangles[index];
+      const TexelBox& tri = boxes[index];
       const int tx0 = tri.col0 >> shift, tx1 = tri.col1 >> shift, ty0 = tri.row0 >> shift,
                 ty1 = tri.row1 >> shift;
       for (int ty = ty0; ty <= ty1; ++ty) {
