@@ -58,8 +58,8 @@ class TriangleWalker {
     const int width = bin_rect.c1 - bin_rect.c0 + 1, height = bin_rect.r1 - bin_rect.r0 + 1;
     if constexpr (!kCounted) {
       // Nothing counts the hierarchy's classes: the functional path gives the same texels and
-      // depths without it. Rectangles of at most a chunk's width and a block's height are
-      // tested per lane (one chunk per row is cheaper than the row's span).
+      // depths without it. Rectangles at most two chunks wide and a block high are tested per
+      // lane, row by row (one or two chunks per row cost less than the row's span).
       if (!(tri.steps32 && width <= 2 * kLanes && height <= layout_.block_size)) {
         for (int k = 0; k < 3; ++k) inverse_a_[k] = tri.A[k] == 0 ? 0.0 : 1.0 / double(tri.A[k]);
         row_spans(bin_rect);
