@@ -1,5 +1,5 @@
 #pragma once
-// The exact span of columns one edge covers in one row (traversal_kernel.inc, row_spans): edge k
+// The exact span of columns a triangle covers in one row (traversal_kernel.inc, row_spans): edge k
 // covers column i of row j iff A_k i + e_k >= 0 (e_k = r_k(j), traversal.cpp), a half-line bounded
 // at x = -e_k / A_k. In double, x = -e_k (1 / A_k) is within 2^-31 of the true value for
 // |x| < 2^20 (one rounding of 1 / A_k, one of the product, e_k exact below 2^53 and relative error
@@ -9,6 +9,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>
+#define LOGPSM_HW_ROW_SPAN4 1  // covered_columns4 (AVX2)
+#endif
 
 namespace logpsm::hw {
 
@@ -29,5 +34,126 @@ inline int64_t last_covered_column(int64_t A, int64_t e, double x) {
   const int64_t n = int64_t(std::floor(x));
   return n + 1 - int64_t(A * (n + 1) + e < 0) - int64_t(A * n + e < 0);
 }
+
+// One edge that bounds the span of a row: A_k, B_k, the row-independent part of r_k
+// (A_k 2^(sb-1) + C_k) and 1 / A_k. Left edges have A > 0, right edges A < 0.
+struct RowSpanEdge {
+  int64_t A, B, offset;
+  double inverse_a;
+};
+struct RowSpanEdges {
+  RowSpanEdge left[3], right[3];
+  int n_left = 0, n_right = 0;
+};
+
+// The covered columns [lo, hi] of row P within [c0, c1] (lo > hi: none).
+inline void covered_columns(const RowSpanEdges& edges, int64_t P, int sb, int64_t c0, int64_t c1,
+                            int64_t& lo, int64_t& hi) {
+  const double x_lo = double(c0) - 2.0, x_hi = double(c1) + 2.0;
+  lo = c0;
+  hi = c1;
+  for (int a = 0; a < edges.n_left; ++a) {
+    const RowSpanEdge& edge = edges.left[a];
+    const int64_t e = (edge.B * P + edge.offset) >> sb;  // r_k(j)
+    lo =
+        std::max(lo, first_covered_column(edge.A, e, clamped_bound(e, edge.inverse_a, x_lo, x_hi)));
+  }
+  for (int a = 0; a < edges.n_right; ++a) {
+    const RowSpanEdge& edge = edges.right[a];
+    const int64_t e = (edge.B * P + edge.offset) >> sb;
+    hi = std::min(hi, last_covered_column(edge.A, e, clamped_bound(e, edge.inverse_a, x_lo, x_hi)));
+  }
+}
+
+#ifdef LOGPSM_HW_ROW_SPAN4
+// covered_columns for four rows at once in AVX2: the same integers and the same double roundings
+// in 64-bit lanes (x = e (-1 / A) is the scalar -e (1 / A) exactly, negation being exact), so the
+// spans are covered_columns' bit for bit. AVX2 has no 64-bit multiply, arithmetic shift or
+// int64 <-> double conversion, so the lanes need what covered_columns4_fits checks: |A|, |B| <
+// 2^31 and 0 <= P < 2^31 (32 x 32 -> 64-bit products), |r_k| < 2^50 at the first and the last row
+// (r_k is monotonic in the row, so at every row between: exact in double, and within the
+// 2^52 + 2^51 conversion trick), and columns within +-2^30.
+inline bool covered_columns4_fits(const RowSpanEdges& edges, int64_t P_first, int64_t P_last,
+                                  int sb, int64_t c0, int64_t c1) {
+  constexpr int64_t k31 = int64_t{1} << 31, k50 = int64_t{1} << 50, k30 = int64_t{1} << 30;
+  if (P_first < 0 || P_last >= k31 || c0 < -k30 || c1 > k30) return false;
+  const auto fits = [&](const RowSpanEdge& edge) {
+    const int64_t e0 = (edge.B * P_first + edge.offset) >> sb;
+    const int64_t e1 = (edge.B * P_last + edge.offset) >> sb;
+    return edge.A > -k31 && edge.A < k31 && edge.B > -k31 && edge.B < k31 && e0 > -k50 &&
+           e0 < k50 && e1 > -k50 && e1 < k50;
+  };
+  for (int a = 0; a < edges.n_left; ++a)
+    if (!fits(edges.left[a])) return false;
+  for (int a = 0; a < edges.n_right; ++a)
+    if (!fits(edges.right[a])) return false;
+  return true;
+}
+
+// The constants of covered_columns4's lanes.
+struct RowSpan4Constants {
+  __m128i shift;                // sb
+  __m256i bias, bias_shifted;   // 2^62, 2^62 >> sb: the arithmetic shift
+  __m256i magic_i;              // the bits of 2^52 + 2^51: int64 <-> double
+  __m256d magic_d, x_lo, x_hi;  // 2^52 + 2^51, the clamp window
+};
+// r_k of the four rows and the rounded bound n (ceil for a left edge, floor for a right one).
+[[gnu::target("avx2")]] inline void row_span_bound4(const RowSpanEdge& edge, const __m256i& rows,
+                                                    const RowSpan4Constants& c, int rounding,
+                                                    __m256i& e, __m256i& n) {
+  e = _mm256_add_epi64(_mm256_mul_epi32(rows, _mm256_set1_epi64x(edge.B)),
+                       _mm256_set1_epi64x(edge.offset));
+  // Arithmetic shift of |v| < 2^62: logical shift of v + 2^62, minus 2^62 >> sb.
+  e = _mm256_sub_epi64(_mm256_srl_epi64(_mm256_add_epi64(e, c.bias), c.shift), c.bias_shifted);
+  // int64 -> double for |v| < 2^51: add the bits of 2^52 + 2^51, reinterpret, subtract it.
+  const __m256d ed = _mm256_sub_pd(_mm256_castsi256_pd(_mm256_add_epi64(e, c.magic_i)), c.magic_d);
+  __m256d x = _mm256_mul_pd(ed, _mm256_set1_pd(-edge.inverse_a));
+  x = _mm256_min_pd(_mm256_max_pd(x, c.x_lo), c.x_hi);
+  x = _mm256_round_pd(x, rounding | _MM_FROUND_NO_EXC);
+  n = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(x, c.magic_d)), c.magic_i);
+}
+
+[[gnu::target("avx2")]] inline void covered_columns4(const RowSpanEdges& edges, const int64_t P[4],
+                                                     int sb, int64_t c0, int64_t c1, int64_t lo[4],
+                                                     int64_t hi[4]) {
+  RowSpan4Constants c;
+  c.shift = _mm_cvtsi32_si128(sb);
+  c.bias = _mm256_set1_epi64x(int64_t{1} << 62);
+  c.bias_shifted = _mm256_set1_epi64x((int64_t{1} << 62) >> sb);
+  c.magic_i = _mm256_set1_epi64x(0x4338000000000000);
+  c.magic_d = _mm256_castsi256_pd(c.magic_i);
+  c.x_lo = _mm256_set1_pd(double(c0) - 2.0);
+  c.x_hi = _mm256_set1_pd(double(c1) + 2.0);
+  const __m256i zero = _mm256_setzero_si256(), one = _mm256_set1_epi64x(1);
+  const __m256i rows = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(P));
+  __m256i low = _mm256_set1_epi64x(c0), high = _mm256_set1_epi64x(c1);
+  for (int a = 0; a < edges.n_left; ++a) {  // n - 1 + [A (n - 1) + e < 0] + [A n + e < 0]
+    const RowSpanEdge& edge = edges.left[a];
+    __m256i e, n;
+    row_span_bound4(edge, rows, c, _MM_FROUND_TO_POS_INF, e, n);
+    const __m256i A = _mm256_set1_epi64x(edge.A);
+    const __m256i at_n = _mm256_add_epi64(_mm256_mul_epi32(A, n), e);
+    const __m256i at_before = _mm256_sub_epi64(at_n, A);
+    __m256i first = _mm256_sub_epi64(n, one);
+    first = _mm256_sub_epi64(first, _mm256_cmpgt_epi64(zero, at_before));  // mask: -1 or 0
+    first = _mm256_sub_epi64(first, _mm256_cmpgt_epi64(zero, at_n));
+    low = _mm256_blendv_epi8(low, first, _mm256_cmpgt_epi64(first, low));
+  }
+  for (int a = 0; a < edges.n_right; ++a) {  // n + 1 - [A (n + 1) + e < 0] - [A n + e < 0]
+    const RowSpanEdge& edge = edges.right[a];
+    __m256i e, n;
+    row_span_bound4(edge, rows, c, _MM_FROUND_TO_NEG_INF, e, n);
+    const __m256i A = _mm256_set1_epi64x(edge.A);
+    const __m256i at_n = _mm256_add_epi64(_mm256_mul_epi32(A, n), e);
+    const __m256i at_after = _mm256_add_epi64(at_n, A);
+    __m256i last = _mm256_add_epi64(n, one);
+    last = _mm256_add_epi64(last, _mm256_cmpgt_epi64(zero, at_after));
+    last = _mm256_add_epi64(last, _mm256_cmpgt_epi64(zero, at_n));
+    high = _mm256_blendv_epi8(high, last, _mm256_cmpgt_epi64(high, last));
+  }
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(lo), low);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(hi), high);
+}
+#endif
 
 }  // namespace logpsm::hw

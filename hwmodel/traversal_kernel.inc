@@ -202,13 +202,12 @@ class TriangleWalker {
     // triangles crossing a bin diagonally leave most of its rows out. An edge along the rows
     // (A = 0) bounds only rows, so after its bisection it drops out of the row loop.
     int j0 = r.r0, j1 = r.r1;
-    SpanEdge left[3], right[3];
-    int n_left = 0, n_right = 0;
+    RowSpanEdges edges;
     for (int a = 0; a < n_active; ++a) {
       const int k = active[a];
       const int64_t A = tri.A[k], B = tri.B[k];
-      if (A > 0) left[n_left++] = {A, B, row_offset_[k], inverse_a_[k]};
-      if (A < 0) right[n_right++] = {A, B, row_offset_[k], inverse_a_[k]};
+      if (A > 0) edges.left[edges.n_left++] = {A, B, row_offset_[k], inverse_a_[k]};
+      if (A < 0) edges.right[edges.n_right++] = {A, B, row_offset_[k], inverse_a_[k]};
       if (B == 0 || (A != 0 && j1 - j0 < kBisectRows)) continue;
       const int64_t a_c = A * (A > 0 ? r.c1 : r.c0);
       const auto reaches = [&](int j) {
@@ -236,27 +235,30 @@ class TriangleWalker {
       }
       if (j0 > j1) return;
     }
-    const double x_lo = double(r.c0) - 2.0, x_hi = double(r.c1) + 2.0;
-    for (int j = j0; j <= j1; ++j) {
-      const int64_t P = rows_[j];
-      int64_t lo = r.c0, hi = r.c1;
-      for (int a = 0; a < n_left; ++a) {
-        const SpanEdge& edge = left[a];
-        const int64_t e = (edge.B * P + edge.offset) >> sb;  // r_k(j)
-        lo = std::max(
-            lo, first_covered_column(edge.A, e, clamped_bound(e, edge.inverse_a, x_lo, x_hi)));
+#ifdef LOGPSM_HW_AVX2_ROW
+    // Four rows at a time when the lanes' ranges hold (row_span.h, covered_columns4).
+    if (j1 - j0 >= 3 && covered_columns4_fits(edges, rows_[j0], rows_[j1], sb, r.c0, r.c1)) {
+      alignas(32) int64_t P[4], lo[4], hi[4];
+      for (int j = j0; j <= j1; j += 4) {
+        for (int k = 0; k < 4; ++k) P[k] = rows_[std::min(j + k, j1)];  // past j1: row j1 again
+        covered_columns4(edges, P, sb, r.c0, r.c1, lo, hi);
+        for (int k = 0; k < 4 && j + k <= j1; ++k) span_row(j + k, lo[k], hi[k]);
       }
-      for (int a = 0; a < n_right; ++a) {
-        const SpanEdge& edge = right[a];
-        const int64_t e = (edge.B * P + edge.offset) >> sb;
-        hi = std::min(hi,
-                      last_covered_column(edge.A, e, clamped_bound(e, edge.inverse_a, x_lo, x_hi)));
-      }
-      if (lo > hi) continue;
-      // The depth-only row reads the base from its slot (no row stamp: each row once per walk).
-      row_z_[j - bin_row0_] = depth_base(j, P);
-      row<false, int32_t>(j, int(lo), int(hi));
+      return;
     }
+#endif
+    for (int j = j0; j <= j1; ++j) {
+      int64_t lo, hi;
+      covered_columns(edges, rows_[j], sb, r.c0, r.c1, lo, hi);
+      span_row(j, lo, hi);
+    }
+  }
+  // The depth-only row over a span (none if lo > hi). The row reads its depth base from its slot
+  // (no row stamp: each row once per walk).
+  [[gnu::always_inline]] inline void span_row(int j, int64_t lo, int64_t hi) {
+    if (lo > hi) return;
+    row_z_[j - bin_row0_] = depth_base(j, rows_[j]);
+    row<false, int32_t>(j, int(lo), int(hi));
   }
 
   LevelCounts& level_counts(int level) {
@@ -780,11 +782,6 @@ class TriangleWalker {
     accesses_->push_back(uint32_t(ty) * uint32_t(target_.access_tiles_x) + uint32_t(tx));
   }
 
-  // One edge of row_spans' row loop: its coefficients, the row-independent part of r_k and 1 / A.
-  struct SpanEdge {
-    int64_t A, B, offset;
-    double inverse_a;
-  };
   static constexpr int kMaxBin = 128;
   static constexpr int kBisectRows = 8;  // row_spans: rectangles of more rows bisect each edge
   const MapLayout& layout_;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <random>
 
@@ -87,6 +88,90 @@ TEST(RowSpan, GridMultiplesAndRandomValuesMatchTheIntegerTest) {
     expect_same(A, e, c0, c1, checked);
   }
   EXPECT_GT(checked, 400 * 1171 * 2 + 199999);
+}
+
+// A triangle's span in a row: covered_columns (scalar) and covered_columns4 (four rows in AVX2
+// lanes) against a scan of every column of [c0, c1] with the exact integer test of every edge.
+// Random edges (one or two on each side, |A|, |B| < 2^24), random rows, and for half the edges an
+// offset that puts x = -e / A of the first row exactly on a column near the rectangle (the case a
+// rounded bound alone gets wrong), with and without the top-left bias.
+TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
+#ifdef LOGPSM_HW_ROW_SPAN4
+  const bool avx2 = __builtin_cpu_supports("avx2");
+#else
+  const bool avx2 = false;
+#endif
+  std::mt19937_64 rng(11u);
+  const auto uniform = [&](int64_t lo, int64_t hi) {
+    return lo + int64_t(rng() % uint64_t(hi - lo + 1));
+  };
+  int rows_checked = 0, vector_rows = 0, nonempty = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int sb = int(uniform(1, 16));
+    const int64_t c0 = uniform(0, 8000), c1 = c0 + uniform(0, 63);
+    int64_t P[4];
+    for (int64_t& p : P) p = uniform(0, (int64_t{1} << 30) - 1);
+    RowSpanEdges edges;
+    edges.n_left = int(uniform(0, 2));
+    edges.n_right = int(uniform(edges.n_left == 0 ? 1 : 0, 2));
+    const auto make = [&](bool left) {
+      int64_t A = uniform(1, (int64_t{1} << uniform(1, 24)) - 1);
+      if (!left) A = -A;
+      const int64_t B = uniform(-(int64_t{1} << 24) + 1, (int64_t{1} << 24) - 1);
+      int64_t offset = uniform(-(int64_t{1} << 40), int64_t{1} << 40);
+      if (rng() & 1) {  // x of row P[0] exactly on column m (or one unit off it: the bias)
+        const int64_t m = uniform(c0 - 3, c1 + 3), e = -A * m + uniform(-1, 0);
+        offset = e * (int64_t{1} << sb) - B * P[0] + uniform(0, (int64_t{1} << sb) - 1);
+      }
+      return RowSpanEdge{A, B, offset, 1.0 / double(A)};
+    };
+    for (int a = 0; a < edges.n_left; ++a) edges.left[a] = make(true);
+    for (int a = 0; a < edges.n_right; ++a) edges.right[a] = make(false);
+    int64_t lo4[4] = {}, hi4[4] = {};
+    const bool lanes = avx2 && covered_columns4_fits(edges, *std::min_element(P, P + 4),
+                                                     *std::max_element(P, P + 4), sb, c0, c1);
+#ifdef LOGPSM_HW_ROW_SPAN4
+    if (lanes) covered_columns4(edges, P, sb, c0, c1, lo4, hi4);
+#endif
+    for (int k = 0; k < 4; ++k) {
+      int64_t truth_lo = c1 + 1, truth_hi = c0 - 1;
+      for (int64_t i = c0; i <= c1; ++i) {
+        bool in = true;
+        for (int a = 0; a < edges.n_left; ++a) {
+          const RowSpanEdge& e = edges.left[a];
+          in &= e.A * i + ((e.B * P[k] + e.offset) >> sb) >= 0;
+        }
+        for (int a = 0; a < edges.n_right; ++a) {
+          const RowSpanEdge& e = edges.right[a];
+          in &= e.A * i + ((e.B * P[k] + e.offset) >> sb) >= 0;
+        }
+        if (in) {
+          truth_lo = std::min(truth_lo, i);
+          truth_hi = std::max(truth_hi, i);
+        }
+      }
+      int64_t lo = 0, hi = 0;
+      covered_columns(edges, P[k], sb, c0, c1, lo, hi);
+      const bool empty = truth_lo > truth_hi;
+      nonempty += !empty;
+      ASSERT_EQ(lo > hi, empty) << "trial " << trial << " row " << k;
+      if (!empty) {
+        ASSERT_EQ(lo, truth_lo) << "trial " << trial << " row " << k;
+        ASSERT_EQ(hi, truth_hi) << "trial " << trial << " row " << k;
+      }
+      if (lanes) {
+        ++vector_rows;
+        ASSERT_EQ(lo4[k], lo) << "trial " << trial << " row " << k;
+        ASSERT_EQ(hi4[k], hi) << "trial " << trial << " row " << k;
+      }
+      ++rows_checked;
+    }
+  }
+  EXPECT_EQ(rows_checked, 80000);
+  EXPECT_GT(nonempty, 8000);  // not all empty: the exact-integer offsets aim inside
+  if (avx2) {
+    EXPECT_GT(vector_rows, 40000);  // most trials fit the lanes' ranges
+  }
 }
 
 }  // namespace
