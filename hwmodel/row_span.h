@@ -69,40 +69,72 @@ inline void covered_columns(const RowSpanEdges& edges, int64_t P, int sb, int64_
 // covered_columns for four rows at once in AVX2: the same integers and the same double roundings
 // in 64-bit lanes (x = e (-1 / A) is the scalar -e (1 / A) exactly, negation being exact), so the
 // spans are covered_columns' bit for bit. AVX2 has no 64-bit multiply, arithmetic shift or
-// int64 <-> double conversion, so the lanes need what covered_columns4_fits checks: |A|, |B| <
-// 2^31 and 0 <= P < 2^31 (32 x 32 -> 64-bit products), |r_k| < 2^50 at the first and the last row
-// (r_k is monotonic in the row, so at every row between: exact in double, and within the
-// 2^52 + 2^51 conversion trick), and columns within +-2^30.
-inline bool covered_columns4_fits(const RowSpanEdges& edges, int64_t P_first, int64_t P_last,
-                                  int sb, int64_t c0, int64_t c1) {
+// int64 <-> double conversion, so the lanes need what covered_columns4_fits checks: |B| < 2^31
+// and 0 <= P < 2^62 (products of 32-bit halves), |B P + offset| < 2^61 and |r_k| < 2^50 at the
+// first and the last row (r_k is monotonic in the row, so at every row between: exact in double,
+// and within the 2^52 + 2^51 conversion trick), and columns within +-2^30.
+enum class RowSpanLanes { none, narrow, wide };
+inline RowSpanLanes covered_columns4_fits(const RowSpanEdges& edges, int64_t P_first,
+                                          int64_t P_last, int sb, int64_t c0, int64_t c1) {
   constexpr int64_t k31 = int64_t{1} << 31, k50 = int64_t{1} << 50, k30 = int64_t{1} << 30;
-  if (P_first < 0 || P_last >= k31 || c0 < -k30 || c1 > k30) return false;
+  if (P_first < 0 || P_last >= (int64_t{1} << 62) || c0 < -k30 || c1 > k30) {
+    return RowSpanLanes::none;
+  }
+  bool wide = P_last >= k31;
   const auto fits = [&](const RowSpanEdge& edge) {
-    const int64_t e0 = (edge.B * P_first + edge.offset) >> sb;
-    const int64_t e1 = (edge.B * P_last + edge.offset) >> sb;
-    return edge.A > -k31 && edge.A < k31 && edge.B > -k31 && edge.B < k31 && e0 > -k50 &&
-           e0 < k50 && e1 > -k50 && e1 < k50;
+    // B P + offset before the shift within +-2^61 (the lanes' arithmetic shift adds 2^62), and
+    // r_k after it within +-2^50; both are monotonic in P, so the two ends bound every row.
+    const int64_t v0 = edge.B * P_first + edge.offset, v1 = edge.B * P_last + edge.offset;
+    constexpr int64_t k61 = int64_t{1} << 61;
+    if (!(edge.B > -k31 && edge.B < k31 && v0 > -k61 && v0 < k61 && v1 > -k61 && v1 < k61))
+      return false;
+    const int64_t e0 = v0 >> sb, e1 = v1 >> sb;
+    return e0 > -k50 && e0 < k50 && e1 > -k50 && e1 < k50;
   };
-  for (int a = 0; a < edges.n_left; ++a)
-    if (!fits(edges.left[a])) return false;
-  for (int a = 0; a < edges.n_right; ++a)
-    if (!fits(edges.right[a])) return false;
-  return true;
+  for (int a = 0; a < edges.n_left; ++a) {
+    if (!fits(edges.left[a])) return RowSpanLanes::none;
+    wide |= edges.left[a].A >= k31;
+  }
+  for (int a = 0; a < edges.n_right; ++a) {
+    if (!fits(edges.right[a])) return RowSpanLanes::none;
+    wide |= edges.right[a].A <= -k31;
+  }
+  return wide ? RowSpanLanes::wide : RowSpanLanes::narrow;
 }
 
 // The constants of covered_columns4's lanes.
 struct RowSpan4Constants {
   __m128i shift;                // sb
+  __m256i low31;                // 2^31 - 1
   __m256i bias, bias_shifted;   // 2^62, 2^62 >> sb: the arithmetic shift
   __m256i magic_i;              // the bits of 2^52 + 2^51: int64 <-> double
   __m256d magic_d, x_lo, x_hi;  // 2^52 + 2^51, the clamp window
 };
+// A n for |n| < 2^31 and any A of the edge budget: A = A_hi 2^31 + A_lo with A_lo in [0, 2^31),
+// two exact 32 x 32 -> 64-bit products (edges spanning much of a log map in p have |A| > 2^31).
+template <bool kWide>
+[[gnu::target("avx2")]] inline __m256i times_column(const RowSpanEdge& edge, const __m256i& n) {
+  if constexpr (!kWide) return _mm256_mul_epi32(_mm256_set1_epi64x(edge.A), n);  // |A| < 2^31
+  const __m256i low = _mm256_mul_epi32(_mm256_set1_epi64x(edge.A & ((int64_t{1} << 31) - 1)), n);
+  const __m256i high = _mm256_mul_epi32(_mm256_set1_epi64x(edge.A >> 31), n);
+  return _mm256_add_epi64(low, _mm256_slli_epi64(high, 31));
+}
 // r_k of the four rows and the rounded bound n (ceil for a left edge, floor for a right one).
+template <bool kWide>
 [[gnu::target("avx2")]] inline void row_span_bound4(const RowSpanEdge& edge, const __m256i& rows,
                                                     const RowSpan4Constants& c, int rounding,
                                                     __m256i& e, __m256i& n) {
-  e = _mm256_add_epi64(_mm256_mul_epi32(rows, _mm256_set1_epi64x(edge.B)),
-                       _mm256_set1_epi64x(edge.offset));
+  // B P as B P_lo + (B P_hi) 2^31 with P = P_hi 2^31 + P_lo: two exact 32 x 32 -> 64 products
+  // (log maps' row positions exceed 2^31).
+  const __m256i B = _mm256_set1_epi64x(edge.B);
+  if constexpr (kWide) {
+    const __m256i low_part = _mm256_mul_epi32(_mm256_and_si256(rows, c.low31), B);
+    const __m256i high_part =
+        _mm256_slli_epi64(_mm256_mul_epi32(_mm256_srli_epi64(rows, 31), B), 31);
+    e = _mm256_add_epi64(_mm256_add_epi64(low_part, high_part), _mm256_set1_epi64x(edge.offset));
+  } else {  // P < 2^31
+    e = _mm256_add_epi64(_mm256_mul_epi32(rows, B), _mm256_set1_epi64x(edge.offset));
+  }
   // Arithmetic shift of |v| < 2^62: logical shift of v + 2^62, minus 2^62 >> sb.
   e = _mm256_sub_epi64(_mm256_srl_epi64(_mm256_add_epi64(e, c.bias), c.shift), c.bias_shifted);
   // int64 -> double for |v| < 2^51: add the bits of 2^52 + 2^51, reinterpret, subtract it.
@@ -113,11 +145,15 @@ struct RowSpan4Constants {
   n = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(x, c.magic_d)), c.magic_i);
 }
 
+// kWide: some |A| >= 2^31 or P >= 2^31 (covered_columns4_fits says which); the narrow lanes save
+// the split products.
+template <bool kWide>
 [[gnu::target("avx2")]] inline void covered_columns4(const RowSpanEdges& edges, const int64_t P[4],
                                                      int sb, int64_t c0, int64_t c1, int64_t lo[4],
                                                      int64_t hi[4]) {
   RowSpan4Constants c;
   c.shift = _mm_cvtsi32_si128(sb);
+  c.low31 = _mm256_set1_epi64x((int64_t{1} << 31) - 1);
   c.bias = _mm256_set1_epi64x(int64_t{1} << 62);
   c.bias_shifted = _mm256_set1_epi64x((int64_t{1} << 62) >> sb);
   c.magic_i = _mm256_set1_epi64x(0x4338000000000000);
@@ -130,9 +166,9 @@ struct RowSpan4Constants {
   for (int a = 0; a < edges.n_left; ++a) {  // n - 1 + [A (n - 1) + e < 0] + [A n + e < 0]
     const RowSpanEdge& edge = edges.left[a];
     __m256i e, n;
-    row_span_bound4(edge, rows, c, _MM_FROUND_TO_POS_INF, e, n);
+    row_span_bound4<kWide>(edge, rows, c, _MM_FROUND_TO_POS_INF, e, n);
     const __m256i A = _mm256_set1_epi64x(edge.A);
-    const __m256i at_n = _mm256_add_epi64(_mm256_mul_epi32(A, n), e);
+    const __m256i at_n = _mm256_add_epi64(times_column<kWide>(edge, n), e);
     const __m256i at_before = _mm256_sub_epi64(at_n, A);
     __m256i first = _mm256_sub_epi64(n, one);
     first = _mm256_sub_epi64(first, _mm256_cmpgt_epi64(zero, at_before));  // mask: -1 or 0
@@ -142,9 +178,9 @@ struct RowSpan4Constants {
   for (int a = 0; a < edges.n_right; ++a) {  // n + 1 - [A (n + 1) + e < 0] - [A n + e < 0]
     const RowSpanEdge& edge = edges.right[a];
     __m256i e, n;
-    row_span_bound4(edge, rows, c, _MM_FROUND_TO_NEG_INF, e, n);
+    row_span_bound4<kWide>(edge, rows, c, _MM_FROUND_TO_NEG_INF, e, n);
     const __m256i A = _mm256_set1_epi64x(edge.A);
-    const __m256i at_n = _mm256_add_epi64(_mm256_mul_epi32(A, n), e);
+    const __m256i at_n = _mm256_add_epi64(times_column<kWide>(edge, n), e);
     const __m256i at_after = _mm256_add_epi64(at_n, A);
     __m256i last = _mm256_add_epi64(n, one);
     last = _mm256_add_epi64(last, _mm256_cmpgt_epi64(zero, at_after));

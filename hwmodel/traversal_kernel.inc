@@ -237,13 +237,15 @@ class TriangleWalker {
     }
 #ifdef LOGPSM_HW_AVX2_ROW
     // Four rows at a time when the lanes' ranges hold (row_span.h, covered_columns4).
-    if (j1 - j0 >= 3 && covered_columns4_fits(edges, rows_[j0], rows_[j1], sb, r.c0, r.c1)) {
-      alignas(32) int64_t P[4], lo[4], hi[4];
-      for (int j = j0; j <= j1; j += 4) {
-        for (int k = 0; k < 4; ++k) P[k] = rows_[std::min(j + k, j1)];  // past j1: row j1 again
-        covered_columns4(edges, P, sb, r.c0, r.c1, lo, hi);
-        for (int k = 0; k < 4 && j + k <= j1; ++k) span_row(j + k, lo[k], hi[k]);
-      }
+    const RowSpanLanes lanes =
+        j1 - j0 >= 3 ? covered_columns4_fits(edges, rows_[j0], rows_[j1], sb, r.c0, r.c1)
+                     : RowSpanLanes::none;
+    if (lanes == RowSpanLanes::narrow) {
+      spans_by_four<false>(edges, r, j0, j1);
+      return;
+    }
+    if (lanes == RowSpanLanes::wide) {
+      spans_by_four<true>(edges, r, j0, j1);
       return;
     }
 #endif
@@ -253,6 +255,17 @@ class TriangleWalker {
       span_row(j, lo, hi);
     }
   }
+#ifdef LOGPSM_HW_AVX2_ROW
+  template <bool kWide>
+  void spans_by_four(const RowSpanEdges& edges, const Rect& r, int j0, int j1) {
+    alignas(32) int64_t P[4], lo[4], hi[4];
+    for (int j = j0; j <= j1; j += 4) {
+      for (int k = 0; k < 4; ++k) P[k] = rows_[std::min(j + k, j1)];  // past j1: row j1 again
+      covered_columns4<kWide>(edges, P, layout_.subtexel_bits, r.c0, r.c1, lo, hi);
+      for (int k = 0; k < 4 && j + k <= j1; ++k) span_row(j + k, lo[k], hi[k]);
+    }
+  }
+#endif
   // The depth-only row over a span (none if lo > hi). The row reads its depth base from its slot
   // (no row stamp: each row once per walk).
   [[gnu::always_inline]] inline void span_row(int j, int64_t lo, int64_t hi) {

@@ -92,9 +92,9 @@ TEST(RowSpan, GridMultiplesAndRandomValuesMatchTheIntegerTest) {
 
 // A triangle's span in a row: covered_columns (scalar) and covered_columns4 (four rows in AVX2
 // lanes) against a scan of every column of [c0, c1] with the exact integer test of every edge.
-// Random edges (one or two on each side, |A|, |B| < 2^24), random rows, and for half the edges an
-// offset that puts x = -e / A of the first row exactly on a column near the rectangle (the case a
-// rounded bound alone gets wrong), with and without the top-left bias.
+// Random edges (one or two on each side, |A| < 2^36, |B| < 2^24), random rows, and for half the
+// edges an offset that puts x = -e / A of the first row exactly on a column near the rectangle (the
+// case a rounded bound alone gets wrong), with and without the top-left bias.
 TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
 #ifdef LOGPSM_HW_ROW_SPAN4
   const bool avx2 = __builtin_cpu_supports("avx2");
@@ -105,17 +105,20 @@ TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
   const auto uniform = [&](int64_t lo, int64_t hi) {
     return lo + int64_t(rng() % uint64_t(hi - lo + 1));
   };
-  int rows_checked = 0, vector_rows = 0, nonempty = 0;
+  int rows_checked = 0, vector_rows = 0, nonempty = 0, narrow_trials = 0, wide_trials = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     const int sb = int(uniform(1, 16));
     const int64_t c0 = uniform(0, 8000), c1 = c0 + uniform(0, 63);
     int64_t P[4];
-    for (int64_t& p : P) p = uniform(0, (int64_t{1} << 30) - 1);
+    // Rows up to 2^37 (log maps' P exceed 2^31: the lanes split the product).
+    for (int64_t& p : P) p = uniform(0, (int64_t{1} << (rng() & 1 ? 30 : 37)) - 1);
     RowSpanEdges edges;
     edges.n_left = int(uniform(0, 2));
     edges.n_right = int(uniform(edges.n_left == 0 ? 1 : 0, 2));
     const auto make = [&](bool left) {
-      int64_t A = uniform(1, (int64_t{1} << uniform(1, 24)) - 1);
+      // |A| up to 2^36 (beyond 2^31 the lanes split A n, as for long edges in a log map), within
+      // the int64 edge budget: A c 2^sb < 2^60 for the columns here (c < 2^13).
+      int64_t A = uniform(1, (int64_t{1} << uniform(1, std::min(36, 60 - 13 - sb))) - 1);
       if (!left) A = -A;
       const int64_t B = uniform(-(int64_t{1} << 24) + 1, (int64_t{1} << 24) - 1);
       int64_t offset = uniform(-(int64_t{1} << 40), int64_t{1} << 40);
@@ -128,10 +131,24 @@ TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
     for (int a = 0; a < edges.n_left; ++a) edges.left[a] = make(true);
     for (int a = 0; a < edges.n_right; ++a) edges.right[a] = make(false);
     int64_t lo4[4] = {}, hi4[4] = {};
-    const bool lanes = avx2 && covered_columns4_fits(edges, *std::min_element(P, P + 4),
-                                                     *std::max_element(P, P + 4), sb, c0, c1);
+    bool lanes = false;
 #ifdef LOGPSM_HW_ROW_SPAN4
-    if (lanes) covered_columns4(edges, P, sb, c0, c1, lo4, hi4);
+    const RowSpanLanes fit = covered_columns4_fits(edges, *std::min_element(P, P + 4),
+                                                   *std::max_element(P, P + 4), sb, c0, c1);
+    lanes = avx2 && fit != RowSpanLanes::none;
+    if (lanes && fit == RowSpanLanes::narrow)
+      covered_columns4<false>(edges, P, sb, c0, c1, lo4, hi4);
+    if (lanes && fit == RowSpanLanes::wide) covered_columns4<true>(edges, P, sb, c0, c1, lo4, hi4);
+    if (lanes) {  // the wide lanes hold wherever the narrow ones do
+      int64_t wide_lo[4] = {}, wide_hi[4] = {};
+      covered_columns4<true>(edges, P, sb, c0, c1, wide_lo, wide_hi);
+      for (int k = 0; k < 4; ++k) {
+        ASSERT_EQ(wide_lo[k], lo4[k]) << "trial " << trial << " row " << k;
+        ASSERT_EQ(wide_hi[k], hi4[k]) << "trial " << trial << " row " << k;
+      }
+    }
+    narrow_trials += avx2 && fit == RowSpanLanes::narrow;
+    wide_trials += avx2 && fit == RowSpanLanes::wide;
 #endif
     for (int k = 0; k < 4; ++k) {
       int64_t truth_lo = c1 + 1, truth_hi = c0 - 1;
@@ -170,7 +187,9 @@ TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
   EXPECT_EQ(rows_checked, 80000);
   EXPECT_GT(nonempty, 8000);  // not all empty: the exact-integer offsets aim inside
   if (avx2) {
-    EXPECT_GT(vector_rows, 40000);  // most trials fit the lanes' ranges
+    EXPECT_GT(vector_rows, 30000);  // about half the trials fit the lanes' ranges (|r_k| < 2^50)
+    EXPECT_GT(narrow_trials, 500);  // both lane variants ran (993 and most of the rest here)
+    EXPECT_GT(wide_trials, 1000);
   }
 }
 
