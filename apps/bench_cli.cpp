@@ -33,6 +33,10 @@ CommandHandle add_bench_command(CLI::App& cli) {
   cmd->add_flag("--counters", o->counters,
                 "rasterizer workloads: time the hardware model with its event counters (the "
                 "classified bin/block/sub-block hierarchy) instead of the functional traversal");
+  cmd->add_option("--kernel", o->kernel,
+                  "rasterizer workloads: the traversal kernel's widest instruction set: auto (the "
+                  "widest this machine runs), avx2 or baseline; the map does not depend on it")
+      ->capture_default_str();
   cmd->add_option("--min-reps", o->min_reps, "minimum repetitions (default 5, quick 2)");
   cmd->add_option("--min-time", o->min_time_s, "minimum seconds per measurement (default 0.5)");
   return {cmd, [o]() { return run_bench(*o); }};

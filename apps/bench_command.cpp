@@ -86,10 +86,18 @@ uint64_t counter(const hw::CounterGroup& g, const char* path) {
 // The rasterizer configuration of a timed workload: counters off by default, so that the
 // traversal is the functional one (raster.h, RasterConfig::count_events), which gives the same
 // map as the classified hierarchy that the counters describe.
+hw::RasterConfig::Kernel requested_kernel(const std::string& name) {
+  if (name == "auto") return hw::RasterConfig::Kernel::automatic;
+  if (name == "avx2") return hw::RasterConfig::Kernel::avx2;
+  if (name == "baseline") return hw::RasterConfig::Kernel::baseline;
+  throw InputError("--kernel: '" + name + "' is not one of auto, avx2, baseline");
+}
+
 hw::RasterConfig timed_config(const BenchOptions& o, int threads) {
   hw::RasterConfig config;
   config.threads = threads;
   config.count_events = o.counters;
+  config.kernel = requested_kernel(o.kernel);
   return config;
 }
 
@@ -613,9 +621,9 @@ std::vector<Target> targets(const Json& w) {
 
 void print_tables(const Json& doc) {
   const Json& w = doc["workloads"];
-  std::printf("logpsm bench: %d hardware threads, %s traversal%s\n",
+  std::printf("logpsm bench: %d hardware threads, %s traversal, %s kernel%s\n",
               doc["machine"]["hardware_threads"].get<int>(),
-              doc["traversal"].get<std::string>().c_str(),
+              doc["traversal"].get<std::string>().c_str(), doc["kernel"].get<std::string>().c_str(),
               doc["quick"].get<bool>() ? " (quick run: indicative only)" : "");
   if (w.contains("fill_rate")) {
     std::printf(
@@ -723,6 +731,7 @@ int run_bench(const BenchOptions& o) {
   doc["timing"] = {
       {"statistic", "median"}, {"min_reps", loop.min_reps}, {"min_time_s", loop.min_time}};
   doc["traversal"] = o.counters ? "hierarchical (counters on)" : "functional (counters off)";
+  doc["kernel"] = hw::kernel_instruction_set(requested_kernel(o.kernel));
   Json& w = doc["workloads"];
   w = Json::object();
   if (want("fill-rate")) w["fill_rate"] = fill_rate(quick_o, loop);

@@ -25,6 +25,8 @@ struct BenchOptions {
   // Rasterizer workloads: time the hardware model with its event counters on (the classified
   // hierarchy of bins, blocks and sub-blocks) instead of the functional traversal (same map).
   bool counters = false;
+  // Rasterizer workloads: the traversal kernel's widest instruction set (auto, avx2, baseline).
+  std::string kernel = "auto";
   int min_reps = 0;        // 0: 5 (quick: 2)
   double min_time_s = -1;  // < 0: 0.5 s (quick: 0.02 s)
 };

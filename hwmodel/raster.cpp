@@ -214,7 +214,7 @@ struct ShadowMapRasterizer::Impl {
     traversal_target.coverage = count_coverage ? coverage.data() : nullptr;
     traversal_target.depth_max = double(depth.max_value());
     traversal_target.count_events = config.count_events;
-    traversal_target.baseline_kernel = config.kernel == RasterConfig::Kernel::baseline;
+    traversal_target.kernel = config.kernel;
     traversal_target.bias = bias;
     traversal_target.row_spacing = spacing.data();
     const int tile_count = bins.tiles_x * bins.tiles_y;

@@ -74,9 +74,10 @@ struct RasterConfig {
   // (docs/hardware-model.md, "Functional traversal").
   bool count_events = true;
   // Added (simulator, not model): the traversal kernel's instruction set. `automatic` picks the
-  // widest this machine runs (AVX2 on x86-64 with GCC); `baseline` forces the portable copy, so
-  // that tests can check the copies bit for bit against each other. Results never depend on it.
-  enum class Kernel { automatic, baseline };
+  // widest this machine runs (AVX-512, else AVX2, on x86-64 with GCC); `avx2` stops at AVX2 and
+  // `baseline` forces the portable copy, so that tests can check the copies bit for bit against
+  // each other. Results never depend on it.
+  enum class Kernel { automatic, avx2, baseline };
   Kernel kernel = Kernel::automatic;
   // Added: polygon offset in log space (docs/hardware-model.md, "Slope-scaled depth bias"):
   // every written depth is raised by slope_bias * m_j + constant_bias LSBs, where m_j is the
@@ -86,6 +87,10 @@ struct RasterConfig {
   double slope_bias = 0.0;
   int constant_bias = 0;
 };
+
+// The traversal kernel copy `requested` runs on this machine ("avx512", "avx2" or "baseline"):
+// the widest the machine supports, at most the one requested.
+const char* kernel_instruction_set(RasterConfig::Kernel requested);
 
 // Depth stored as unsigned fixed point with depth_bits bits; cleared to the maximum value.
 struct DepthMap {

@@ -73,6 +73,22 @@ namespace {
 }  // namespace
 }  // namespace kernel_avx2
 #pragma GCC pop_options
+// The AVX-512 copy: the AVX2 copy with its row loop in 16-lane AVX-512 (row_avx512: masked
+// loads and stores, 64-bit min/max, the narrowing by one permute).
+#pragma GCC push_options
+#pragma GCC target("avx2,avx512f,avx512dq,avx512bw,avx512vl")
+namespace kernel_avx512 {
+namespace {
+#define LOGPSM_HW_LANES 8
+#define LOGPSM_HW_AVX2_ROW 1
+#define LOGPSM_HW_AVX512_ROW 1
+#include "hwmodel/traversal_kernel.inc"
+#undef LOGPSM_HW_AVX512_ROW
+#undef LOGPSM_HW_AVX2_ROW
+#undef LOGPSM_HW_LANES
+}  // namespace
+}  // namespace kernel_avx512
+#pragma GCC pop_options
 #endif
 
 void prefetch_bin(const MapLayout& layout, const uint32_t* depth, int tile_x, int tile_y) {
@@ -87,21 +103,57 @@ void prefetch_bin(const MapLayout& layout, const uint32_t* depth, int tile_x, in
   }
 }
 
+namespace {
+enum class KernelCopy { baseline, avx2, avx512 };
+// The copy a request runs on this machine: the widest it supports, at most the one requested.
+KernelCopy kernel_copy(RasterConfig::Kernel requested) {
+#ifdef LOGPSM_HW_AVX2
+  // Properties of the machine (and its OS: the checks include the saved register state), fixed
+  // for the process.
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  static const bool avx512 =
+      avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
+  if (avx512 && requested == RasterConfig::Kernel::automatic) return KernelCopy::avx512;
+  if (avx2 && requested != RasterConfig::Kernel::baseline) return KernelCopy::avx2;
+#else
+  (void)requested;
+#endif
+  return KernelCopy::baseline;
+}
+}  // namespace
+
+const char* kernel_instruction_set(RasterConfig::Kernel requested) {
+  switch (kernel_copy(requested)) {
+    case KernelCopy::avx512:
+      return "avx512";
+    case KernelCopy::avx2:
+      return "avx2";
+    case KernelCopy::baseline:
+      break;
+  }
+  return "baseline";
+}
+
 void traverse_tile(const MapLayout& layout, const int64_t* rows,
                    std::span<const SetupTriangle> triangles, std::span<const uint32_t> entries,
                    int tile_x, int tile_y, const TraversalTarget& target, TraversalCounts& counts,
                    TraversalScratch& scratch, std::vector<uint32_t>* accesses) {
+  switch (kernel_copy(target.kernel)) {
 #ifdef LOGPSM_HW_AVX2
-  // Properties of the machine (and its OS), fixed for the process.
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2 && !target.baseline_kernel) {
-    kernel_avx2::traverse_tile_any(layout, rows, triangles, entries, tile_x, tile_y, target, counts,
-                                   scratch, accesses);
-    return;
-  }
+    case KernelCopy::avx512:
+      kernel_avx512::traverse_tile_any(layout, rows, triangles, entries, tile_x, tile_y, target,
+                                       counts, scratch, accesses);
+      return;
+    case KernelCopy::avx2:
+      kernel_avx2::traverse_tile_any(layout, rows, triangles, entries, tile_x, tile_y, target,
+                                     counts, scratch, accesses);
+      return;
 #endif
-  kernel_base::traverse_tile_any(layout, rows, triangles, entries, tile_x, tile_y, target, counts,
-                                 scratch, accesses);
+    default:
+      kernel_base::traverse_tile_any(layout, rows, triangles, entries, tile_x, tile_y, target,
+                                     counts, scratch, accesses);
+  }
 }
 
 }  // namespace logpsm::hw

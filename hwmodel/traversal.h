@@ -53,7 +53,7 @@ struct TraversalTarget {
   uint32_t* coverage = nullptr;  // optional per-texel coverage counts (nullptr: off)
   double depth_max = 0;          // DepthMap::max_value()
   bool count_events = true;      // false: the traversal counters stay 0 (RasterConfig)
-  bool baseline_kernel = false;  // RasterConfig::Kernel::baseline
+  RasterConfig::Kernel kernel = RasterConfig::Kernel::automatic;
   // Slope-scaled bias (setup.h, DepthBias); row_spacing[j] = dY_j, used when bias.enabled().
   DepthBias bias;
   const int64_t* row_spacing = nullptr;

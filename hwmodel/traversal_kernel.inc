@@ -55,6 +55,11 @@ class TriangleWalker {
     z_chunk_ = _mm256_set1_epi64x(int64_t(uint64_t(tri.depth.dZi) * kLanes));
     depth_in_range_ = plane_within_format(bin_rect);
 #endif
+#ifdef LOGPSM_HW_AVX512_ROW
+    z16_lo_ = _mm512_mullo_epi64(_mm512_set1_epi64(tri.depth.dZi), lanes64_);
+    z16_hi_ = _mm512_add_epi64(z16_lo_, _mm512_set1_epi64(int64_t(uint64_t(tri.depth.dZi) * 8)));
+    z16_chunk_ = _mm512_set1_epi64(int64_t(uint64_t(tri.depth.dZi) * 16));
+#endif
     const int width = bin_rect.c1 - bin_rect.c0 + 1, height = bin_rect.r1 - bin_rect.r0 + 1;
     if constexpr (!kCounted) {
       // Nothing counts the hierarchy's classes: the functional path gives the same texels and
@@ -75,6 +80,15 @@ class TriangleWalker {
       const bool one_sub_block = bin_rect.c0 >> 2 == bin_rect.c1 >> 2 &&
                                  bin_rect.r1 - bin_rect.r0 < layout_.sub_block_size &&
                                  sub_block_kernel_fits(layout_.sub_block_size, bin_rect.c0);
+#ifdef LOGPSM_HW_AVX512_ROW
+      if (!one_sub_block) {  // else the 4x4 kernel
+        for (int j = bin_rect.r0; j <= bin_rect.r1; ++j) {
+          compute_row(j);
+          row_avx512<true>(j, bin_rect.c0, bin_rect.c1);
+        }
+        return;
+      }
+#else
       if (!one_sub_block && bin_col1_ - bin_col0_ + 1 >= kLanes) {  // else the 4x4 kernel
         for (int j = bin_rect.r0; j <= bin_rect.r1; ++j) {
           compute_row(j);
@@ -82,6 +96,7 @@ class TriangleWalker {
         }
         return;
       }
+#endif
 #endif
       test_texels(bin_rect);
       return;
@@ -117,6 +132,14 @@ class TriangleWalker {
       for (int e = 0; e < 3; ++e) {
         edge_step_[e] = _mm256_set1_epi32(int32_t(tri.A[e] * kLanes));
         quad_step_[e] = _mm256_mullo_epi32(_mm256_set1_epi32(int32_t(tri.A[e])), quad_columns_);
+      }
+    }
+#endif
+#ifdef LOGPSM_HW_AVX512_ROW
+    if (tri.steps32) {
+      for (int e = 0; e < 3; ++e) {
+        edge16_[e] = _mm512_mullo_epi32(_mm512_set1_epi32(int32_t(tri.A[e])), lanes32_);
+        edge16_step_[e] = _mm512_set1_epi32(int32_t(tri.A[e] * 16));
       }
     }
 #endif
@@ -425,6 +448,12 @@ class TriangleWalker {
   // One row segment [c0, c1] of row j in chunks of 8 lanes inside the bin.
   template <bool kEdges, class Lane>
   [[gnu::always_inline]] inline void row(int j, int c0, int c1) {
+#ifdef LOGPSM_HW_AVX512_ROW
+    if constexpr (!kInstrumented && (!kEdges || sizeof(Lane) == 4)) {
+      row_avx512<kEdges>(j, c0, c1);
+      return;
+    }
+#endif
 #ifdef LOGPSM_HW_AVX2_ROW
     if constexpr (!kInstrumented && (!kEdges || sizeof(Lane) == 4)) {
       if (bin_col1_ - bin_col0_ + 1 >= kLanes) {
@@ -733,6 +762,77 @@ class TriangleWalker {
   }
 #endif
 
+#ifdef LOGPSM_HW_AVX512_ROW
+  // row() with AVX-512: 16 texels per chunk, the same integer arithmetic as chunk() and
+  // row_avx2. The lanes outside [c0, c1] are masked out of the load and the store (masked memory
+  // operations neither fault nor write there), so a chunk starts at its segment's column, never
+  // moved to stay in the bin, and only the texels that pass are stored. The depth lanes are
+  // modulo 2^64 as before; the edge lanes are the row start (saturated once, as in row_avx2)
+  // plus A_k times the lane: exact for the lanes inside the segment, which lie in the bin row.
+  template <bool kEdges>
+  [[gnu::always_inline]] inline void row_avx512(int j, int c0, int c1) {
+    const int slot = j - bin_row0_;
+    uint32_t* depth_row = target_.depth + size_t(j) * size_t(layout_.width);
+    const SetupTriangle& tri = *tri_;
+    __m512i edge[3] = {};
+    if constexpr (kEdges) {
+      for (int k = 0; k < 3; ++k) {
+        const int64_t start =
+            std::clamp<int64_t>(tri.A[k] * c0 + row_e_[k][slot], -kSaturate32, kSaturate32);
+        edge[k] = _mm512_add_epi32(_mm512_set1_epi32(int32_t(start)), edge16_[k]);
+      }
+    }
+    const DepthPlane& plane = tri.depth;
+    const bool clamp = !depth_in_range_;
+    // Without the clamp the quantizer's rounding half joins the base (the same sum, modulo 2^64).
+    const uint64_t z_base = uint64_t(row_z_[slot]) +
+                            uint64_t(int64_t(c0) - plane.col_ref) * uint64_t(plane.dZi) +
+                            (clamp ? 0u : uint64_t(format_.half));
+    const __m512i zb = _mm512_set1_epi64(int64_t(z_base));
+    __m512i z_lo = _mm512_add_epi64(zb, z16_lo_), z_hi = _mm512_add_epi64(zb, z16_hi_);
+    const __m512i zero = _mm512_setzero_si512();
+    [[maybe_unused]] uint64_t covered = 0, passed = 0;
+    for (int b = c0; b <= c1; b += 16) {
+      uint32_t* p = depth_row + b;
+      const int left = c1 - b + 1;
+      __mmask16 mask = left >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << left) - 1u);
+      if constexpr (kEdges) {
+        // All three non-negative iff the OR is.
+        const __m512i any = _mm512_or_si512(_mm512_or_si512(edge[0], edge[1]), edge[2]);
+        mask = _mm512_mask_cmpge_epi32_mask(mask, any, zero);
+        for (int k = 0; k < 3; ++k) edge[k] = _mm512_add_epi32(edge[k], edge16_step_[k]);
+      }
+      // The clamp and the shift in vector extensions (vpmaxsq, vpminsq, vpsrlq): GCC 12's
+      // intrinsics for them read an undefined register and warn (-Wmaybe-uninitialized).
+      I64x8 zl = I64x8(z_lo), zh = I64x8(z_hi);
+      if (clamp) {
+        zl = zl < 0 ? I64x8{} : zl;
+        zh = zh < 0 ? I64x8{} : zh;
+        zl = (zl > format_.z_max ? I64x8{} + format_.z_max : zl) + format_.half;
+        zh = (zh > format_.z_max ? I64x8{} + format_.z_max : zh) + format_.half;
+      }
+      // 0 <= z + half < 2^63 at covered lanes: the logical shift leaves the stored value in the
+      // low dword, and the even dwords of the two halves are the 16 values.
+      const __m512i q =
+          _mm512_permutex2var_epi32(__m512i(U64x8(zl) >> format_.guard_bits), even_dwords16_,
+                                    __m512i(U64x8(zh) >> format_.guard_bits));
+      const __m512i old = _mm512_maskz_loadu_epi32(mask, p);
+      const __mmask16 pass = _mm512_mask_cmplt_epu32_mask(mask, q, old);
+      _mm512_mask_storeu_epi32(p, pass, q);
+      if constexpr (kCounted) {
+        covered += uint64_t(std::popcount(unsigned(mask)));
+        passed += uint64_t(std::popcount(unsigned(pass)));
+      }
+      z_lo = _mm512_add_epi64(z_lo, z16_chunk_);
+      z_hi = _mm512_add_epi64(z_hi, z16_chunk_);
+    }
+    if constexpr (kCounted) {
+      counts_.texels_covered += covered;
+      counts_.depth_passed += passed;
+    }
+  }
+#endif
+
 #ifdef LOGPSM_HW_AVX2_ROW
   // A depth-only row segment of at most one chunk (the common row of a thin triangle): one chunk
   // at the segment's start, moved left to stay in the bin, lanes outside [c0, c1] masked; the
@@ -833,6 +933,17 @@ class TriangleWalker {
                                  _mm256_setr_epi32(2, 2, 2, 2, 6, 6, 6, 6)};
   __m256i quad_step_[3] = {};
   bool depth_in_range_ = false;
+#endif
+#ifdef LOGPSM_HW_AVX512_ROW
+  // row_avx512: per walk dZi times the lanes 0-7 and 8-15, dZi 16, A_k times the lane and A_k 16;
+  // per walker the constants.
+  __m512i z16_lo_ = _mm512_setzero_si512(), z16_hi_ = _mm512_setzero_si512();
+  __m512i z16_chunk_ = _mm512_setzero_si512();
+  __m512i edge16_[3] = {}, edge16_step_[3] = {};
+  __m512i lanes64_ = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7);
+  __m512i lanes32_ = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  __m512i even_dwords16_ =
+      _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
 #endif
   uint32_t row_stamp_[kMaxBin] = {};
   int64_t row_offset_[3] = {};  // A_k 2^(sb-1) + C_k: the row-independent part of r_k

@@ -178,5 +178,16 @@ if [ $status = 2 ] && [ "$(wc -l <"$curve/err")" = 1 ] && [ ! -e "$curve/d.csv" 
 else
   fail "analyze curve --plot NAME.png (status $status)"
 fi
+# bench --kernel: the instruction set the JSON names is the requested one or narrower; an unknown
+# name is refused with one line, before any workload runs.
+if "$bin" bench --workload fill-rate --leg 10 --mode linear --threads 1 --quick --kernel baseline --json >"$work/bench_base.json" 2>/dev/null &&
+   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d["kernel"] == "baseline" and d["workloads"]["fill_rate"][0]["mtris_per_s"] > 0 else 1)' "$work/bench_base.json"; then
+  pass
+else
+  fail "bench --kernel baseline"
+fi
+"$bin" bench --workload fill-rate --quick --kernel sse9 >/dev/null 2>"$work/bench_kernel.err"
+status=$?
+if [ $status = 2 ] && [ "$(wc -l <"$work/bench_kernel.err")" = 1 ] && grep -q -- "--kernel: 'sse9'" "$work/bench_kernel.err"; then pass; else fail "bench --kernel sse9 (status $status)"; fi
 echo "cli: $passed passed, $failed failed"
 [ "$failed" = 0 ]

@@ -510,7 +510,19 @@ RasterConfig kernel_config(RasterConfig::Kernel kernel, bool counted, bool biase
   return config;
 }
 
-TEST(RasterKernels, BaselineAndAutomaticAreBitIdentical) {
+// The copies a machine may run: the widest (automatic: AVX-512 where it runs), AVX2 and the
+// portable one; kernel_instruction_set names the one each request runs here.
+TEST(RasterKernels, InstructionSetsAreTheWidestAllowed) {
+  using Kernel = RasterConfig::Kernel;
+  EXPECT_STREQ(kernel_instruction_set(Kernel::baseline), "baseline");
+  const std::string avx2 = kernel_instruction_set(Kernel::avx2);
+  const std::string widest = kernel_instruction_set(Kernel::automatic);
+  EXPECT_TRUE(avx2 == "avx2" || avx2 == "baseline") << avx2;
+  // automatic is avx2's choice or wider.
+  EXPECT_TRUE(widest == avx2 || (avx2 == "avx2" && widest == "avx512")) << widest << " " << avx2;
+}
+
+TEST(RasterKernels, BaselineAvx2AndWidestAreBitIdentical) {
   std::vector<ClipTriangle> on_centres = texel_centre_triangles(300, 200, 4000, 29u);
   for (const MapTarget& target : {MapTarget{300, 200, Warp{}}, MapTarget{70, 133, log_warp(1e3)},
                                   MapTarget{256, 256, log_warp(30.0)}}) {
@@ -524,13 +536,18 @@ TEST(RasterKernels, BaselineAndAutomaticAreBitIdentical) {
           return std::make_pair(raster.depth(), raster.counters());
         };
         const auto [base_depth, base_counters] = run(RasterConfig::Kernel::baseline);
-        const auto [auto_depth, auto_counters] = run(RasterConfig::Kernel::automatic);
-        EXPECT_EQ(count_differences(base_depth, auto_depth), 0)
-            << target.width << "x" << target.height << " biased " << biased;
         EXPECT_GT(count_covered(base_depth), target.width * target.height / 4);
-        for (const char* path : {"traversal.texels_tested", "traversal.texels_covered",
-                                 "depth.passed", "traversal.sub_blocks_partial"}) {
-          EXPECT_EQ(base_counters.find(path)->value, auto_counters.find(path)->value) << path;
+        for (const RasterConfig::Kernel kernel :
+             {RasterConfig::Kernel::avx2, RasterConfig::Kernel::automatic}) {
+          const auto [depth, counters] = run(kernel);
+          const char* name = kernel_instruction_set(kernel);
+          EXPECT_EQ(count_differences(base_depth, depth), 0)
+              << name << " " << target.width << "x" << target.height << " biased " << biased;
+          for (const char* path : {"traversal.texels_tested", "traversal.texels_covered",
+                                   "depth.passed", "traversal.sub_blocks_partial"}) {
+            EXPECT_EQ(base_counters.find(path)->value, counters.find(path)->value)
+                << name << " " << path;
+          }
         }
       }
     }
@@ -578,7 +595,8 @@ TEST(RasterFunctional, RowSpansGiveTheHierarchysMap) {
     soup.insert(soup.end(), thin.begin(), thin.end());
     for (const bool biased : {false, true}) {
       for (const RasterConfig::Kernel kernel :
-           {RasterConfig::Kernel::baseline, RasterConfig::Kernel::automatic}) {
+           {RasterConfig::Kernel::baseline, RasterConfig::Kernel::avx2,
+            RasterConfig::Kernel::automatic}) {
         auto run = [&](bool counted) {
           ShadowMapRasterizer raster(kernel_config(kernel, counted, biased), target);
           raster.draw(soup);
