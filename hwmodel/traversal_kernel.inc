@@ -258,7 +258,18 @@ class TriangleWalker {
       }
       if (j0 > j1) return;
     }
-#ifdef LOGPSM_HW_AVX2_ROW
+#ifdef LOGPSM_HW_AVX512_ROW
+    // Eight rows at a time (row_span.h, covered_columns8: no range conditions).
+    if (j1 - j0 >= 3) {
+      alignas(64) int64_t P[8], lo[8], hi[8];
+      for (int j = j0; j <= j1; j += 8) {
+        for (int k = 0; k < 8; ++k) P[k] = rows_[std::min(j + k, j1)];  // past j1: row j1 again
+        covered_columns8(edges, P, layout_.subtexel_bits, r.c0, r.c1, lo, hi);
+        for (int k = 0; k < 8 && j + k <= j1; ++k) span_row(j + k, lo[k], hi[k]);
+      }
+      return;
+    }
+#elif defined(LOGPSM_HW_AVX2_ROW)
     // Four rows at a time when the lanes' ranges hold (row_span.h, covered_columns4).
     const RowSpanLanes lanes =
         j1 - j0 >= 3 ? covered_columns4_fits(edges, rows_[j0], rows_[j1], sb, r.c0, r.c1)

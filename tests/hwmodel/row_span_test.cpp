@@ -193,4 +193,87 @@ TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
   }
 }
 
+// covered_columns8 (eight rows in AVX-512 lanes) against the scalar covered_columns and a scan of
+// every column with the exact integer test, over wider ranges than covered_columns4 takes: rows up
+// to 2^37, |A| up to 2^36 and r_k up to 2^59 (beyond 2^53 int64 -> double rounds, in the lanes as
+// in the scalar cast), with the exact-integer offsets of the test above.
+TEST(RowSpan, CoveredColumnsOfEightRowsMatchTheScalarSpans) {
+#ifdef LOGPSM_HW_ROW_SPAN4
+  if (!(__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")))
+    GTEST_SKIP() << "this machine does not run AVX-512 F and DQ";
+  std::mt19937_64 rng(13u);
+  const auto uniform = [&](int64_t lo, int64_t hi) {
+    return lo + int64_t(rng() % uint64_t(hi - lo + 1));
+  };
+  int rows_checked = 0, nonempty = 0, beyond_four = 0, beyond_2_53 = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int sb = int(uniform(1, 16));
+    const int64_t c0 = uniform(0, 8000), c1 = c0 + uniform(0, 63);
+    alignas(64) int64_t P[8];
+    for (int64_t& p : P) p = uniform(0, (int64_t{1} << (rng() & 1 ? 30 : 37)) - 1);
+    RowSpanEdges edges;
+    edges.n_left = int(uniform(0, 2));
+    edges.n_right = int(uniform(edges.n_left == 0 ? 1 : 0, 2));
+    const auto make = [&](bool left) {
+      int64_t A = uniform(1, (int64_t{1} << uniform(1, std::min(36, 60 - 13 - sb))) - 1);
+      if (!left) A = -A;
+      const int64_t B = uniform(-(int64_t{1} << 24) + 1, (int64_t{1} << 24) - 1);
+      // Offsets up to 2^60 put r_k far beyond covered_columns4's 2^50 (and often beyond 2^53).
+      const int64_t reach = int64_t{1} << (rng() & 1 ? 40 : 60);
+      int64_t offset = uniform(-reach, reach);
+      if (rng() & 1) {  // x of row P[0] exactly on column m (or one unit off it: the bias)
+        const int64_t m = uniform(c0 - 3, c1 + 3), e = -A * m + uniform(-1, 0);
+        offset = e * (int64_t{1} << sb) - B * P[0] + uniform(0, (int64_t{1} << sb) - 1);
+      }
+      return RowSpanEdge{A, B, offset, 1.0 / double(A)};
+    };
+    for (int a = 0; a < edges.n_left; ++a) edges.left[a] = make(true);
+    for (int a = 0; a < edges.n_right; ++a) edges.right[a] = make(false);
+    beyond_four +=
+        covered_columns4_fits(edges, *std::min_element(P, P + 8), *std::max_element(P, P + 8), sb,
+                              c0, c1) == RowSpanLanes::none;
+    alignas(64) int64_t lo8[8], hi8[8];
+    covered_columns8(edges, P, sb, c0, c1, lo8, hi8);
+    for (int k = 0; k < 8; ++k) {
+      int64_t truth_lo = c1 + 1, truth_hi = c0 - 1;
+      bool far = false;
+      for (int64_t i = c0; i <= c1; ++i) {
+        bool in = true;
+        for (const RowSpanEdge* e : {edges.left, edges.right}) {
+          const int n = e == edges.left ? edges.n_left : edges.n_right;
+          for (int a = 0; a < n; ++a) {
+            const int64_t r = (e[a].B * P[k] + e[a].offset) >> sb;
+            far |= r >= (int64_t{1} << 53) || r <= -(int64_t{1} << 53);
+            in &= e[a].A * i + r >= 0;
+          }
+        }
+        if (in) {
+          truth_lo = std::min(truth_lo, i);
+          truth_hi = std::max(truth_hi, i);
+        }
+      }
+      beyond_2_53 += far;
+      int64_t lo = 0, hi = 0;
+      covered_columns(edges, P[k], sb, c0, c1, lo, hi);
+      ASSERT_EQ(lo8[k], lo) << "trial " << trial << " row " << k;
+      ASSERT_EQ(hi8[k], hi) << "trial " << trial << " row " << k;
+      const bool empty = truth_lo > truth_hi;
+      nonempty += !empty;
+      ASSERT_EQ(lo > hi, empty) << "trial " << trial << " row " << k;
+      if (!empty) {
+        ASSERT_EQ(lo, truth_lo) << "trial " << trial << " row " << k;
+        ASSERT_EQ(hi, truth_hi) << "trial " << trial << " row " << k;
+      }
+      ++rows_checked;
+    }
+  }
+  EXPECT_EQ(rows_checked, 160000);
+  EXPECT_GT(nonempty, 16000);
+  EXPECT_GT(beyond_four, 5000);   // trials covered_columns4 does not take
+  EXPECT_GT(beyond_2_53, 10000);  // rows whose r_k rounds in double
+#else
+  GTEST_SKIP() << "no AVX-512 copy in this build";
+#endif
+}
+
 }  // namespace
