@@ -33,16 +33,51 @@ inline int64_t first_row_at_or_above(const int64_t* rows, int64_t n, int64_t val
   return (base - rows) + (length == 1 && *base < value);
 }
 
-// First index >= start with rows[index] > value: galloping from start, since a small triangle's
-// last row is a few rows after its first.
-inline int64_t first_row_above(const int64_t* rows, int64_t n, int64_t start, int64_t value) {
-  int64_t step = 1, low = start;
-  while (low + step <= n && rows[low + step - 1] <= value) {
+// First index in [0, n] with rows[index] >= value, searched from a guess near it: galloping down
+// or up from the guess to bracket the answer, then a binary search inside the bracket; a few
+// steps when the guess is within a few rows, about 2 log2(n) when it is far off.
+inline int64_t first_row_at_or_above_near(const int64_t* rows, int64_t n, int64_t guess,
+                                          int64_t value) {
+  if (guess > 0 && rows[guess - 1] >= value) {  // the answer is below the guess
+    int64_t high = guess - 1, step = 1;         // rows[high] >= value
+    while (high - step >= 0 && rows[high - step] >= value) {
+      high -= step;
+      step *= 2;
+    }
+    const int64_t low = std::max<int64_t>(0, high - step);  // rows[low] < value, or low = 0
+    return low + first_row_at_or_above(rows + low, high - low, value);
+  }
+  int64_t low = guess, step = 1;  // every row before low is < value
+  while (low + step <= n && rows[low + step - 1] < value) {
     low += step;
     step *= 2;
   }
   const int64_t high = std::min(n, low + step);
-  return low + first_row_at_or_above(rows + low, high - low, value + 1);
+  return low + first_row_at_or_above(rows + low, high - low, value);
+}
+
+// ln(x) for x > 0 within ~1e-6 (x = m 2^e with m in [sqrt(1/2), sqrt(2)), then three terms of
+// 2 atanh((m - 1) / (m + 1))): the binner's row guess, ~4x cheaper than std::log1p. Only the
+// search's starting point depends on it, never its result.
+inline double approximate_log(double x) {
+  const uint64_t bits = std::bit_cast<uint64_t>(x);
+  int exponent = int((bits >> 52) & 0x7FF) - 1023;
+  double m = std::bit_cast<double>((bits & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull);
+  const bool high = m > 1.4142135623730951;
+  m = high ? 0.5 * m : m;
+  exponent += high;
+  const double u = (m - 1.0) / (m + 1.0), u2 = u * u;
+  return double(exponent) * 0.6931471805599453 + 2.0 * u * (1.0 + u2 * (1.0 / 3.0 + u2 * 0.2));
+}
+
+// The row nearest P by the warp (Eq. 75, t = c0 ln(1 + c1 p)), clamped to [0, n]: where the
+// search of the row table starts.
+inline int64_t guess_row(const MapLayout& layout, int64_t n, int64_t P) {
+  const double p = double(P) / layout.p_scale;
+  const double t = p <= 0.0   ? 0.0
+                   : p >= 1.0 ? 1.0
+                              : layout.c0 * approximate_log(1.0 + layout.c1 * p);
+  return std::clamp<int64_t>(int64_t(t * double(layout.height)), 0, n);
 }
 
 }  // namespace
@@ -55,20 +90,14 @@ bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, S
       std::min<int64_t>(floor_shift(tri.S_max - layout.s_half, sb), layout.width - 1);
   int64_t row0, row1;
   if (layout.logarithmic) {
-    // Rows: P_j in [P_min, P_max] by searching the (non-decreasing) row table.
-    // The first row comes from the warp of P_min (Eq. 75, t = c0 log1p(c1 p)), which lands
-    // within a row or two of the answer, corrected exactly against the row table; the table's
-    // rows are the truth, the warp only saves the search (a far-off guess just walks further).
+    // Rows: P_j in [P_min, P_max] by searching the (non-decreasing) row table, each end from
+    // the warp's guess of its row (a row or two off; the table's rows are the truth, the guess
+    // only shortens the search).
     const int64_t n = int64_t(rows.size());
-    const double p = double(tri.P_min) / layout.p_scale;
-    const double t = p <= 0.0 ? 0.0 : p >= 1.0 ? 1.0 : layout.c0 * std::log1p(layout.c1 * p);
-    row0 = std::clamp<int64_t>(int64_t(t * double(layout.height)), 0, n);
-    if (row0 > 0 && rows[size_t(row0) - 1] >= tri.P_min) {
-      row0 = first_row_at_or_above(rows.data(), row0, tri.P_min);
-    } else {
-      row0 = first_row_above(rows.data(), n, row0, tri.P_min - 1);
-    }
-    row1 = first_row_above(rows.data(), n, row0, tri.P_max) - 1;
+    row0 = first_row_at_or_above_near(rows.data(), n, guess_row(layout, n, tri.P_min), tri.P_min);
+    row1 =
+        first_row_at_or_above_near(rows.data(), n, guess_row(layout, n, tri.P_max), tri.P_max + 1) -
+        1;
   } else {
     row0 = std::max<int64_t>(ceil_shift(tri.P_min - layout.s_half, sb), 0);
     row1 = std::min<int64_t>(floor_shift(tri.P_max - layout.s_half, sb), layout.height - 1);
