@@ -14,21 +14,6 @@ namespace {
   throw std::invalid_argument(unit + ": " + what);
 }
 
-// std::llround without the libm call (setup runs per vertex): half away from zero; |x| >= 2^52
-// is already an integer (x + 0.5 would round to even there).
-inline int64_t round_half_away(double x) {
-  constexpr double kIntegral = 4503599627370496.0;  // 2^52
-  if (!(std::fabs(x) < kIntegral)) return int64_t(x);
-  const int64_t t = int64_t(x);       // toward zero
-  const double frac = x - double(t);  // exact below 2^52
-  return t + (frac >= 0.5) - (frac <= -0.5);
-}
-
-// 2^e as a double for |e| <= 1022 (exact; instead of the ldexp call).
-inline double power_of_two(int e) {
-  return std::bit_cast<double>(uint64_t(1023 + e) << 52);
-}
-
 int ceil_log2(int value) {
   return int(std::bit_width(unsigned(value - 1)));
 }
@@ -170,81 +155,6 @@ DepthBias make_depth_bias(const RasterConfig& config) {
   bias.factor_q8 = std::llround(config.slope_bias * 256.0);
   bias.constant = int64_t(config.constant_bias) << format.guard_bits;
   return bias;
-}
-
-SnappedVertex snap_vertex(const MapLayout& layout, const ScreenVertex& v) {
-  const double s = std::clamp(v.s, kGuardBandMin, kGuardBandMax);
-  const double p = std::clamp(v.p, kGuardBandMin, kGuardBandMax);
-  return {round_half_away(s * layout.s_scale), round_half_away(p * layout.p_scale), v.z};
-}
-
-bool orient_counter_clockwise(SnappedVertex v[3]) {
-  const int64_t area = doubled_area(v[0], v[1], v[2]);
-  if (area == 0) return false;
-  if (area < 0) std::swap(v[1], v[2]);
-  return true;
-}
-
-DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]) {
-  // The depth unit's input range: vertex depths saturate at +-2^16 (setup.h).
-  const auto zin = [](double z) { return std::clamp(z, -kDepthVertexLimit, kDepthVertexLimit); };
-  const double z0 = zin(v[0].z), z1 = zin(v[1].z), z2 = zin(v[2].z);
-  // Solve [dS1 dP1; dS2 dP2] [a; b] = [dz1; dz2] by Cramer's rule; det = twice the area
-  // (an integer >= 1, so a and b are finite).
-  const double dS1 = double(v[1].S - v[0].S), dP1 = double(v[1].P - v[0].P);
-  const double dS2 = double(v[2].S - v[0].S), dP2 = double(v[2].P - v[0].P);
-  const double dz1 = z1 - z0, dz2 = z2 - z0;
-  const double det = double(doubled_area(v[0], v[1], v[2]));
-  const DepthFormat format(layout.depth_bits >= 32 ? 0xFFFFFFFFu : (1u << layout.depth_bits) - 1u);
-  const double z_scale =
-      double(format.z_max >> format.guard_bits) * power_of_two(format.guard_bits);
-  const double a = (dz1 * dP2 - dz2 * dP1) / det * z_scale;  // dZ/dS
-  const double b = (dS1 * dz2 - dS2 * dz1) / det * z_scale;  // dZ/dP
-  // Normalisation: the largest shift <= 62 with |a|, |b| 2^shift < 2^61.
-  const double largest = std::max(std::fabs(a), std::fabs(b));
-  int shift = 62;
-  if (largest > 0.0) {  // ilogb from the exponent field (largest is finite and positive)
-    const int exponent = int((std::bit_cast<uint64_t>(largest) >> 52) & 0x7FF) - 1023;
-    shift = std::clamp(60 - exponent, 0, 62);
-  }
-  DepthPlane plane;
-  plane.Z0 = round_half_away(z0 * z_scale);
-  plane.QS = round_half_away(a * power_of_two(shift));
-  plane.QP = round_half_away(b * power_of_two(shift));
-  plane.shift = shift;
-  plane.S0 = v[0].S;
-  plane.P0 = v[0].P;
-  const int sb = layout.subtexel_bits;
-  plane.col_ref = int(v[0].S >> sb);  // floor; S in [-Sw, 2Sw] so the column fits in int
-  const int64_t S_ref = (int64_t(plane.col_ref) << sb) + layout.s_half;
-  const Int128 round = shift > 0 ? Int128(1) << (shift - 1) : 0;
-  plane.RS = Int128(plane.QS) * Int128(S_ref - plane.S0) + round;
-  plane.dZi = int64_t(((Int128(plane.QS) << sb) + round) >> shift);
-  return plane;
-}
-
-SetupTriangle setup_triangle(const MapLayout& layout, const SnappedVertex v[3]) {
-  SetupTriangle tri;
-  for (int k = 0; k < 3; ++k) {
-    const SnappedVertex& from = v[k];
-    const SnappedVertex& to = v[(k + 1) % 3];
-    const int64_t dS = to.S - from.S;
-    const int64_t dP = to.P - from.P;
-    // E_k = dS (P - P_k) - dP (S - S_k) = A S + B P + C; bias -1 for edges not owned.
-    tri.A[k] = -dP;
-    tri.B[k] = dS;
-    tri.C[k] = dP * from.S - dS * from.P - (owns_edge(dS, dP) ? 0 : 1);
-  }
-  tri.S_min = std::min({v[0].S, v[1].S, v[2].S});
-  tri.S_max = std::max({v[0].S, v[1].S, v[2].S});
-  tri.P_min = std::min({v[0].P, v[1].P, v[2].P});
-  tri.P_max = std::max({v[0].P, v[1].P, v[2].P});
-  tri.depth = make_depth_plane(layout, v);
-  // 32-bit stepping budget (traversal.cpp): |A_k| T <= 2^30 for every edge.
-  const int64_t limit = (int64_t{1} << 30) / layout.tile_size;
-  tri.steps32 =
-      std::abs(tri.A[0]) <= limit && std::abs(tri.A[1]) <= limit && std::abs(tri.A[2]) <= limit;
-  return tri;
 }
 
 }  // namespace logpsm::hw

@@ -3,8 +3,11 @@
 // functions with the top-left rule, and the depth plane. Bit budgets: see raster.h.
 #include "hwmodel/raster.h"
 
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace logpsm::hw {
@@ -12,6 +15,25 @@ namespace logpsm::hw {
 // Guard band in map units (raster.h, "Clipping"): s and p are clipped to [-1, 2].
 inline constexpr double kGuardBandMin = -1.0;
 inline constexpr double kGuardBandMax = 2.0;
+
+// Setup runs per vertex and per triangle: its functions are inline, so that the setup loop
+// (raster.cpp) compiles them into one body.
+namespace setup_detail {
+// std::llround without the libm call (setup runs per vertex): half away from zero; |x| >= 2^52
+// is already an integer (x + 0.5 would round to even there).
+inline int64_t round_half_away(double x) {
+  constexpr double kIntegral = 4503599627370496.0;  // 2^52
+  if (!(std::fabs(x) < kIntegral)) return int64_t(x);
+  const int64_t t = int64_t(x);       // toward zero
+  const double frac = x - double(t);  // exact below 2^52
+  return t + (frac >= 0.5) - (frac <= -0.5);
+}
+
+// 2^e as a double for |e| <= 1022 (exact; instead of the ldexp call).
+inline double power_of_two(int e) {
+  return std::bit_cast<double>(uint64_t(1023 + e) << 52);
+}
+}  // namespace setup_detail
 
 // The fixed-point grid of one map. Built (and validated) once per rasterizer.
 struct MapLayout {
@@ -51,7 +73,12 @@ struct SnappedVertex {
 };
 // S = round(s s_scale), P = round(p p_scale), after clamping s, p to the guard band (the clipper
 // leaves them within it up to rounding of the cut points).
-SnappedVertex snap_vertex(const MapLayout& layout, const ScreenVertex& v);
+inline SnappedVertex snap_vertex(const MapLayout& layout, const ScreenVertex& v) {
+  const double s = std::clamp(v.s, kGuardBandMin, kGuardBandMax);
+  const double p = std::clamp(v.p, kGuardBandMin, kGuardBandMax);
+  return {setup_detail::round_half_away(s * layout.s_scale),
+          setup_detail::round_half_away(p * layout.p_scale), v.z};
+}
 
 // The depth unit's fixed point (docs/hardware-model.md, "Depth unit"). Depth is carried as
 // Z = z * max_value * 2^G with G = kDepthFixedBits - depth_bits guard bits (G >= 14), so that
@@ -174,10 +201,73 @@ inline int64_t doubled_area(const SnappedVertex& a, const SnappedVertex& b,
 }
 
 // Orients v counter-clockwise (swapping v[1], v[2] when clockwise). Returns false for zero area.
-bool orient_counter_clockwise(SnappedVertex v[3]);
+inline bool orient_counter_clockwise(SnappedVertex v[3]) {
+  const int64_t area = doubled_area(v[0], v[1], v[2]);
+  if (area == 0) return false;
+  if (area < 0) std::swap(v[1], v[2]);
+  return true;
+}
 // The depth plane of an oriented, non-degenerate triangle.
-DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]);
+inline DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]) {
+  // The depth unit's input range: vertex depths saturate at +-2^16 (setup.h).
+  const auto zin = [](double z) { return std::clamp(z, -kDepthVertexLimit, kDepthVertexLimit); };
+  const double z0 = zin(v[0].z), z1 = zin(v[1].z), z2 = zin(v[2].z);
+  // Solve [dS1 dP1; dS2 dP2] [a; b] = [dz1; dz2] by Cramer's rule; det = twice the area
+  // (an integer >= 1, so a and b are finite).
+  const double dS1 = double(v[1].S - v[0].S), dP1 = double(v[1].P - v[0].P);
+  const double dS2 = double(v[2].S - v[0].S), dP2 = double(v[2].P - v[0].P);
+  const double dz1 = z1 - z0, dz2 = z2 - z0;
+  const double det = double(doubled_area(v[0], v[1], v[2]));
+  const DepthFormat format(layout.depth_bits >= 32 ? 0xFFFFFFFFu : (1u << layout.depth_bits) - 1u);
+  const double z_scale =
+      double(format.z_max >> format.guard_bits) * setup_detail::power_of_two(format.guard_bits);
+  const double a = (dz1 * dP2 - dz2 * dP1) / det * z_scale;  // dZ/dS
+  const double b = (dS1 * dz2 - dS2 * dz1) / det * z_scale;  // dZ/dP
+  // Normalisation: the largest shift <= 62 with |a|, |b| 2^shift < 2^61.
+  const double largest = std::max(std::fabs(a), std::fabs(b));
+  int shift = 62;
+  if (largest > 0.0) {  // ilogb from the exponent field (largest is finite and positive)
+    const int exponent = int((std::bit_cast<uint64_t>(largest) >> 52) & 0x7FF) - 1023;
+    shift = std::clamp(60 - exponent, 0, 62);
+  }
+  DepthPlane plane;
+  plane.Z0 = setup_detail::round_half_away(z0 * z_scale);
+  plane.QS = setup_detail::round_half_away(a * setup_detail::power_of_two(shift));
+  plane.QP = setup_detail::round_half_away(b * setup_detail::power_of_two(shift));
+  plane.shift = shift;
+  plane.S0 = v[0].S;
+  plane.P0 = v[0].P;
+  const int sb = layout.subtexel_bits;
+  plane.col_ref = int(v[0].S >> sb);  // floor; S in [-Sw, 2Sw] so the column fits in int
+  const int64_t S_ref = (int64_t(plane.col_ref) << sb) + layout.s_half;
+  const Int128 round = shift > 0 ? Int128(1) << (shift - 1) : 0;
+  plane.RS = Int128(plane.QS) * Int128(S_ref - plane.S0) + round;
+  plane.dZi = int64_t(((Int128(plane.QS) << sb) + round) >> shift);
+  return plane;
+}
 // Edge functions, bias and box; v must be oriented and non-degenerate.
-SetupTriangle setup_triangle(const MapLayout& layout, const SnappedVertex v[3]);
+inline SetupTriangle setup_triangle(const MapLayout& layout, const SnappedVertex v[3]) {
+  SetupTriangle tri;
+  for (int k = 0; k < 3; ++k) {
+    const SnappedVertex& from = v[k];
+    const SnappedVertex& to = v[(k + 1) % 3];
+    const int64_t dS = to.S - from.S;
+    const int64_t dP = to.P - from.P;
+    // E_k = dS (P - P_k) - dP (S - S_k) = A S + B P + C; bias -1 for edges not owned.
+    tri.A[k] = -dP;
+    tri.B[k] = dS;
+    tri.C[k] = dP * from.S - dS * from.P - (owns_edge(dS, dP) ? 0 : 1);
+  }
+  tri.S_min = std::min({v[0].S, v[1].S, v[2].S});
+  tri.S_max = std::max({v[0].S, v[1].S, v[2].S});
+  tri.P_min = std::min({v[0].P, v[1].P, v[2].P});
+  tri.P_max = std::max({v[0].P, v[1].P, v[2].P});
+  tri.depth = make_depth_plane(layout, v);
+  // 32-bit stepping budget (traversal.cpp): |A_k| T <= 2^30 for every edge.
+  const int64_t limit = (int64_t{1} << 30) / layout.tile_size;
+  tri.steps32 =
+      std::abs(tri.A[0]) <= limit && std::abs(tri.A[1]) <= limit && std::abs(tri.A[2]) <= limit;
+  return tri;
+}
 
 }  // namespace logpsm::hw
