@@ -83,9 +83,7 @@ uint64_t counter(const hw::CounterGroup& g, const char* path) {
   return c ? c->value : 0;
 }
 
-// The rasterizer configuration of a timed workload: counters off by default, so that the
-// traversal is the functional one (raster.h, RasterConfig::count_events), which gives the same
-// map as the classified hierarchy that the counters describe.
+// --kernel: the widest traversal kernel copy allowed (raster.h, RasterConfig::kernel).
 hw::RasterConfig::Kernel requested_kernel(const std::string& name) {
   if (name == "auto") return hw::RasterConfig::Kernel::automatic;
   if (name == "avx2") return hw::RasterConfig::Kernel::avx2;
@@ -93,6 +91,9 @@ hw::RasterConfig::Kernel requested_kernel(const std::string& name) {
   throw InputError("--kernel: '" + name + "' is not one of auto, avx2, baseline");
 }
 
+// The rasterizer configuration of a timed workload: counters off by default, so that the
+// traversal is the functional one (raster.h, RasterConfig::count_events), which gives the same
+// map as the classified hierarchy that the counters describe.
 hw::RasterConfig timed_config(const BenchOptions& o, int threads) {
   hw::RasterConfig config;
   config.threads = threads;

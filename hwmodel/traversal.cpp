@@ -48,9 +48,9 @@ struct Rect {
 constexpr int32_t kSaturate32 = (int32_t{1} << 30) - 1;
 }  // namespace
 
-// Two copies of the kernel: the baseline (SSE2 on x86-64, 4 lanes) and, on x86-64 with GCC, an
-// AVX2 copy (8 lanes) chosen at run time. Both are the same integer arithmetic, so the map and
-// the counters do not depend on the machine.
+// Three copies of the kernel: the baseline (SSE2 on x86-64, 4 lanes) and, on x86-64 with GCC,
+// an AVX2 copy (8 lanes) and an AVX-512 one (16-lane rows), chosen at run time. All are the same
+// integer arithmetic, so the map and the counters do not depend on the machine.
 namespace kernel_base {
 namespace {
 #define LOGPSM_HW_LANES 4

@@ -1,8 +1,9 @@
-// The traversal kernel (included twice by traversal.cpp, once per instruction set, inside a
+// The traversal kernel (included three times by traversal.cpp, once per instruction set, inside a
 // namespace of its own; LOGPSM_HW_LANES is the chunk width). See traversal.cpp for the math.
 // NOLINT(build/header_guard): deliberately no include guard.
 // GCC/Clang vector extensions: portable SIMD, kLanes lanes per chunk (LOGPSM_HW_LANES: 8 for
-// the AVX2 copy, 4 for the baseline SSE2 copy, whose registers hold 4 int32).
+// the AVX2 and AVX-512 copies, 4 for the baseline SSE2 copy, whose registers hold 4 int32); the
+// AVX-512 copy (LOGPSM_HW_AVX512_ROW) steps its rows 16 lanes at a time (row_avx512).
 constexpr int kLanes = LOGPSM_HW_LANES;
 using I32x8 = int32_t __attribute__((vector_size(4 * kLanes)));
 using U32x8 = uint32_t __attribute__((vector_size(4 * kLanes)));
