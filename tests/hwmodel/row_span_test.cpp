@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <random>
+#include <vector>
 
 namespace {
 
@@ -90,11 +91,71 @@ TEST(RowSpan, GridMultiplesAndRandomValuesMatchTheIntegerTest) {
   EXPECT_GT(checked, 400 * 1171 * 2 + 199999);
 }
 
+// A random span problem for the tests below: sb, a rectangle's columns [c0, c1], row positions up
+// to 2^37 (log maps' P exceed 2^31) and one or two edges on each side with |A| up to 2^36 (within
+// the int64 edge budget: A c 2^sb < 2^60 for c < 2^13) and |B| < 2^24. Offsets reach 2^40, or with
+// `far` half of them 2^60 (r_k far beyond covered_columns4's 2^50, often beyond 2^53); for half
+// the edges the offset puts x = -e / A of the first row exactly on a column near the rectangle
+// (the case a rounded bound alone gets wrong), with and without the top-left bias.
+struct SpanProblem {
+  int sb = 0;
+  int64_t c0 = 0, c1 = 0;
+  std::vector<int64_t> P;
+  RowSpanEdges edges;
+};
+SpanProblem random_span_problem(std::mt19937_64& rng, int rows, bool far) {
+  const auto uniform = [&](int64_t lo, int64_t hi) {
+    return lo + int64_t(rng() % uint64_t(hi - lo + 1));
+  };
+  SpanProblem q;
+  q.sb = int(uniform(1, 16));
+  q.c0 = uniform(0, 8000);
+  q.c1 = q.c0 + uniform(0, 63);
+  q.P.resize(size_t(rows));
+  for (int64_t& p : q.P) p = uniform(0, (int64_t{1} << (rng() & 1 ? 30 : 37)) - 1);
+  q.edges.n_left = int(uniform(0, 2));
+  q.edges.n_right = int(uniform(q.edges.n_left == 0 ? 1 : 0, 2));
+  const auto make = [&](bool left) {
+    int64_t A = uniform(1, (int64_t{1} << uniform(1, std::min(36, 60 - 13 - q.sb))) - 1);
+    if (!left) A = -A;
+    const int64_t B = uniform(-(int64_t{1} << 24) + 1, (int64_t{1} << 24) - 1);
+    const int64_t reach = int64_t{1} << (far && (rng() & 1) ? 60 : 40);
+    int64_t offset = uniform(-reach, reach);
+    if (rng() & 1) {  // x of row P[0] exactly on column m (or one unit off it: the bias)
+      const int64_t m = uniform(q.c0 - 3, q.c1 + 3), e = -A * m + uniform(-1, 0);
+      offset = e * (int64_t{1} << q.sb) - B * q.P[0] + uniform(0, (int64_t{1} << q.sb) - 1);
+    }
+    return RowSpanEdge{A, B, offset, 1.0 / double(A)};
+  };
+  for (int a = 0; a < q.edges.n_left; ++a) q.edges.left[a] = make(true);
+  for (int a = 0; a < q.edges.n_right; ++a) q.edges.right[a] = make(false);
+  return q;
+}
+
+// The covered columns of row P by a scan of every column of [c0, c1] with every edge's exact
+// integer test ({1, 0} when none); `far` is set when some r_k of the row is beyond 2^53.
+Span scan_row(const SpanProblem& q, int64_t P, bool* far = nullptr) {
+  int64_t lo = q.c1 + 1, hi = q.c0 - 1;
+  for (int64_t i = q.c0; i <= q.c1; ++i) {
+    bool in = true;
+    for (const RowSpanEdge* e : {q.edges.left, q.edges.right}) {
+      const int n = e == q.edges.left ? q.edges.n_left : q.edges.n_right;
+      for (int a = 0; a < n; ++a) {
+        const int64_t r = (e[a].B * P + e[a].offset) >> q.sb;
+        if (far != nullptr) *far |= r >= (int64_t{1} << 53) || r <= -(int64_t{1} << 53);
+        in &= e[a].A * i + r >= 0;
+      }
+    }
+    if (in) {
+      lo = std::min(lo, i);
+      hi = std::max(hi, i);
+    }
+  }
+  return lo <= hi ? Span{lo, hi} : Span{1, 0};
+}
+
 // A triangle's span in a row: covered_columns (scalar) and covered_columns4 (four rows in AVX2
-// lanes) against a scan of every column of [c0, c1] with the exact integer test of every edge.
-// Random edges (one or two on each side, |A| < 2^36, |B| < 2^24), random rows, and for half the
-// edges an offset that puts x = -e / A of the first row exactly on a column near the rectangle (the
-// case a rounded bound alone gets wrong), with and without the top-left bias.
+// lanes) against the scan.
 TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
 #ifdef LOGPSM_HW_ROW_SPAN4
   const bool avx2 = __builtin_cpu_supports("avx2");
@@ -102,46 +163,23 @@ TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
   const bool avx2 = false;
 #endif
   std::mt19937_64 rng(11u);
-  const auto uniform = [&](int64_t lo, int64_t hi) {
-    return lo + int64_t(rng() % uint64_t(hi - lo + 1));
-  };
   int rows_checked = 0, vector_rows = 0, nonempty = 0, narrow_trials = 0, wide_trials = 0;
   for (int trial = 0; trial < 20000; ++trial) {
-    const int sb = int(uniform(1, 16));
-    const int64_t c0 = uniform(0, 8000), c1 = c0 + uniform(0, 63);
-    int64_t P[4];
-    // Rows up to 2^37 (log maps' P exceed 2^31: the lanes split the product).
-    for (int64_t& p : P) p = uniform(0, (int64_t{1} << (rng() & 1 ? 30 : 37)) - 1);
-    RowSpanEdges edges;
-    edges.n_left = int(uniform(0, 2));
-    edges.n_right = int(uniform(edges.n_left == 0 ? 1 : 0, 2));
-    const auto make = [&](bool left) {
-      // |A| up to 2^36 (beyond 2^31 the lanes split A n, as for long edges in a log map), within
-      // the int64 edge budget: A c 2^sb < 2^60 for the columns here (c < 2^13).
-      int64_t A = uniform(1, (int64_t{1} << uniform(1, std::min(36, 60 - 13 - sb))) - 1);
-      if (!left) A = -A;
-      const int64_t B = uniform(-(int64_t{1} << 24) + 1, (int64_t{1} << 24) - 1);
-      int64_t offset = uniform(-(int64_t{1} << 40), int64_t{1} << 40);
-      if (rng() & 1) {  // x of row P[0] exactly on column m (or one unit off it: the bias)
-        const int64_t m = uniform(c0 - 3, c1 + 3), e = -A * m + uniform(-1, 0);
-        offset = e * (int64_t{1} << sb) - B * P[0] + uniform(0, (int64_t{1} << sb) - 1);
-      }
-      return RowSpanEdge{A, B, offset, 1.0 / double(A)};
-    };
-    for (int a = 0; a < edges.n_left; ++a) edges.left[a] = make(true);
-    for (int a = 0; a < edges.n_right; ++a) edges.right[a] = make(false);
+    const SpanProblem q = random_span_problem(rng, 4, false);
+    const int64_t* P = q.P.data();
     int64_t lo4[4] = {}, hi4[4] = {};
     bool lanes = false;
 #ifdef LOGPSM_HW_ROW_SPAN4
-    const RowSpanLanes fit = covered_columns4_fits(edges, *std::min_element(P, P + 4),
-                                                   *std::max_element(P, P + 4), sb, c0, c1);
+    const RowSpanLanes fit = covered_columns4_fits(q.edges, *std::min_element(P, P + 4),
+                                                   *std::max_element(P, P + 4), q.sb, q.c0, q.c1);
     lanes = avx2 && fit != RowSpanLanes::none;
     if (lanes && fit == RowSpanLanes::narrow)
-      covered_columns4<false>(edges, P, sb, c0, c1, lo4, hi4);
-    if (lanes && fit == RowSpanLanes::wide) covered_columns4<true>(edges, P, sb, c0, c1, lo4, hi4);
+      covered_columns4<false>(q.edges, P, q.sb, q.c0, q.c1, lo4, hi4);
+    if (lanes && fit == RowSpanLanes::wide)
+      covered_columns4<true>(q.edges, P, q.sb, q.c0, q.c1, lo4, hi4);
     if (lanes) {  // the wide lanes hold wherever the narrow ones do
       int64_t wide_lo[4] = {}, wide_hi[4] = {};
-      covered_columns4<true>(edges, P, sb, c0, c1, wide_lo, wide_hi);
+      covered_columns4<true>(q.edges, P, q.sb, q.c0, q.c1, wide_lo, wide_hi);
       for (int k = 0; k < 4; ++k) {
         ASSERT_EQ(wide_lo[k], lo4[k]) << "trial " << trial << " row " << k;
         ASSERT_EQ(wide_hi[k], hi4[k]) << "trial " << trial << " row " << k;
@@ -151,30 +189,15 @@ TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
     wide_trials += avx2 && fit == RowSpanLanes::wide;
 #endif
     for (int k = 0; k < 4; ++k) {
-      int64_t truth_lo = c1 + 1, truth_hi = c0 - 1;
-      for (int64_t i = c0; i <= c1; ++i) {
-        bool in = true;
-        for (int a = 0; a < edges.n_left; ++a) {
-          const RowSpanEdge& e = edges.left[a];
-          in &= e.A * i + ((e.B * P[k] + e.offset) >> sb) >= 0;
-        }
-        for (int a = 0; a < edges.n_right; ++a) {
-          const RowSpanEdge& e = edges.right[a];
-          in &= e.A * i + ((e.B * P[k] + e.offset) >> sb) >= 0;
-        }
-        if (in) {
-          truth_lo = std::min(truth_lo, i);
-          truth_hi = std::max(truth_hi, i);
-        }
-      }
+      const Span truth = scan_row(q, P[k]);
       int64_t lo = 0, hi = 0;
-      covered_columns(edges, P[k], sb, c0, c1, lo, hi);
-      const bool empty = truth_lo > truth_hi;
+      covered_columns(q.edges, P[k], q.sb, q.c0, q.c1, lo, hi);
+      const bool empty = truth.lo > truth.hi;
       nonempty += !empty;
       ASSERT_EQ(lo > hi, empty) << "trial " << trial << " row " << k;
       if (!empty) {
-        ASSERT_EQ(lo, truth_lo) << "trial " << trial << " row " << k;
-        ASSERT_EQ(hi, truth_hi) << "trial " << trial << " row " << k;
+        ASSERT_EQ(lo, truth.lo) << "trial " << trial << " row " << k;
+        ASSERT_EQ(hi, truth.hi) << "trial " << trial << " row " << k;
       }
       if (lanes) {
         ++vector_rows;
@@ -193,76 +216,37 @@ TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
   }
 }
 
-// covered_columns8 (eight rows in AVX-512 lanes) against the scalar covered_columns and a scan of
-// every column with the exact integer test, over wider ranges than covered_columns4 takes: rows up
-// to 2^37, |A| up to 2^36 and r_k up to 2^59 (beyond 2^53 int64 -> double rounds, in the lanes as
-// in the scalar cast), with the exact-integer offsets of the test above.
+// covered_columns8 (eight rows in AVX-512 lanes) against the scalar covered_columns and the scan,
+// over wider ranges than covered_columns4 takes (`far` problems: r_k up to 2^59; beyond 2^53
+// int64 -> double rounds, in the lanes as in the scalar cast).
 TEST(RowSpan, CoveredColumnsOfEightRowsMatchTheScalarSpans) {
 #ifdef LOGPSM_HW_ROW_SPAN4
   if (!(__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")))
     GTEST_SKIP() << "this machine does not run AVX-512 F and DQ";
   std::mt19937_64 rng(13u);
-  const auto uniform = [&](int64_t lo, int64_t hi) {
-    return lo + int64_t(rng() % uint64_t(hi - lo + 1));
-  };
   int rows_checked = 0, nonempty = 0, beyond_four = 0, beyond_2_53 = 0;
   for (int trial = 0; trial < 20000; ++trial) {
-    const int sb = int(uniform(1, 16));
-    const int64_t c0 = uniform(0, 8000), c1 = c0 + uniform(0, 63);
-    alignas(64) int64_t P[8];
-    for (int64_t& p : P) p = uniform(0, (int64_t{1} << (rng() & 1 ? 30 : 37)) - 1);
-    RowSpanEdges edges;
-    edges.n_left = int(uniform(0, 2));
-    edges.n_right = int(uniform(edges.n_left == 0 ? 1 : 0, 2));
-    const auto make = [&](bool left) {
-      int64_t A = uniform(1, (int64_t{1} << uniform(1, std::min(36, 60 - 13 - sb))) - 1);
-      if (!left) A = -A;
-      const int64_t B = uniform(-(int64_t{1} << 24) + 1, (int64_t{1} << 24) - 1);
-      // Offsets up to 2^60 put r_k far beyond covered_columns4's 2^50 (and often beyond 2^53).
-      const int64_t reach = int64_t{1} << (rng() & 1 ? 40 : 60);
-      int64_t offset = uniform(-reach, reach);
-      if (rng() & 1) {  // x of row P[0] exactly on column m (or one unit off it: the bias)
-        const int64_t m = uniform(c0 - 3, c1 + 3), e = -A * m + uniform(-1, 0);
-        offset = e * (int64_t{1} << sb) - B * P[0] + uniform(0, (int64_t{1} << sb) - 1);
-      }
-      return RowSpanEdge{A, B, offset, 1.0 / double(A)};
-    };
-    for (int a = 0; a < edges.n_left; ++a) edges.left[a] = make(true);
-    for (int a = 0; a < edges.n_right; ++a) edges.right[a] = make(false);
+    const SpanProblem q = random_span_problem(rng, 8, true);
+    const int64_t* P = q.P.data();
     beyond_four +=
-        covered_columns4_fits(edges, *std::min_element(P, P + 8), *std::max_element(P, P + 8), sb,
-                              c0, c1) == RowSpanLanes::none;
+        covered_columns4_fits(q.edges, *std::min_element(P, P + 8), *std::max_element(P, P + 8),
+                              q.sb, q.c0, q.c1) == RowSpanLanes::none;
     alignas(64) int64_t lo8[8], hi8[8];
-    covered_columns8(edges, P, sb, c0, c1, lo8, hi8);
+    covered_columns8(q.edges, P, q.sb, q.c0, q.c1, lo8, hi8);
     for (int k = 0; k < 8; ++k) {
-      int64_t truth_lo = c1 + 1, truth_hi = c0 - 1;
       bool far = false;
-      for (int64_t i = c0; i <= c1; ++i) {
-        bool in = true;
-        for (const RowSpanEdge* e : {edges.left, edges.right}) {
-          const int n = e == edges.left ? edges.n_left : edges.n_right;
-          for (int a = 0; a < n; ++a) {
-            const int64_t r = (e[a].B * P[k] + e[a].offset) >> sb;
-            far |= r >= (int64_t{1} << 53) || r <= -(int64_t{1} << 53);
-            in &= e[a].A * i + r >= 0;
-          }
-        }
-        if (in) {
-          truth_lo = std::min(truth_lo, i);
-          truth_hi = std::max(truth_hi, i);
-        }
-      }
+      const Span truth = scan_row(q, P[k], &far);
       beyond_2_53 += far;
       int64_t lo = 0, hi = 0;
-      covered_columns(edges, P[k], sb, c0, c1, lo, hi);
+      covered_columns(q.edges, P[k], q.sb, q.c0, q.c1, lo, hi);
       ASSERT_EQ(lo8[k], lo) << "trial " << trial << " row " << k;
       ASSERT_EQ(hi8[k], hi) << "trial " << trial << " row " << k;
-      const bool empty = truth_lo > truth_hi;
+      const bool empty = truth.lo > truth.hi;
       nonempty += !empty;
       ASSERT_EQ(lo > hi, empty) << "trial " << trial << " row " << k;
       if (!empty) {
-        ASSERT_EQ(lo, truth_lo) << "trial " << trial << " row " << k;
-        ASSERT_EQ(hi, truth_hi) << "trial " << trial << " row " << k;
+        ASSERT_EQ(lo, truth.lo) << "trial " << trial << " row " << k;
+        ASSERT_EQ(hi, truth.hi) << "trial " << trial << " row " << k;
       }
       ++rows_checked;
     }
