@@ -197,21 +197,35 @@ template <bool kWide>
 // int64 <-> double conversions (rounding to nearest, as the scalar cast; the bound is an integer
 // within the clamp window when it is converted back). Clamp and rounding use the masked forms
 // with every lane selected: GCC 12's unmasked ones read an undefined register and warn.
-// r_k of the eight rows (P in `rows`) and the rounded bound n (ceil for a left edge, floor for a
-// right one).
-template <int kRounding>
-[[gnu::target("avx2,avx512f,avx512dq"), gnu::always_inline]] inline void row_span_bound8(
-    const RowSpanEdge& edge, const __m512i& rows, int sb, const __m512d& x_lo, const __m512d& x_hi,
-    __m512i& e, __m512i& n) {
+// The bound one edge puts on the spans of the eight rows (P in `rows`): for a left edge (kLeft)
+// the first covered column n - 1 + [A (n - 1) + e < 0] + [A n + e < 0] with n the ceiling of the
+// clamped x, for a right edge the last, n + 1 - [A (n + 1) + e < 0] - [A n + e < 0] with n the
+// floor: covered_columns' first_/last_covered_column in lanes.
+template <bool kLeft>
+[[gnu::target("avx2,avx512f,avx512dq"), gnu::always_inline]] inline __m512i edge_bound8(
+    const RowSpanEdge& edge, const __m512i& rows, int sb, const __m512d& x_lo,
+    const __m512d& x_hi) {
   using Int64Lanes = int64_t __attribute__((vector_size(64)));
   constexpr __mmask8 kAll = 0xFF;
+  constexpr int kRounding = kLeft ? _MM_FROUND_TO_POS_INF : _MM_FROUND_TO_NEG_INF;
   const __m512i v = _mm512_add_epi64(_mm512_mullo_epi64(rows, _mm512_set1_epi64(edge.B)),
                                      _mm512_set1_epi64(edge.offset));
-  e = __m512i(Int64Lanes(v) >> sb);  // vpsraq
+  const __m512i e = __m512i(Int64Lanes(v) >> sb);  // r_k (vpsraq)
   __m512d x = _mm512_mul_pd(_mm512_cvtepi64_pd(e), _mm512_set1_pd(-edge.inverse_a));
   x = _mm512_mask_min_pd(x, kAll, _mm512_mask_max_pd(x, kAll, x, x_lo), x_hi);
   x = _mm512_mask_roundscale_pd(x, kAll, x, kRounding | _MM_FROUND_NO_EXC);
-  n = _mm512_cvtpd_epi64(x);
+  const __m512i n = _mm512_cvtpd_epi64(x);
+  const __m512i A = _mm512_set1_epi64(edge.A), one = _mm512_set1_epi64(1);
+  const __m512i at_n = _mm512_add_epi64(_mm512_mullo_epi64(A, n), e);
+  // The neighbour outside the rounded bound: n - 1 for a left edge, n + 1 for a right one.
+  const __m512i at_neighbour = kLeft ? _mm512_sub_epi64(at_n, A) : _mm512_add_epi64(at_n, A);
+  __m512i bound = kLeft ? _mm512_sub_epi64(n, one) : _mm512_add_epi64(n, one);
+  for (const __m512i& value : {at_neighbour, at_n}) {
+    const __mmask8 negative = _mm512_movepi64_mask(value);
+    bound = kLeft ? _mm512_mask_add_epi64(bound, negative, bound, one)
+                  : _mm512_mask_sub_epi64(bound, negative, bound, one);
+  }
+  return bound;
 }
 [[gnu::target("avx2,avx512f,avx512dq")]] inline void covered_columns8(const RowSpanEdges& edges,
                                                                       const int64_t P[8], int sb,
@@ -220,31 +234,15 @@ template <int kRounding>
                                                                       int64_t hi[8]) {
   constexpr __mmask8 kAll = 0xFF;
   const __m512d x_lo = _mm512_set1_pd(double(c0) - 2.0), x_hi = _mm512_set1_pd(double(c1) + 2.0);
-  const __m512i rows = _mm512_loadu_si512(P), one = _mm512_set1_epi64(1);
+  const __m512i rows = _mm512_loadu_si512(P);
   __m512i low = _mm512_set1_epi64(c0), high = _mm512_set1_epi64(c1);
-  for (int a = 0; a < edges.n_left; ++a) {  // n - 1 + [A (n - 1) + e < 0] + [A n + e < 0]
-    const RowSpanEdge& edge = edges.left[a];
-    __m512i e, n;
-    row_span_bound8<_MM_FROUND_TO_POS_INF>(edge, rows, sb, x_lo, x_hi, e, n);
-    const __m512i A = _mm512_set1_epi64(edge.A);
-    const __m512i at_n = _mm512_add_epi64(_mm512_mullo_epi64(A, n), e);
-    const __m512i at_before = _mm512_sub_epi64(at_n, A);
-    __m512i first = _mm512_sub_epi64(n, one);
-    first = _mm512_mask_add_epi64(first, _mm512_movepi64_mask(at_before), first, one);
-    first = _mm512_mask_add_epi64(first, _mm512_movepi64_mask(at_n), first, one);
-    low = _mm512_mask_max_epi64(low, kAll, low, first);
+  for (int a = 0; a < edges.n_left; ++a) {
+    low = _mm512_mask_max_epi64(low, kAll, low,
+                                edge_bound8<true>(edges.left[a], rows, sb, x_lo, x_hi));
   }
-  for (int a = 0; a < edges.n_right; ++a) {  // n + 1 - [A (n + 1) + e < 0] - [A n + e < 0]
-    const RowSpanEdge& edge = edges.right[a];
-    __m512i e, n;
-    row_span_bound8<_MM_FROUND_TO_NEG_INF>(edge, rows, sb, x_lo, x_hi, e, n);
-    const __m512i A = _mm512_set1_epi64(edge.A);
-    const __m512i at_n = _mm512_add_epi64(_mm512_mullo_epi64(A, n), e);
-    const __m512i at_after = _mm512_add_epi64(at_n, A);
-    __m512i last = _mm512_add_epi64(n, one);
-    last = _mm512_mask_sub_epi64(last, _mm512_movepi64_mask(at_after), last, one);
-    last = _mm512_mask_sub_epi64(last, _mm512_movepi64_mask(at_n), last, one);
-    high = _mm512_mask_min_epi64(high, kAll, high, last);
+  for (int a = 0; a < edges.n_right; ++a) {
+    high = _mm512_mask_min_epi64(high, kAll, high,
+                                 edge_bound8<false>(edges.right[a], rows, sb, x_lo, x_hi));
   }
   _mm512_storeu_si512(lo, low);
   _mm512_storeu_si512(hi, high);

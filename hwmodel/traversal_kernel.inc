@@ -48,18 +48,21 @@ class TriangleWalker {
     }
     // Per-lane steps of this triangle, once per walk: dZi lane (64-bit, modulo 2^64) and A_k lane
     // (32-bit when the budget holds; the functional path tests edges per row, not per lane).
-    for (int k = 0; k < kLanes; ++k) zstep_[k] = int64_t(uint64_t(tri.depth.dZi) * uint64_t(k));
-    for (int k = 0; k < 3; ++k) row_offset_[k] = tri.A[k] * layout_.s_half + tri.C[k];
-#ifdef LOGPSM_HW_AVX2_ROW
-    z_step_lo_ = _mm256_setr_epi64x(zstep_[0], zstep_[1], zstep_[2], zstep_[3]);
-    z_step_hi_ = _mm256_setr_epi64x(zstep_[4], zstep_[5], zstep_[6], zstep_[7]);
-    z_chunk_ = _mm256_set1_epi64x(int64_t(uint64_t(tri.depth.dZi) * kLanes));
-    depth_in_range_ = plane_within_format(bin_rect);
-#endif
 #ifdef LOGPSM_HW_AVX512_ROW
+    // One multiply for the eight lanes; the 8-lane and AVX2 steps are the same values.
     z16_lo_ = _mm512_mullo_epi64(_mm512_set1_epi64(tri.depth.dZi), lanes64_);
     z16_hi_ = _mm512_add_epi64(z16_lo_, _mm512_set1_epi64(int64_t(uint64_t(tri.depth.dZi) * 8)));
     z16_chunk_ = _mm512_set1_epi64(int64_t(uint64_t(tri.depth.dZi) * 16));
+    zstep_ = I64x8(z16_lo_);
+#else
+    for (int k = 0; k < kLanes; ++k) zstep_[k] = int64_t(uint64_t(tri.depth.dZi) * uint64_t(k));
+#endif
+    for (int k = 0; k < 3; ++k) row_offset_[k] = tri.A[k] * layout_.s_half + tri.C[k];
+#ifdef LOGPSM_HW_AVX2_ROW
+    z_step_lo_ = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&zstep_));
+    z_step_hi_ = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&zstep_) + 1);
+    z_chunk_ = _mm256_set1_epi64x(int64_t(uint64_t(tri.depth.dZi) * kLanes));
+    depth_in_range_ = plane_within_format(bin_rect);
 #endif
     const int width = bin_rect.c1 - bin_rect.c0 + 1, height = bin_rect.r1 - bin_rect.r0 + 1;
     if constexpr (!kCounted) {

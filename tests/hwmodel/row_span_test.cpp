@@ -154,6 +154,16 @@ Span scan_row(const SpanProblem& q, int64_t P, bool* far = nullptr) {
   return lo <= hi ? Span{lo, hi} : Span{1, 0};
 }
 
+// [lo, hi] from covered_columns (empty when lo > hi) against the scan's span.
+testing::AssertionResult same_span(int64_t lo, int64_t hi, const Span& truth) {
+  const bool empty = truth.lo > truth.hi;
+  if ((lo > hi) != empty || (!empty && (lo != truth.lo || hi != truth.hi))) {
+    return testing::AssertionFailure() << "[" << lo << ", " << hi << "] against the scan's ["
+                                       << truth.lo << ", " << truth.hi << "]";
+  }
+  return testing::AssertionSuccess();
+}
+
 // A triangle's span in a row: covered_columns (scalar) and covered_columns4 (four rows in AVX2
 // lanes) against the scan.
 TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
@@ -192,13 +202,8 @@ TEST(RowSpan, CoveredColumnsOfOneAndFourRowsMatchTheIntegerTest) {
       const Span truth = scan_row(q, P[k]);
       int64_t lo = 0, hi = 0;
       covered_columns(q.edges, P[k], q.sb, q.c0, q.c1, lo, hi);
-      const bool empty = truth.lo > truth.hi;
-      nonempty += !empty;
-      ASSERT_EQ(lo > hi, empty) << "trial " << trial << " row " << k;
-      if (!empty) {
-        ASSERT_EQ(lo, truth.lo) << "trial " << trial << " row " << k;
-        ASSERT_EQ(hi, truth.hi) << "trial " << trial << " row " << k;
-      }
+      ASSERT_TRUE(same_span(lo, hi, truth)) << "trial " << trial << " row " << k;
+      nonempty += truth.lo <= truth.hi;
       if (lanes) {
         ++vector_rows;
         ASSERT_EQ(lo4[k], lo) << "trial " << trial << " row " << k;
@@ -241,13 +246,8 @@ TEST(RowSpan, CoveredColumnsOfEightRowsMatchTheScalarSpans) {
       covered_columns(q.edges, P[k], q.sb, q.c0, q.c1, lo, hi);
       ASSERT_EQ(lo8[k], lo) << "trial " << trial << " row " << k;
       ASSERT_EQ(hi8[k], hi) << "trial " << trial << " row " << k;
-      const bool empty = truth.lo > truth.hi;
-      nonempty += !empty;
-      ASSERT_EQ(lo > hi, empty) << "trial " << trial << " row " << k;
-      if (!empty) {
-        ASSERT_EQ(lo, truth.lo) << "trial " << trial << " row " << k;
-        ASSERT_EQ(hi, truth.hi) << "trial " << trial << " row " << k;
-      }
+      ASSERT_TRUE(same_span(lo, hi, truth)) << "trial " << trial << " row " << k;
+      nonempty += truth.lo <= truth.hi;
       ++rows_checked;
     }
   }
