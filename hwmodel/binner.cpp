@@ -7,6 +7,8 @@
 #include <bit>
 #include <cmath>
 #include <functional>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace logpsm::hw {
@@ -110,10 +112,26 @@ bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, S
   return true;
 }
 
-void bin_triangles(const MapLayout& layout, std::span<const TexelBox> boxes, TileBins& bins,
-                   BinnerCounts& counts) {
-  const int T = layout.tile_size;
-  const int shift = std::countr_zero(unsigned(T));  // T is a power of two (setup.cpp)
+int functional_bin_size(const MapLayout& layout, int threads) {
+  int size = std::max(kMaxFunctionalBin, layout.tile_size);
+  const auto bins = [&](int s) {
+    return int64_t((layout.width + s - 1) / s) * int64_t((layout.height + s - 1) / s);
+  };
+  while (threads > 1 && size > layout.tile_size && bins(size) < int64_t{8} * threads) size /= 2;
+  return size;
+}
+
+void bin_triangles(const MapLayout& layout, int bin_size, std::span<const TexelBox> boxes,
+                   TileBins& bins, BinnerCounts& counts) {
+  const int T = bin_size;
+  if (T < layout.tile_size || T > std::max(kMaxFunctionalBin, layout.tile_size) ||
+      !std::has_single_bit(unsigned(T))) {
+    throw std::invalid_argument("binner: bin size " + std::to_string(T) +
+                                " is not a power of two in [tile size, " +
+                                std::to_string(kMaxFunctionalBin) + "]");
+  }
+  const int shift = std::countr_zero(unsigned(T));
+  const int model_shift = std::countr_zero(unsigned(layout.tile_size));  // a power of two
   bins.tiles_x = (layout.width + T - 1) / T;
   bins.tiles_y = (layout.height + T - 1) / T;
   const size_t tile_count = size_t(bins.tiles_x) * size_t(bins.tiles_y);
@@ -134,13 +152,16 @@ void bin_triangles(const MapLayout& layout, std::span<const TexelBox> boxes, Til
   };
   // (Empty slots of the in-place setup, col1 < col0, make no entries and are not triangles.)
   tbb::combinable<uint64_t> binned([] { return uint64_t{0}; });
+  tbb::combinable<uint64_t> model_entries([] { return uint64_t{0}; });
   tbb::parallel_for(size_t{0}, slice_count, [&](size_t slice) {
     uint32_t* count = &bins.slice_counts[slice * tile_count];
     const auto [begin, end] = slice_range(slice);
     uint64_t& slice_binned = binned.local();
+    uint64_t& slice_model_entries = model_entries.local();
     for (size_t index = begin; index < end; ++index) {
       const TexelBox& tri = boxes[index];
       slice_binned += tri.col0 <= tri.col1;
+      if (shift != model_shift) slice_model_entries += tile_entries(tri, model_shift);
       const int tx0 = tri.col0 >> shift, tx1 = tri.col1 >> shift, ty0 = tri.row0 >> shift,
                 ty1 = tri.row1 >> shift;
       for (int ty = ty0; ty <= ty1; ++ty) {
@@ -177,7 +198,7 @@ void bin_triangles(const MapLayout& layout, std::span<const TexelBox> boxes, Til
     }
   });
   counts.triangles_binned += binned.combine(std::plus<>());
-  counts.tile_entries += total;
+  counts.tile_entries += shift == model_shift ? total : model_entries.combine(std::plus<>());
 }
 
 }  // namespace logpsm::hw

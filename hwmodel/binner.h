@@ -46,10 +46,30 @@ struct TileBins {
 inline constexpr size_t kBinSlice = 8192;
 inline constexpr size_t kMaxSliceCounters = size_t{1} << 22;
 
-// Counting sort of the triangles' tile rectangles into bins (reuses bins' storage), in parallel
-// (TBB, in the caller's arena) with the same result for any thread count. boxes[i] is triangle
-// i's texel box; an empty box (col1 < col0) is an unused slot, not a triangle.
-void bin_triangles(const MapLayout& layout, std::span<const TexelBox> boxes, TileBins& bins,
-                   BinnerCounts& counts);
+// Counting sort of the triangles' tile rectangles into bins of bin_size texels (reuses bins'
+// storage), in parallel (TBB, in the caller's arena) with the same result for any thread count.
+// boxes[i] is triangle i's texel box; an empty box (col1 < col0) is an unused slot, not a
+// triangle. bin_size is a power of two >= layout.tile_size: the model's tiles, or the larger bins
+// of the functional traversal (functional_bin_size); counts are the model's either way
+// (tile_entries counts (triangle, tile) pairs of layout.tile_size tiles).
+void bin_triangles(const MapLayout& layout, int bin_size, std::span<const TexelBox> boxes,
+                   TileBins& bins, BinnerCounts& counts);
+
+// (triangle, tile) pairs of one texel box with tiles of 2^tile_shift texels (0 for an empty box).
+inline uint64_t tile_entries(const TexelBox& box, int tile_shift) {
+  if (box.col0 > box.col1) return 0;
+  return uint64_t((box.col1 >> tile_shift) - (box.col0 >> tile_shift) + 1) *
+         uint64_t((box.row1 >> tile_shift) - (box.row0 >> tile_shift) + 1);
+}
+
+// The largest functional traversal's bins, in texels (traversal_kernel.inc: its per-row arrays).
+inline constexpr int kMaxFunctionalBin = 256;
+// The bin size of the functional traversal (counters and tracing off: raster.h,
+// RasterConfig::count_events), which only the map can observe: the bins touch disjoint texels
+// and keep each texel's triangles in submission order whatever their size, so any size gives the
+// same map, and larger ones cut triangles into fewer (triangle, bin) walks and row segments
+// (docs/hardware-model.md, "Functional bins"). kMaxFunctionalBin, halved while more than one
+// thread would share fewer than 8 bins each, and never below the model's tile_size.
+int functional_bin_size(const MapLayout& layout, int threads);
 
 }  // namespace logpsm::hw

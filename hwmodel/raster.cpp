@@ -12,6 +12,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -80,6 +81,9 @@ struct ShadowMapRasterizer::Impl {
   RasterConfig config;
   MapTarget target;
   MapLayout layout;
+  // layout with the functional traversal's bins (binner.h, functional_bin_size): the counted and
+  // traced draws bin at the model's tile size, the others at this one.
+  MapLayout functional_layout;
   std::unique_ptr<ExpUnit> exp_unit;  // log maps only
   std::vector<int64_t> rows;          // P_j
   std::vector<int64_t> spacing;       // dY_j (slope-scaled bias)
@@ -140,9 +144,7 @@ struct ShadowMapRasterizer::Impl {
   }
 
   uint64_t tile_entries(const SetupTriangle& tri) const {
-    const int shift = std::countr_zero(unsigned(layout.tile_size));  // a power of two
-    return uint64_t((tri.col1 >> shift) - (tri.col0 >> shift) + 1) *
-           uint64_t((tri.row1 >> shift) - (tri.row0 >> shift) + 1);
+    return hw::tile_entries(texel_box(tri), std::countr_zero(unsigned(layout.tile_size)));
   }
 
   // Clip, fan, snap, set up and box the triangles of one chunk. With `slots`, the set-up
@@ -206,7 +208,12 @@ struct ShadowMapRasterizer::Impl {
       pass_boxes.resize(triangles.size());
       for (size_t k = 0; k < triangles.size(); ++k) pass_boxes[k] = texel_box(triangles[k]);
     }
-    bin_triangles(layout, std::span(pass_boxes.data(), triangles.size()), bins, bin_counts);
+    // Counters, coverage and traces describe the model's tiles; otherwise only the map is
+    // observable, which the larger functional bins give the same (binner.h).
+    const bool functional = !config.count_events && !count_coverage && !trace;
+    const MapLayout& bin_layout = functional ? functional_layout : layout;
+    bin_triangles(layout, bin_layout.tile_size, std::span(pass_boxes.data(), triangles.size()),
+                  bins, bin_counts);
     const auto traverse_start = Clock::now();
     stage_seconds.binning += seconds_between(bin_start, traverse_start);
     TraversalTarget traversal_target;
@@ -214,6 +221,7 @@ struct ShadowMapRasterizer::Impl {
     traversal_target.coverage = count_coverage ? coverage.data() : nullptr;
     traversal_target.depth_max = double(depth.max_value());
     traversal_target.count_events = config.count_events;
+    traversal_target.model_tile_size = layout.tile_size;
     traversal_target.kernel = config.kernel;
     traversal_target.bias = bias;
     traversal_target.row_spacing = spacing.data();
@@ -247,15 +255,15 @@ struct ShadowMapRasterizer::Impl {
           };
           int t = next_bin(r.begin());
           if (t != r.end())
-            prefetch_bin(layout, depth.texels.data(), t % bins.tiles_x, t / bins.tiles_x);
+            prefetch_bin(bin_layout, depth.texels.data(), t % bins.tiles_x, t / bins.tiles_x);
           for (; t != r.end();) {
             const int following = next_bin(t + 1);
             if (following != r.end()) {
-              prefetch_bin(layout, depth.texels.data(), following % bins.tiles_x,
+              prefetch_bin(bin_layout, depth.texels.data(), following % bins.tiles_x,
                            following / bins.tiles_x);
             }
             const uint32_t begin = bins.offsets[size_t(t)], end = bins.offsets[size_t(t) + 1];
-            traverse_tile(layout, rows.data(), triangles,
+            traverse_tile(bin_layout, rows.data(), triangles,
                           std::span<const uint32_t>(bins.entries.data() + begin, end - begin),
                           t % bins.tiles_x, t / bins.tiles_x, traversal_target, local,
                           local_scratch, trace ? &bin_accesses[size_t(t)] : nullptr);
@@ -467,6 +475,9 @@ ShadowMapRasterizer::ShadowMapRasterizer(const RasterConfig& config, const MapTa
   impl_->bias = make_depth_bias(config);
   if (impl_->layout.logarithmic) impl_->exp_unit = make_exp_unit(config.exp);
   if (config.threads > 0) impl_->arena = std::make_unique<tbb::task_arena>(config.threads);
+  impl_->functional_layout = impl_->layout;
+  impl_->functional_layout.tile_size = functional_bin_size(
+      impl_->layout, config.threads > 0 ? config.threads : tbb::info::default_concurrency());
   impl_->depth.width = target.width;
   impl_->depth.height = target.height;
   impl_->depth.depth_bits = config.depth_bits;

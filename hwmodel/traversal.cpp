@@ -11,7 +11,9 @@
 // across rows, blocks or bins; r_k is monotonic in j (P_j is increasing), so corner values still
 // bound a rectangle.
 //
-// 32-bit stepping. Inside a bin a row segment has at most T texels. If |A_k| T <= 2^30
+// 32-bit stepping. Inside a bin of the model's tile size T a row segment has at most T texels
+// (the functional traversal's larger bins step edge lanes only over rectangles at most T wide,
+// traversal_kernel.inc, walk). If |A_k| T <= 2^30
 // (SetupTriangle::steps32, checked at setup for all three edges), the row's start value may be
 // saturated to +-(2^30 - 1) without changing any sign in the segment: a true start beyond the
 // bound keeps its sign for T - 1 steps of at most |A_k| (T - 1) < 2^30 - 1, and so does the

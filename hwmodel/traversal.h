@@ -53,6 +53,9 @@ struct TraversalTarget {
   uint32_t* coverage = nullptr;  // optional per-texel coverage counts (nullptr: off)
   double depth_max = 0;          // DepthMap::max_value()
   bool count_events = true;      // false: the traversal counters stay 0 (RasterConfig)
+  // The model's tile size T, for which setup checked SetupTriangle::steps32 (32-bit edge lanes
+  // over at most T columns); the functional traversal's bins may be larger (binner.h).
+  int model_tile_size = 64;
   RasterConfig::Kernel kernel = RasterConfig::Kernel::automatic;
   // Slope-scaled bias (setup.h, DepthBias); row_spacing[j] = dY_j, used when bias.enabled().
   DepthBias bias;

@@ -68,8 +68,11 @@ class TriangleWalker {
     if constexpr (!kCounted) {
       // Nothing counts the hierarchy's classes: the functional path gives the same texels and
       // depths without it. Rectangles at most two chunks wide and a block high are tested per
-      // lane, row by row (one or two chunks per row cost less than the row's span).
-      if (!(tri.steps32 && width <= 2 * kLanes && height <= layout_.block_size)) {
+      // lane, row by row (one or two chunks per row cost less than the row's span); in 32-bit
+      // lanes, so at most the model's tile wide (traversal.cpp, "32-bit stepping": the bins
+      // here may be larger).
+      if (!(tri.steps32 && width <= std::min(2 * kLanes, target_.model_tile_size) &&
+            height <= layout_.block_size)) {
         for (int k = 0; k < 3; ++k) inverse_a_[k] = tri.A[k] == 0 ? 0.0 : 1.0 / double(tri.A[k]);
         row_spans(bin_rect);
         return;
@@ -910,7 +913,7 @@ class TriangleWalker {
     accesses_->push_back(uint32_t(ty) * uint32_t(target_.access_tiles_x) + uint32_t(tx));
   }
 
-  static constexpr int kMaxBin = 128;
+  static constexpr int kMaxBin = kMaxFunctionalBin;  // >= every model tile size (<= 128)
   static constexpr int kBisectRows = 8;  // row_spans: rectangles of more rows bisect each edge
   const MapLayout& layout_;
   const int64_t* rows_;

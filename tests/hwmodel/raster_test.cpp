@@ -611,6 +611,66 @@ TEST(RasterFunctional, RowSpansGiveTheHierarchysMap) {
   }
 }
 
+// With the counters off the bins are the functional traversal's (binner.h, functional_bin_size:
+// up to 256 texels, whatever the model's tile), which only the map can observe: it must be the
+// counted draw's bit for bit, for small model tiles (8: the functional bins are 32 times larger)
+// and one and two threads, and the binner's counts must stay the model's. The small triangles
+// at the far end of the log maps have edges with |A| near the 32-bit stepping budget of 8-texel
+// tiles (|A| 8 <= 2^30) in rectangles up to 16 texels wide, which the functional walk may step
+// in 32-bit lanes only over the model's tile width (traversal.cpp, "32-bit stepping").
+std::vector<ClipTriangle> far_end_triangles(const Warp& warp, int width, int height, int count,
+                                            uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<ClipTriangle> out;
+  for (int n = 0; n < count; ++n) {
+    const double s0 = unit(rng), t0 = 0.85 + 0.15 * unit(rng);
+    const double z = 0.95 - 0.9 * n / count;
+    ClipTriangle tri;
+    for (int v = 0; v < 3; ++v) {
+      const double s = s0 + (v == 0 ? 0.0 : 16.0 * unit(rng) / width);
+      const double t = t0 + (v == 0 ? 0.0 : (2.0 + 6.0 * unit(rng)) * (v == 1 ? 1 : -1) / height);
+      tri.v[v] = {s, exact_inverse_warp(warp, std::clamp(t, 0.0, 1.0)), z + 0.01 * v, 1.0};
+    }
+    out.push_back(tri);
+  }
+  return out;
+}
+
+TEST(RasterFunctional, LargerBinsGiveTheModelsMapAndCounts) {
+  for (const MapTarget& target : {MapTarget{300, 200, Warp{}}, MapTarget{256, 256, log_warp(1e4)},
+                                  MapTarget{70, 133, log_warp(1e3)}}) {
+    auto soup = random_soup(target.warp, 1500, 0.04, 47u);
+    const auto large = random_soup(target.warp, 30, 0.6, 53u);
+    soup.insert(soup.end(), large.begin(), large.end());
+    if (target.warp.logarithmic) {
+      const auto far = far_end_triangles(target.warp, target.width, target.height, 3000, 59u);
+      soup.insert(soup.end(), far.begin(), far.end());
+    }
+    for (const int tile : {8, 16, 64}) {
+      for (const int threads : {1, 2}) {
+        auto run = [&](bool counted) {
+          RasterConfig config = kernel_config(RasterConfig::Kernel::automatic, counted, false);
+          config.tile_size = tile;
+          config.block_size = std::min(16, tile);
+          config.threads = threads;
+          ShadowMapRasterizer raster(config, target);
+          raster.draw(soup);
+          return std::make_pair(raster.depth(), raster.counters());
+        };
+        const auto [counted_depth, counted_counters] = run(true);
+        const auto [depth, counters] = run(false);
+        EXPECT_EQ(count_differences(counted_depth, depth), 0)
+            << target.width << "x" << target.height << " tile " << tile << " threads " << threads;
+        EXPECT_GT(count_covered(depth), target.width * target.height / 4);
+        for (const char* path : {"binner.tile_entries", "binner.triangles_binned"}) {
+          EXPECT_EQ(counted_counters.find(path)->value, counters.find(path)->value) << path;
+        }
+      }
+    }
+  }
+}
+
 // Setup normally writes a chunk's triangles in place (kSetupChunk slots per chunk of input); a
 // chunk whose clipped fans make more triangles than that is set up again into per-chunk lists.
 // Both must rasterize the same: one draw of large triangles that the guard band cuts into fans
