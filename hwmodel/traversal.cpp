@@ -28,6 +28,7 @@
 // dZi (i - col_ref), a clamp, a shift, LESS and a select: no per-texel branch.
 #include "hwmodel/traversal.h"
 
+#include "hwmodel/depth_lanes.h"
 #include "hwmodel/row_span.h"
 
 #include <algorithm>

@@ -89,9 +89,10 @@ class TriangleWalker {
                                  sub_block_kernel_fits(layout_.sub_block_size, bin_rect.c0);
 #ifdef LOGPSM_HW_AVX512_ROW
       if (!one_sub_block) {  // else the 4x4 kernel
-        for (int j = bin_rect.r0; j <= bin_rect.r1; ++j) {
-          compute_row(j);
-          row_avx512<true>(j, bin_rect.c0, bin_rect.c1);
+        if (depth_in_range_) {
+          edge_rows_avx512<false>(bin_rect);
+        } else {
+          edge_rows_avx512<true>(bin_rect);
         }
         return;
       }
@@ -184,11 +185,13 @@ class TriangleWalker {
   }
   // The depth plane at col_ref of row j (P = rows_[j]), with the polygon offset of the row.
   [[gnu::always_inline]] inline int64_t depth_base(int j, int64_t P) const {
-    const DepthPlane& plane = tri_->depth;
-    const int64_t base = plane.row_base(P);
+    return with_bias(j, tri_->depth.row_base(P));
+  }
+  // A row's depth base plus its polygon offset (none without a bias).
+  [[gnu::always_inline]] inline int64_t with_bias(int j, int64_t base) const {
     if (!biased_) return base;
     return int64_t(uint64_t(base) +
-                   uint64_t(depth_bias(plane, target_.row_spacing[j], target_.bias)));
+                   uint64_t(depth_bias(tri_->depth, target_.row_spacing[j], target_.bias)));
   }
   // Corner tests on e (exact, see the file comment): over the rectangle max e_k = A_k c_(A>0 ?
   // hi : lo) + r_k(B > 0 ? hi : lo), min e_k the opposite.
@@ -268,11 +271,10 @@ class TriangleWalker {
 #ifdef LOGPSM_HW_AVX512_ROW
     // Eight rows at a time (row_span.h, covered_columns8: no range conditions).
     if (j1 - j0 >= 3) {
-      alignas(64) int64_t P[8], lo[8], hi[8];
-      for (int j = j0; j <= j1; j += 8) {
-        for (int k = 0; k < 8; ++k) P[k] = rows_[std::min(j + k, j1)];  // past j1: row j1 again
-        covered_columns8(edges, P, layout_.subtexel_bits, r.c0, r.c1, lo, hi);
-        for (int k = 0; k < 8 && j + k <= j1; ++k) span_row(j + k, lo[k], hi[k]);
+      if (depth_in_range_) {
+        span_rows_avx512<false>(edges, r, j0, j1);
+      } else {
+        span_rows_avx512<true>(edges, r, j0, j1);
       }
       return;
     }
@@ -296,6 +298,129 @@ class TriangleWalker {
       span_row(j, lo, hi);
     }
   }
+#ifdef LOGPSM_HW_AVX512_ROW
+  // The depth-only rows j0..j1 of row_spans in AVX-512, eight rows at a time: their spans
+  // (covered_columns8), depth bases (row_bases8, depth_lanes.h) and the depth at each first
+  // covered column in 64-bit lanes, then per row the 16-lane chunks of row_avx512 over the span
+  // (the same integers; the lanes beyond the span masked by one compare with the texels left).
+  // The plane's terms are locals, so the stores to the map need not reload them. kClamp: the
+  // plane may leave [0, Zmax] in the rectangle (plane_within_format false).
+  template <bool kClamp>
+  void span_rows_avx512(const RowSpanEdges& edges, const Rect& r, int j0, int j1) {
+    using I64 = int64_t __attribute__((vector_size(64)));
+    const DepthPlane plane = tri_->depth;
+    const int64_t col_ref = plane.col_ref, dZi = plane.dZi;
+    const int64_t half = format_.half, z_max = format_.z_max;
+    const int guard = format_.guard_bits, sb = layout_.subtexel_bits;
+    const size_t width = size_t(layout_.width);
+    const __m512i z_lo_lanes = z16_lo_, z_hi_lanes = z16_hi_, z_chunk = z16_chunk_;
+    const __m512i lanes = lanes32_, narrow = even_dwords16_;
+    alignas(64) int64_t P[8], lo[8], hi[8], z_first[8];
+    uint32_t* row = target_.depth + size_t(j0) * width;
+    for (int j = j0; j <= j1; j += 8) {
+      for (int k = 0; k < 8; ++k) P[k] = rows_[std::min(j + k, j1)];  // past j1: row j1 again
+      covered_columns8(edges, P, sb, r.c0, r.c1, lo, hi);
+      row_bases8(plane, P, z_first);
+      const int rows = std::min(8, j1 - j + 1);
+      if (biased_) {
+        for (int k = 0; k < rows; ++k) z_first[k] = with_bias(j + k, z_first[k]);
+      }
+      // Without the clamp the quantizer's rounding half joins the base (as in row_avx512).
+      const I64 first = I64(_mm512_load_si512(z_first)) +
+                        (I64(_mm512_load_si512(lo)) - col_ref) * dZi + (kClamp ? 0 : half);
+      _mm512_store_si512(z_first, __m512i(first));
+      for (int k = 0; k < rows; ++k, row += width) {
+        int left = int(hi[k] - lo[k] + 1);
+        if (left <= 0) continue;
+        uint32_t* p = row + lo[k];
+        const __m512i base = _mm512_set1_epi64(z_first[k]);
+        __m512i z_lo = _mm512_add_epi64(base, z_lo_lanes),
+                z_hi = _mm512_add_epi64(base, z_hi_lanes);
+        do {
+          const __mmask16 mask = _mm512_cmpgt_epi32_mask(_mm512_set1_epi32(left), lanes);
+          I64x8 zl = I64x8(z_lo), zh = I64x8(z_hi);
+          if constexpr (kClamp) {
+            zl = zl < 0 ? I64x8{} : zl;
+            zh = zh < 0 ? I64x8{} : zh;
+            zl = (zl > z_max ? I64x8{} + z_max : zl) + half;
+            zh = (zh > z_max ? I64x8{} + z_max : zh) + half;
+          }
+          const __m512i q = _mm512_permutex2var_epi32(__m512i(U64x8(zl) >> guard), narrow,
+                                                      __m512i(U64x8(zh) >> guard));
+          const __m512i old = _mm512_maskz_loadu_epi32(mask, p);
+          _mm512_mask_storeu_epi32(p, _mm512_mask_cmplt_epu32_mask(mask, q, old), q);
+          z_lo = _mm512_add_epi64(z_lo, z_chunk);
+          z_hi = _mm512_add_epi64(z_hi, z_chunk);
+          p += 16;
+          left -= 16;
+        } while (left > 0);
+      }
+    }
+  }
+#endif
+#ifdef LOGPSM_HW_AVX512_ROW
+  // The edge-tested rows of a rectangle at most 16 texels wide (walk's per-lane path): one 16-lane
+  // chunk per row, its terms eight rows at a time in 64-bit lanes: r_k(j) (the exact multiply
+  // and arithmetic shift), the edge values at the first column saturated to +-(2^30 - 1) as
+  // row_avx512 does, the depth bases (row_bases8) and the depth at the first column. Then per row
+  // the chunk of row_avx512<true>: the same integers.
+  template <bool kClamp>
+  void edge_rows_avx512(const Rect& r) {
+    using I64 = int64_t __attribute__((vector_size(64)));
+    const SetupTriangle& tri = *tri_;
+    const DepthPlane plane = tri.depth;
+    const int64_t half = format_.half, z_max = format_.z_max;
+    const int guard = format_.guard_bits, sb = layout_.subtexel_bits;
+    const size_t width = size_t(layout_.width);
+    const int64_t A[3] = {tri.A[0], tri.A[1], tri.A[2]}, B[3] = {tri.B[0], tri.B[1], tri.B[2]};
+    const int64_t offset[3] = {row_offset_[0], row_offset_[1], row_offset_[2]};
+    const __m512i z_lo_lanes = z16_lo_, z_hi_lanes = z16_hi_, narrow = even_dwords16_;
+    const __m512i edge_lanes[3] = {edge16_[0], edge16_[1], edge16_[2]};
+    const __mmask16 columns = _mm512_cmpgt_epi32_mask(_mm512_set1_epi32(r.c1 - r.c0 + 1), lanes32_);
+    const int64_t z_column = (int64_t(r.c0) - plane.col_ref) * plane.dZi + (kClamp ? 0 : half);
+    alignas(64) int64_t P[8], z_first[8];
+    alignas(64) int32_t start[3][16];  // per edge, per row (the first eight lanes)
+    uint32_t* row = target_.depth + size_t(r.r0) * width + size_t(r.c0);
+    for (int j = r.r0; j <= r.r1; j += 8) {
+      for (int k = 0; k < 8; ++k) P[k] = rows_[std::min(j + k, r.r1)];  // past r1: row r1 again
+      const I64 rows = I64(_mm512_load_si512(P));
+      for (int e = 0; e < 3; ++e) {
+        const I64 value = ((rows * B[e] + offset[e]) >> sb) + A[e] * r.c0;
+        const I64 saturated = value < -kSaturate32  ? I64{} - kSaturate32
+                              : value > kSaturate32 ? I64{} + kSaturate32
+                                                    : value;
+        _mm256_store_si256(reinterpret_cast<__m256i*>(start[e]),
+                           _mm512_maskz_cvtepi64_epi32(0xFF, __m512i(saturated)));
+      }
+      row_bases8(plane, P, z_first);
+      const int rows_here = std::min(8, r.r1 - j + 1);
+      if (biased_) {
+        for (int k = 0; k < rows_here; ++k) z_first[k] = with_bias(j + k, z_first[k]);
+      }
+      for (int k = 0; k < rows_here; ++k, row += width) {
+        const __m512i any = _mm512_or_si512(
+            _mm512_or_si512(_mm512_add_epi32(_mm512_set1_epi32(start[0][k]), edge_lanes[0]),
+                            _mm512_add_epi32(_mm512_set1_epi32(start[1][k]), edge_lanes[1])),
+            _mm512_add_epi32(_mm512_set1_epi32(start[2][k]), edge_lanes[2]));
+        // All three non-negative iff the OR is.
+        const __mmask16 mask = _mm512_mask_cmpge_epi32_mask(columns, any, _mm512_setzero_si512());
+        const __m512i base = _mm512_set1_epi64(int64_t(uint64_t(z_first[k]) + uint64_t(z_column)));
+        I64x8 zl = I64x8(_mm512_add_epi64(base, z_lo_lanes));
+        I64x8 zh = I64x8(_mm512_add_epi64(base, z_hi_lanes));
+        if constexpr (kClamp) {
+          zl = zl < 0 ? I64x8{} : zl;
+          zh = zh < 0 ? I64x8{} : zh;
+          zl = (zl > z_max ? I64x8{} + z_max : zl) + half;
+          zh = (zh > z_max ? I64x8{} + z_max : zh) + half;
+        }
+        const __m512i q = _mm512_permutex2var_epi32(__m512i(U64x8(zl) >> guard), narrow,
+                                                    __m512i(U64x8(zh) >> guard));
+        const __m512i old = _mm512_maskz_loadu_epi32(mask, row);
+        _mm512_mask_storeu_epi32(row, _mm512_mask_cmplt_epu32_mask(mask, q, old), q);
+      }
+    }
+  }
+#endif
 #ifdef LOGPSM_HW_AVX2_ROW
   template <bool kWide>
   void spans_by_four(const RowSpanEdges& edges, const Rect& r, int j0, int j1) {

@@ -638,16 +638,25 @@ std::vector<ClipTriangle> far_end_triangles(const Warp& warp, int width, int hei
 }
 
 TEST(RasterFunctional, LargerBinsGiveTheModelsMapAndCounts) {
-  for (const MapTarget& target : {MapTarget{300, 200, Warp{}}, MapTarget{256, 256, log_warp(1e4)},
-                                  MapTarget{70, 133, log_warp(1e3)}}) {
-    auto soup = random_soup(target.warp, 1500, 0.04, 47u);
+  for (const MapTarget& target :
+       {MapTarget{300, 200, Warp{}}, MapTarget{256, 256, log_warp(1e4)},
+        MapTarget{70, 133, log_warp(1e3)}, MapTarget{2048, 2048, log_warp(1e4)}}) {
+    const bool big = target.width == 2048;
+    auto soup = random_soup(target.warp, big ? 20000 : 1500, big ? 0.005 : 0.04, 47u);
     const auto large = random_soup(target.warp, 30, 0.6, 53u);
     soup.insert(soup.end(), large.begin(), large.end());
+    if (big) {
+      // Long slivers in a map with many P units per texel (pb 27): the corners of their texel
+      // boxes make small rectangles far from the triangle, where the edge values pass 2^31 and
+      // must saturate before they narrow to 32-bit lanes.
+      const auto thin = slivers(3000, 61u);
+      soup.insert(soup.end(), thin.begin(), thin.end());
+    }
     if (target.warp.logarithmic) {
       const auto far = far_end_triangles(target.warp, target.width, target.height, 3000, 59u);
       soup.insert(soup.end(), far.begin(), far.end());
     }
-    for (const int tile : {8, 16, 64}) {
+    for (const int tile : big ? std::vector<int>{64} : std::vector<int>{8, 16, 64}) {
       for (const int threads : {1, 2}) {
         auto run = [&](bool counted) {
           RasterConfig config = kernel_config(RasterConfig::Kernel::automatic, counted, false);
