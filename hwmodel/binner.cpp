@@ -84,25 +84,26 @@ inline int64_t guess_row(const MapLayout& layout, int64_t n, int64_t P) {
 
 }  // namespace
 
-bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, SetupTriangle& tri) {
+bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, const VertexBox& box,
+                       SetupTriangle& tri) {
   const int sb = layout.subtexel_bits;
   // Columns: S_i = i 2^sb + half in [S_min, S_max].
-  const int64_t col0 = std::max<int64_t>(ceil_shift(tri.S_min - layout.s_half, sb), 0);
+  const int64_t col0 = std::max<int64_t>(ceil_shift(box.S_min - layout.s_half, sb), 0);
   const int64_t col1 =
-      std::min<int64_t>(floor_shift(tri.S_max - layout.s_half, sb), layout.width - 1);
+      std::min<int64_t>(floor_shift(box.S_max - layout.s_half, sb), layout.width - 1);
   int64_t row0, row1;
   if (layout.logarithmic) {
     // Rows: P_j in [P_min, P_max] by searching the (non-decreasing) row table, each end from
     // the warp's guess of its row (a row or two off; the table's rows are the truth, the guess
     // only shortens the search).
     const int64_t n = int64_t(rows.size());
-    row0 = first_row_at_or_above_near(rows.data(), n, guess_row(layout, n, tri.P_min), tri.P_min);
+    row0 = first_row_at_or_above_near(rows.data(), n, guess_row(layout, n, box.P_min), box.P_min);
     row1 =
-        first_row_at_or_above_near(rows.data(), n, guess_row(layout, n, tri.P_max), tri.P_max + 1) -
+        first_row_at_or_above_near(rows.data(), n, guess_row(layout, n, box.P_max), box.P_max + 1) -
         1;
   } else {
-    row0 = std::max<int64_t>(ceil_shift(tri.P_min - layout.s_half, sb), 0);
-    row1 = std::min<int64_t>(floor_shift(tri.P_max - layout.s_half, sb), layout.height - 1);
+    row0 = std::max<int64_t>(ceil_shift(box.P_min - layout.s_half, sb), 0);
+    row1 = std::min<int64_t>(floor_shift(box.P_max - layout.s_half, sb), layout.height - 1);
   }
   if (col0 > col1 || row0 > row1) return false;
   tri.col0 = int(col0);

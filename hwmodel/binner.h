@@ -13,11 +13,12 @@ namespace logpsm::hw {
 // Computes tri.col0..col1 (centres S_i = i 2^sb + 2^(sb-1) in [S_min, S_max]) and row0..row1
 // (P_j in [P_min, P_max]; rows is the non-decreasing row table, so the t box is the warp of the
 // p box), clamped to the map. Returns false when no texel centre lies in the box.
-bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, SetupTriangle& tri);
+bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, const VertexBox& box,
+                       SetupTriangle& tri);
 
 // A set-up triangle's texel box (SetupTriangle::col0 .. row1), on its own: the binner reads only
 // this, twice per triangle, and a dense array of 16-byte boxes streams where the triangles'
-// 224-byte records (one cache line of four read) would wait on memory.
+// 128-byte records (one cache line of two read) would wait on memory.
 struct TexelBox {
   int col0 = 0, col1 = -1, row0 = 0, row1 = -1;  // empty (no texel) by default
 };

@@ -173,7 +173,7 @@ struct ShadowMapRasterizer::Impl {
         }
         ++chunk.setup.triangles_set_up;
         SetupTriangle tri = setup_triangle(layout, v);
-        if (!compute_texel_box(layout, rows, tri)) {
+        if (!compute_texel_box(layout, rows, vertex_box(v), tri)) {
           ++chunk.bin.triangles_without_texels;
           continue;
         }

@@ -120,17 +120,27 @@ struct DepthFormat {
 // texel the exact value is below 2^62 and the modular result equals it.
 // Error against the double plane: <= 0.5 (Z0) + 2^(32-shift) (QP) + 0.5 + 0.5 |i - col_ref|
 // (dZi) units, i.e. below 2^13 units = 2^(13-G) LSB for |i - col_ref| < 2^14: within one step.
+// Stored folded: every term of base that does not depend on P is one 128-bit constant,
+//   R = QS (S_ref - S0) + 2^(shift-1) + Z0 2^shift - QP P0,   base(P) = floor((R + QP P) /
+//   2^shift),
+// the same integer modulo 2^64 (Z0 2^shift is a multiple of the divisor, QP (P - P0) expands
+// exactly in 128 bits; |R| < 2^125 and |QP P| < 2^120 within the int64 budget), so that the
+// traversal's record holds four words of the plane (SetupTriangle: 128 bytes, two lines).
 struct DepthPlane {
-  int64_t Z0 = 0;
-  int64_t QS = 0, QP = 0;
-  int shift = 0;
-  int64_t S0 = 0, P0 = 0;
-  int col_ref = 0;
+  int64_t R_lo = 0;  // R's low word (its bits, as uint64)
+  int64_t R_hi = 0;  // R's high word
+  int64_t QP = 0;
   int64_t dZi = 0;
-  Int128 RS = 0;  // QS (S_ref - S0) + 2^(shift-1): the row-independent part of base()
+  int col_ref = 0;
+  int shift = 0;
+  Int128 R() const { return (Int128(R_hi) << 64) | Int128(uint64_t(R_lo)); }
+  void set_R(Int128 r) {
+    R_lo = int64_t(r);  // the low word's bits (modular)
+    R_hi = int64_t(r >> 64);
+  }
   [[gnu::always_inline]] inline int64_t row_base(int64_t row_P) const {
-    const Int128 t = (RS + Int128(QP) * Int128(row_P - P0)) >> shift;
-    return int64_t(uint64_t(Z0) + uint64_t(int64_t(t)));  // int128 -> int64 is modular in C++20
+    // int128 -> int64 is modular in C++20
+    return int64_t((R() + Int128(QP) * Int128(row_P)) >> shift);
   }
   int64_t at(int64_t base, int column) const {
     return int64_t(uint64_t(base) + uint64_t(int64_t(column) - col_ref) * uint64_t(dZi));
@@ -168,16 +178,33 @@ DepthBias make_depth_bias(const RasterConfig& config);
 
 // Oriented (counter-clockwise) snapped triangle with biased edge functions: a texel centre
 // (S, P) is covered iff A[k] S + B[k] P + C[k] >= 0 for k = 0, 1, 2 (C includes the top-left bias).
+// The record the traversal reads per (triangle, bin): two cache lines (the traversal reads the
+// records of a bin at random across the pass, so their size is its memory traffic; 224 bytes
+// with the vertex box and the unfolded plane cost 10-texel legs ~10%).
 struct SetupTriangle {
   int64_t A[3], B[3], C[3];
-  int64_t S_min, S_max, P_min, P_max;  // vertex box in fixed point
   DepthPlane depth;
-  // Every |A_k| T <= 2^30 (T = bin size): the edge steps of a row inside a bin fit in 32 bits
-  // (traversal.cpp, "32-bit stepping"); otherwise the triangle steps in 64 bits.
-  bool steps32 = true;
   // Texel box (filled by the binner): columns/rows whose centres lie in the vertex box.
   int col0 = 0, col1 = -1, row0 = 0, row1 = -1;
 };
+static_assert(sizeof(SetupTriangle) == 128, "two cache lines");
+
+// The vertex box in fixed point (the binner's input, compute_texel_box).
+struct VertexBox {
+  int64_t S_min = 0, S_max = -1, P_min = 0, P_max = -1;
+};
+inline VertexBox vertex_box(const SnappedVertex v[3]) {
+  return {std::min({v[0].S, v[1].S, v[2].S}), std::max({v[0].S, v[1].S, v[2].S}),
+          std::min({v[0].P, v[1].P, v[2].P}), std::max({v[0].P, v[1].P, v[2].P})};
+}
+
+// The 32-bit stepping budget (traversal.cpp, "32-bit stepping") for tiles of T texels: every
+// |A_k| T <= 2^30, so the edge steps of a row inside a tile fit in 32 bits; otherwise the
+// triangle steps in 64 bits.
+inline bool steps32(const SetupTriangle& tri, int tile_size) {
+  const int64_t limit = (int64_t{1} << 30) / tile_size;
+  return std::abs(tri.A[0]) <= limit && std::abs(tri.A[1]) <= limit && std::abs(tri.A[2]) <= limit;
+}
 
 // The depth unit's conversion to the stored value (DepthMap::quantize uses it too):
 // floor(clamp(z, 0, 1) max_value + 0.5); NaN never passes LESS, so it maps to max_value.
@@ -230,22 +257,23 @@ inline DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex 
     const int exponent = int((std::bit_cast<uint64_t>(largest) >> 52) & 0x7FF) - 1023;
     shift = std::clamp(60 - exponent, 0, 62);
   }
+  const int64_t Z0 = setup_detail::round_half_away(z0 * z_scale);
+  const int64_t QS = setup_detail::round_half_away(a * setup_detail::power_of_two(shift));
   DepthPlane plane;
-  plane.Z0 = setup_detail::round_half_away(z0 * z_scale);
-  plane.QS = setup_detail::round_half_away(a * setup_detail::power_of_two(shift));
   plane.QP = setup_detail::round_half_away(b * setup_detail::power_of_two(shift));
   plane.shift = shift;
-  plane.S0 = v[0].S;
-  plane.P0 = v[0].P;
   const int sb = layout.subtexel_bits;
   plane.col_ref = int(v[0].S >> sb);  // floor; S in [-Sw, 2Sw] so the column fits in int
   const int64_t S_ref = (int64_t(plane.col_ref) << sb) + layout.s_half;
   const Int128 round = shift > 0 ? Int128(1) << (shift - 1) : 0;
-  plane.RS = Int128(plane.QS) * Int128(S_ref - plane.S0) + round;
-  plane.dZi = int64_t(((Int128(plane.QS) << sb) + round) >> shift);
+  // R = QS (S_ref - S0) + 2^(shift-1) + Z0 2^shift - QP P0 (S0, P0: vertex 0).
+  plane.set_R(Int128(QS) * Int128(S_ref - v[0].S) + round + (Int128(Z0) << shift) -
+              Int128(plane.QP) * Int128(v[0].P));
+  plane.dZi = int64_t(((Int128(QS) << sb) + round) >> shift);
   return plane;
 }
-// Edge functions, bias and box; v must be oriented and non-degenerate.
+// Edge functions and depth plane (the texel box: compute_texel_box); v must be oriented and
+// non-degenerate.
 inline SetupTriangle setup_triangle(const MapLayout& layout, const SnappedVertex v[3]) {
   SetupTriangle tri;
   for (int k = 0; k < 3; ++k) {
@@ -258,15 +286,7 @@ inline SetupTriangle setup_triangle(const MapLayout& layout, const SnappedVertex
     tri.B[k] = dS;
     tri.C[k] = dP * from.S - dS * from.P - (owns_edge(dS, dP) ? 0 : 1);
   }
-  tri.S_min = std::min({v[0].S, v[1].S, v[2].S});
-  tri.S_max = std::max({v[0].S, v[1].S, v[2].S});
-  tri.P_min = std::min({v[0].P, v[1].P, v[2].P});
-  tri.P_max = std::max({v[0].P, v[1].P, v[2].P});
   tri.depth = make_depth_plane(layout, v);
-  // 32-bit stepping budget (traversal.cpp): |A_k| T <= 2^30 for every edge.
-  const int64_t limit = (int64_t{1} << 30) / layout.tile_size;
-  tri.steps32 =
-      std::abs(tri.A[0]) <= limit && std::abs(tri.A[1]) <= limit && std::abs(tri.A[2]) <= limit;
   return tri;
 }
 

@@ -36,6 +36,7 @@ class TriangleWalker {
 
   void walk(const SetupTriangle& tri, uint32_t writer, Rect bin_rect) {
     tri_ = &tri;
+    steps32_ = steps32(tri, target_.model_tile_size);
     writer_ = writer;
     ++walk_id_;
     if (walk_id_ == 0) {  // wrapped: forget every row stamp
@@ -71,7 +72,7 @@ class TriangleWalker {
       // lane, row by row (one or two chunks per row cost less than the row's span); in 32-bit
       // lanes, so at most the model's tile wide (traversal.cpp, "32-bit stepping": the bins
       // here may be larger).
-      if (!(tri.steps32 && width <= std::min(2 * kLanes, target_.model_tile_size) &&
+      if (!(steps32_ && width <= std::min(2 * kLanes, target_.model_tile_size) &&
             height <= layout_.block_size)) {
         for (int k = 0; k < 3; ++k) inverse_a_[k] = tri.A[k] == 0 ? 0.0 : 1.0 / double(tri.A[k]);
         row_spans(bin_rect);
@@ -136,7 +137,7 @@ class TriangleWalker {
   // holds), per chunk and per 4x4 sub-block lane.
   void prepare_edge_lanes(const SetupTriangle& tri) {
 #ifdef LOGPSM_HW_AVX2_ROW
-    if (tri.steps32) {
+    if (steps32_) {
       for (int e = 0; e < 3; ++e) {
         edge_step_[e] = _mm256_set1_epi32(int32_t(tri.A[e] * kLanes));
         quad_step_[e] = _mm256_mullo_epi32(_mm256_set1_epi32(int32_t(tri.A[e])), quad_columns_);
@@ -144,14 +145,14 @@ class TriangleWalker {
     }
 #endif
 #ifdef LOGPSM_HW_AVX512_ROW
-    if (tri.steps32) {
+    if (steps32_) {
       for (int e = 0; e < 3; ++e) {
         edge16_[e] = _mm512_mullo_epi32(_mm512_set1_epi32(int32_t(tri.A[e])), lanes32_);
         edge16_step_[e] = _mm512_set1_epi32(int32_t(tri.A[e] * 16));
       }
     }
 #endif
-    if (tri.steps32) {
+    if (steps32_) {
       for (int e = 0; e < 3; ++e) step32_[e] = int32_t(tri.A[e]) * lane_;
     } else {
       for (int e = 0; e < 3; ++e) {
@@ -537,7 +538,7 @@ class TriangleWalker {
           if (k == BlockClass::partial) {
             ++counts.partial;
             counts_.texels_tested += uint64_t(c1 - c0 + 1) * uint64_t(r1 - r0 + 1);
-            if (!tri_->steps32) ++counts_.step64_rects;
+            if (!steps32_) ++counts_.step64_rects;
           }
         }
         if (k == BlockClass::empty) {
@@ -563,7 +564,7 @@ class TriangleWalker {
   void test_texels(const Rect& r) {
     if constexpr (kCounted) {
       counts_.texels_tested += uint64_t(r.c1 - r.c0 + 1) * uint64_t(r.r1 - r.r0 + 1);
-      if (!tri_->steps32) ++counts_.step64_rects;
+      if (!steps32_) ++counts_.step64_rects;
     }
 #ifdef LOGPSM_HW_AVX2_ROW
     const int sub = layout_.sub_block_size;
@@ -575,7 +576,7 @@ class TriangleWalker {
     test_rows(r);
   }
   void test_rows(const Rect& r) {
-    if (tri_->steps32) {
+    if (steps32_) {
       for (int j = r.r0; j <= r.r1; ++j) {
         ensure_row(j);
         row<true, int32_t>(j, r.c0, r.c1);
@@ -712,7 +713,7 @@ class TriangleWalker {
   // a multiple of 4 has a last sub-block that is not), for triangles under the 32-bit budget,
   // without the per-texel instrumentation.
   bool sub_block_kernel_fits(int size, int c0) const {
-    return !kInstrumented && size == 4 && tri_->steps32 && (c0 & ~3) + 3 <= bin_col1_;
+    return !kInstrumented && size == 4 && steps32_ && (c0 & ~3) + 3 <= bin_col1_;
   }
 
   // One sub-block (a rectangle inside an aligned 4x4 block, up to 4 rows) in two 8-lane halves of
@@ -1051,6 +1052,7 @@ class TriangleWalker {
   const int bin_col0_, bin_col1_, bin_row0_;
   I32x8 lane_;
   const SetupTriangle* tri_ = nullptr;
+  bool steps32_ = true;  // the walk's triangle is within the 32-bit stepping budget (setup.h)
   uint32_t writer_ = 0;
   uint32_t walk_id_ = 0;
   I32x8 covered_acc_{}, passed_acc_{};
@@ -1127,7 +1129,7 @@ inline void traverse_tile_impl(const MapLayout& layout, const int64_t* rows,
     const Rect r{std::max(bin_col0, tri.col0), std::min(bin_col1, tri.col1),
                  std::max(bin_row0, tri.row0), std::min(bin_row1, tri.row1)};
     if constexpr (kCounted) {
-      if (!tri.steps32) ++counts.triangles_step64;
+      if (!steps32(tri, target.model_tile_size)) ++counts.triangles_step64;
     }
     walker.walk(tri, target.writer_base + index + 1, r);
   }

@@ -68,13 +68,10 @@ int check_rows(const MapLayout& layout, const std::vector<int64_t>& rows, std::m
     if (a > b) std::swap(a, b);
     if (rng() % 4 == 0) b = a + pick(0, 3);  // thin boxes: often no row at all
     SetupTriangle tri;
-    tri.S_min = 0;
-    tri.S_max = layout.s_one * 2;
-    tri.P_min = a;
-    tri.P_max = b;
+    const VertexBox box{0, layout.s_one * 2, a, b};
     int64_t row0 = 0, row1 = 0;
     scan_rows(rows, a, b, row0, row1);
-    const bool found = compute_texel_box(layout, rows, tri);
+    const bool found = compute_texel_box(layout, rows, box, tri);
     EXPECT_EQ(found, row0 <= row1) << "P [" << a << ", " << b << "]";
     if (found && row0 <= row1) {
       EXPECT_EQ(tri.row0, row0) << "P [" << a << ", " << b << "]";

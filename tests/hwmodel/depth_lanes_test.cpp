@@ -1,8 +1,8 @@
 // row_bases8 (hwmodel/depth_lanes.h): the depth row bases of eight rows in AVX-512 lanes, built
 // from 32-bit halves of the 128-bit product, against the scalar DepthPlane::row_base (the
 // Int128 arithmetic of setup.h): planes set up from real triangles of linear and log layouts,
-// and synthetic planes at the edges of the bit budget (|QP| up to 2^61 - 1, |P - P0| up to
-// 3 2^57, every shift 0..62, RS of either sign).
+// and synthetic planes at the edges of the bit budget (|QP| up to 2^61 - 1, P anywhere in the
+// guard band [-2^57, 2^58] of the largest Pw, every shift 0..62, |R| up to 2^125).
 #include "hwmodel/depth_lanes.h"
 #include "hwmodel/raster.h"
 #include "hwmodel/setup.h"
@@ -29,8 +29,8 @@ bool same_bases(const DepthPlane& plane, const int64_t P[8], const char* what, i
   row_bases8(plane, P, lanes);
   for (int k = 0; k < 8; ++k) {
     EXPECT_EQ(lanes[k], plane.row_base(P[k]))
-        << what << " trial " << trial << " lane " << k << " P " << P[k] << " P0 " << plane.P0
-        << " QP " << plane.QP << " shift " << plane.shift;
+        << what << " trial " << trial << " lane " << k << " P " << P[k] << " R " << plane.R_hi
+        << ":" << plane.R_lo << " QP " << plane.QP << " shift " << plane.shift;
     if (lanes[k] != plane.row_base(P[k])) return false;
   }
   return true;
@@ -103,10 +103,10 @@ TEST(DepthLanes, RowBasesAtTheEdgesOfTheBudgetMatchTheScalar) {
         qp = pick(0, kQpMax);
     }
     plane.QP = rng() % 2 ? qp : -qp;
-    plane.P0 = pick(-kPw, 2 * kPw);
-    plane.Z0 = pick(-(int64_t{1} << 62), int64_t{1} << 62);
-    // RS = QS (S_ref - S0) + 2^(shift-1): |QS| < 2^61, |S_ref - S0| <= 2^16.
-    plane.RS = (Int128(pick(-(int64_t{1} << 13), int64_t{1} << 13)) << 64) + Int128(rng());
+    // R = QS (S_ref - S0) + 2^(shift-1) + Z0 2^shift - QP P0: |R| < 2^125 (setup.h).
+    const int64_t r_hi = pick(-(int64_t{1} << 61) + 1, (int64_t{1} << 61) - 1);
+    plane.set_R((Int128(rng() % 4 == 0 ? r_hi >> pick(0, 61) : r_hi) << 64) + Int128(rng()));
+    const int64_t P0 = pick(-kPw, 2 * kPw);  // rows near a vertex
     alignas(64) int64_t P[8];
     for (int64_t& row : P) {  // anywhere in the band, at its ends, or near P0
       switch (rng() % 3) {
@@ -117,7 +117,7 @@ TEST(DepthLanes, RowBasesAtTheEdgesOfTheBudgetMatchTheScalar) {
           row = rng() % 2 ? -kPw : 2 * kPw;
           break;
         default:
-          row = std::clamp<int64_t>(plane.P0 + pick(-1000, 1000), -kPw, 2 * kPw);
+          row = std::clamp<int64_t>(P0 + pick(-1000, 1000), -kPw, 2 * kPw);
       }
     }
     if (!same_bases(plane, P, "budget", trial)) return;
