@@ -59,6 +59,13 @@ class TriangleWalker {
     for (int k = 0; k < kLanes; ++k) zstep_[k] = int64_t(uint64_t(tri.depth.dZi) * uint64_t(k));
 #endif
     for (int k = 0; k < 3; ++k) row_offset_[k] = tri.A[k] * layout_.s_half + tri.C[k];
+#ifdef LOGPSM_HW_AVX512_ROW
+    // The AVX-512 copy's functional walk sets up only what its rows use (no AVX2 lanes, no row
+    // stamps), except for rectangles inside one 4x4 sub-block (the AVX2 4x4 kernel, below).
+    if constexpr (!kCounted) {
+      if (functional_walk_avx512(bin_rect)) return;
+    }
+#endif
 #ifdef LOGPSM_HW_AVX2_ROW
     z_step_lo_ = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&zstep_));
     z_step_hi_ = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&zstep_) + 1);
@@ -68,13 +75,9 @@ class TriangleWalker {
     const int width = bin_rect.c1 - bin_rect.c0 + 1, height = bin_rect.r1 - bin_rect.r0 + 1;
     if constexpr (!kCounted) {
       // Nothing counts the hierarchy's classes: the functional path gives the same texels and
-      // depths without it. Rectangles at most two chunks wide and a block high are tested per
-      // lane, row by row (one or two chunks per row cost less than the row's span); in 32-bit
-      // lanes, so at most the model's tile wide (traversal.cpp, "32-bit stepping": the bins
-      // here may be larger).
-      if (!(steps32_ && width <= std::min(2 * kLanes, target_.model_tile_size) &&
-            height <= layout_.block_size)) {
-        for (int k = 0; k < 3; ++k) inverse_a_[k] = tri.A[k] == 0 ? 0.0 : 1.0 / double(tri.A[k]);
+      // depths without it (tested_per_lane, else the rows' spans).
+      if (!tested_per_lane(bin_rect)) {
+        prepare_row_spans(tri);
         row_spans(bin_rect);
         return;
       }
@@ -82,30 +85,15 @@ class TriangleWalker {
     prepare_edge_lanes(tri);
     if (kInstrumented && target_.writer != nullptr) begin_access_stamps();
     if constexpr (!kCounted) {
-#ifdef LOGPSM_HW_AVX2_ROW
-      // Each row once, so its terms are computed without the row stamp (whose outcome, true
-      // only for the rows plane_within_format computed, a branch predicts badly).
-      const bool one_sub_block = bin_rect.c0 >> 2 == bin_rect.c1 >> 2 &&
-                                 bin_rect.r1 - bin_rect.r0 < layout_.sub_block_size &&
-                                 sub_block_kernel_fits(layout_.sub_block_size, bin_rect.c0);
-#ifdef LOGPSM_HW_AVX512_ROW
-      if (!one_sub_block) {  // else the 4x4 kernel
-        if (depth_in_range_) {
-          edge_rows_avx512<false>(bin_rect);
-        } else {
-          edge_rows_avx512<true>(bin_rect);
-        }
-        return;
-      }
-#else
-      if (!one_sub_block && bin_col1_ - bin_col0_ + 1 >= kLanes) {  // else the 4x4 kernel
+#if defined(LOGPSM_HW_AVX2_ROW) && !defined(LOGPSM_HW_AVX512_ROW)
+      // Each row once, so its terms are computed without the row stamp.
+      if (!one_sub_block(bin_rect) && bin_col1_ - bin_col0_ + 1 >= kLanes) {  // else 4x4 kernel
         for (int j = bin_rect.r0; j <= bin_rect.r1; ++j) {
           compute_row(j);
           row_avx2<true>(j, bin_rect.c0, bin_rect.c1);
         }
         return;
       }
-#endif
 #endif
       test_texels(bin_rect);
       return;
@@ -133,6 +121,45 @@ class TriangleWalker {
   }
 
  private:
+  // Whether the functional walk tests the rectangle per lane, row by row: at most two chunks wide
+  // and a block high (one or two chunks per row cost less than the row's span), in 32-bit lanes,
+  // so at most the model's tile wide (traversal.cpp, "32-bit stepping": the functional bins may
+  // be larger). Otherwise it walks the rows' spans (row_spans).
+  bool tested_per_lane(const Rect& r) const {
+    return steps32_ && r.c1 - r.c0 + 1 <= std::min(2 * kLanes, target_.model_tile_size) &&
+           r.r1 - r.r0 + 1 <= layout_.block_size;
+  }
+#ifdef LOGPSM_HW_AVX2_ROW
+  // A rectangle for the 4x4 kernel (sub_block_avx2): inside one aligned 4x4 sub-block.
+  bool one_sub_block(const Rect& r) const {
+    return r.c0 >> 2 == r.c1 >> 2 && r.r1 - r.r0 < layout_.sub_block_size &&
+           sub_block_kernel_fits(layout_.sub_block_size, r.c0);
+  }
+#endif
+  void prepare_row_spans(const SetupTriangle& tri) {
+    for (int k = 0; k < 3; ++k) inverse_a_[k] = tri.A[k] == 0 ? 0.0 : 1.0 / double(tri.A[k]);
+  }
+#ifdef LOGPSM_HW_AVX512_ROW
+  // The functional walk of the AVX-512 copy; false for a rectangle left to the 4x4 kernel.
+  bool functional_walk_avx512(const Rect& r) {
+    depth_in_range_ = plane_within_format(r);
+    if (!tested_per_lane(r)) {
+      prepare_row_spans(*tri_);
+      row_spans(r);
+      return true;
+    }
+    if (one_sub_block(r)) return false;
+    for (int e = 0; e < 3; ++e) {
+      edge16_[e] = _mm512_mullo_epi32(_mm512_set1_epi32(int32_t(tri_->A[e])), lanes32_);
+    }
+    if (depth_in_range_) {
+      edge_rows_avx512<false>(r);
+    } else {
+      edge_rows_avx512<true>(r);
+    }
+    return true;
+  }
+#endif
   // Per-lane edge steps of the walk's triangle: A_k times the lane (32-bit when the budget
   // holds), per chunk and per 4x4 sub-block lane.
   void prepare_edge_lanes(const SetupTriangle& tri) {
@@ -326,9 +353,12 @@ class TriangleWalker {
       if (biased_) {
         for (int k = 0; k < rows; ++k) z_first[k] = with_bias(j + k, z_first[k]);
       }
-      // Without the clamp the quantizer's rounding half joins the base (as in row_avx512).
-      const I64 first = I64(_mm512_load_si512(z_first)) +
-                        (I64(_mm512_load_si512(lo)) - col_ref) * dZi + (kClamp ? 0 : half);
+      // Without the clamp the quantizer's rounding half joins the base (as in row_avx512); modulo
+      // 2^64 (unsigned lanes), as the scalar.
+      using U64 = uint64_t __attribute__((vector_size(64)));
+      const U64 first = U64(_mm512_load_si512(z_first)) +
+                        U64(I64(_mm512_load_si512(lo)) - col_ref) * uint64_t(dZi) +
+                        uint64_t(kClamp ? 0 : half);
       _mm512_store_si512(z_first, __m512i(first));
       for (int k = 0; k < rows; ++k, row += width) {
         int left = int(hi[k] - lo[k] + 1);
@@ -378,7 +408,8 @@ class TriangleWalker {
     const __m512i z_lo_lanes = z16_lo_, z_hi_lanes = z16_hi_, narrow = even_dwords16_;
     const __m512i edge_lanes[3] = {edge16_[0], edge16_[1], edge16_[2]};
     const __mmask16 columns = _mm512_cmpgt_epi32_mask(_mm512_set1_epi32(r.c1 - r.c0 + 1), lanes32_);
-    const int64_t z_column = (int64_t(r.c0) - plane.col_ref) * plane.dZi + (kClamp ? 0 : half);
+    const uint64_t z_column =
+        uint64_t(int64_t(r.c0) - plane.col_ref) * uint64_t(plane.dZi) + uint64_t(kClamp ? 0 : half);
     alignas(64) int64_t P[8], z_first[8];
     alignas(64) int32_t start[3][16];  // per edge, per row (the first eight lanes)
     uint32_t* row = target_.depth + size_t(r.r0) * width + size_t(r.c0);
@@ -405,7 +436,7 @@ class TriangleWalker {
             _mm512_add_epi32(_mm512_set1_epi32(start[2][k]), edge_lanes[2]));
         // All three non-negative iff the OR is.
         const __mmask16 mask = _mm512_mask_cmpge_epi32_mask(columns, any, _mm512_setzero_si512());
-        const __m512i base = _mm512_set1_epi64(int64_t(uint64_t(z_first[k]) + uint64_t(z_column)));
+        const __m512i base = _mm512_set1_epi64(int64_t(uint64_t(z_first[k]) + z_column));
         I64x8 zl = I64x8(_mm512_add_epi64(base, z_lo_lanes));
         I64x8 zh = I64x8(_mm512_add_epi64(base, z_hi_lanes));
         if constexpr (kClamp) {
@@ -695,14 +726,13 @@ class TriangleWalker {
   // texel's depth needs the clamp. Without a bias the row base is monotonic in P (a floor of a
   // linear function) and each row is linear in the column, so the four corners bound the plane;
   // with a bias the per-row offset depends on the row spacing, so the clamp stays.
-  bool plane_within_format(const Rect& r) {
-    if (target_.bias.enabled()) return false;
-    ensure_row(r.r0);
-    ensure_row(r.r1);
+  bool plane_within_format(const Rect& r) const {
+    if (biased_) return false;
     const DepthPlane& plane = tri_->depth;
     for (const int j : {r.r0, r.r1}) {
+      const int64_t base = plane.row_base(rows_[j]);
       for (const int c : {r.c0, r.c1}) {
-        const Int128 z = Int128(row_z_[j - bin_row0_]) + Int128(c - plane.col_ref) * plane.dZi;
+        const Int128 z = Int128(base) + Int128(c - plane.col_ref) * plane.dZi;
         if (z < 0 || z > Int128(format_.z_max)) return false;
       }
     }
