@@ -72,14 +72,17 @@ inline double approximate_log(double x) {
   return double(exponent) * 0.6931471805599453 + 2.0 * u * (1.0 + u2 * (1.0 / 3.0 + u2 * 0.2));
 }
 
-// The row nearest P by the warp (Eq. 75, t = c0 ln(1 + c1 p)), clamped to [0, n]: where the
-// search of the row table starts.
+// The warp's first row at or above P (Eq. 75, t = c0 ln(1 + c1 p); the first row centre
+// (j + 1/2) / height >= t is j = ceil(t height - 1/2), rounded here), clamped to [0, n]: where
+// the search of the row table starts. Good to ~1e-6 in t, so it is the answer except within
+// ~1e-6 height of a half row, and the search's first test settles it: a predictable branch,
+// where the floor of t height was the answer or the row before about equally often.
 inline int64_t guess_row(const MapLayout& layout, int64_t n, int64_t P) {
-  const double p = double(P) / layout.p_scale;
+  const double p = double(P) * layout.p_unit;  // p_scale is a power of two (log maps)
   const double t = p <= 0.0   ? 0.0
                    : p >= 1.0 ? 1.0
                               : layout.c0 * approximate_log(1.0 + layout.c1 * p);
-  return std::clamp<int64_t>(int64_t(t * double(layout.height)), 0, n);
+  return std::clamp<int64_t>(int64_t(t * double(layout.height) + 0.5), 0, n);
 }
 
 }  // namespace

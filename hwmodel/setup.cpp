@@ -130,6 +130,7 @@ MapLayout make_map_layout(const RasterConfig& config, const MapTarget& target) {
     layout.p_fraction_bits = config.subtexel_bits;
     layout.p_scale = double(target.height) * double(layout.s_one);
   }
+  layout.p_unit = 1.0 / layout.p_scale;
   // Bit budget (raster.h): log2(Sw) + log2(Pw) + 5 <= 63.
   const int p_bits =
       layout.logarithmic ? layout.p_fraction_bits : ceil_log2(target.height) + config.subtexel_bits;

@@ -49,6 +49,7 @@ struct MapLayout {
   bool logarithmic = false;  // rows from the exp unit (false also for the c1 fallback)
   int p_fraction_bits = 8;   // log: pb; linear: sb (P in row units)
   double p_scale = 0;        // P units per unit p: 2^pb (log) or height 2^sb (linear)
+  double p_unit = 0;         // 1 / p_scale (exact for log maps)
   double c0 = 1, c1 = 0;     // the warp (Eq. 75), log maps only: the binner's row guess
   int depth_bits = 24;
 };
