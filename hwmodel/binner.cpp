@@ -87,8 +87,8 @@ inline int64_t guess_row(const MapLayout& layout, int64_t n, int64_t P) {
 
 }  // namespace
 
-bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, const VertexBox& box,
-                       SetupTriangle& tri) {
+TexelBox compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows,
+                           const VertexBox& box) {
   const int sb = layout.subtexel_bits;
   // Columns: S_i = i 2^sb + half in [S_min, S_max].
   const int64_t col0 = std::max<int64_t>(ceil_shift(box.S_min - layout.s_half, sb), 0);
@@ -108,12 +108,8 @@ bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, c
     row0 = std::max<int64_t>(ceil_shift(box.P_min - layout.s_half, sb), 0);
     row1 = std::min<int64_t>(floor_shift(box.P_max - layout.s_half, sb), layout.height - 1);
   }
-  if (col0 > col1 || row0 > row1) return false;
-  tri.col0 = int(col0);
-  tri.col1 = int(col1);
-  tri.row0 = int(row0);
-  tri.row1 = int(row1);
-  return true;
+  if (col0 > col1 || row0 > row1) return TexelBox{};
+  return {int(col0), int(col1), int(row0), int(row1)};
 }
 
 int functional_bin_size(const MapLayout& layout, int threads) {

@@ -10,21 +10,24 @@
 
 namespace logpsm::hw {
 
-// Computes tri.col0..col1 (centres S_i = i 2^sb + 2^(sb-1) in [S_min, S_max]) and row0..row1
-// (P_j in [P_min, P_max]; rows is the non-decreasing row table, so the t box is the warp of the
-// p box), clamped to the map. Returns false when no texel centre lies in the box.
-bool compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows, const VertexBox& box,
-                       SetupTriangle& tri);
-
 // A set-up triangle's texel box (SetupTriangle::col0 .. row1), on its own: the binner reads only
 // this, twice per triangle, and a dense array of 16-byte boxes streams where the triangles'
 // 128-byte records (one cache line of two read) would wait on memory.
 struct TexelBox {
   int col0 = 0, col1 = -1, row0 = 0, row1 = -1;  // empty (no texel) by default
+  bool empty() const { return col0 > col1 || row0 > row1; }
 };
 inline TexelBox texel_box(const SetupTriangle& tri) {
   return {tri.col0, tri.col1, tri.row0, tri.row1};
 }
+
+// The texel box of a vertex box: columns col0..col1 (centres S_i = i 2^sb + 2^(sb-1) in
+// [S_min, S_max]) and rows row0..row1 (P_j in [P_min, P_max]; rows is the non-decreasing row
+// table, so the t box is the warp of the p box), clamped to the map; empty (TexelBox{}) when no
+// texel centre lies in the box. By value: the setup loop keeps it in registers (stored field by
+// field and reloaded as one 16-byte word, it stalled setup on the failed store forwarding).
+TexelBox compute_texel_box(const MapLayout& layout, std::span<const int64_t> rows,
+                           const VertexBox& box);
 
 struct BinnerCounts {
   uint64_t triangles_binned = 0;

@@ -143,8 +143,8 @@ struct ShadowMapRasterizer::Impl {
     spacing = row_spacings(rows);
   }
 
-  uint64_t tile_entries(const SetupTriangle& tri) const {
-    return hw::tile_entries(texel_box(tri), std::countr_zero(unsigned(layout.tile_size)));
+  uint64_t tile_entries(const TexelBox& box) const {
+    return hw::tile_entries(box, std::countr_zero(unsigned(layout.tile_size)));
   }
 
   // Clip, fan, snap, set up and box the triangles of one chunk. With `slots`, the set-up
@@ -172,20 +172,21 @@ struct ShadowMapRasterizer::Impl {
           continue;
         }
         ++chunk.setup.triangles_set_up;
-        SetupTriangle tri = setup_triangle(layout, v);
-        if (!compute_texel_box(layout, rows, vertex_box(v), tri)) {
+        const TexelBox box = compute_texel_box(layout, rows, vertex_box(v));
+        if (box.empty()) {
           ++chunk.bin.triangles_without_texels;
           continue;
         }
-        chunk.tile_entries += tile_entries(tri);
-        if (slots == nullptr) {
-          chunk.triangles.push_back(tri);
-        } else if (written < kSetupChunk) {
-          slot_boxes[written] = texel_box(tri);
-          slots[written++] = tri;
-        } else {
-          return false;
-        }
+        chunk.tile_entries += tile_entries(box);
+        if (slots != nullptr && written == kSetupChunk) return false;
+        // In place, in the next slot (setup.h, setup_triangle).
+        SetupTriangle& tri = slots != nullptr ? slots[written] : chunk.triangles.emplace_back();
+        setup_triangle(layout, v, tri);
+        tri.col0 = box.col0;
+        tri.col1 = box.col1;
+        tri.row0 = box.row0;
+        tri.row1 = box.row1;
+        if (slots != nullptr) slot_boxes[written++] = box;
       }
     }
     if (slots != nullptr) {
@@ -353,7 +354,7 @@ struct ShadowMapRasterizer::Impl {
       uint64_t pass_entries = 0;
       for (size_t c = 0; c < chunk_count; ++c) {
         for (const SetupTriangle& tri : chunks[c].triangles) {
-          const uint64_t entries = tile_entries(tri);
+          const uint64_t entries = tile_entries(texel_box(tri));
           if (pass_entries + entries > kMaxTileEntriesPerPass && !pass_triangles.empty()) {
             bin_and_traverse(pass_triangles);
             pass_triangles.clear();

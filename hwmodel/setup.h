@@ -190,7 +190,7 @@ struct SetupTriangle {
 };
 static_assert(sizeof(SetupTriangle) == 128, "two cache lines");
 
-// The vertex box in fixed point (the binner's input, compute_texel_box).
+// The vertex box in fixed point (the binner's input, compute_texel_box in binner.h).
 struct VertexBox {
   int64_t S_min = 0, S_max = -1, P_min = 0, P_max = -1;
 };
@@ -235,8 +235,9 @@ inline bool orient_counter_clockwise(SnappedVertex v[3]) {
   if (area < 0) std::swap(v[1], v[2]);
   return true;
 }
-// The depth plane of an oriented, non-degenerate triangle.
-inline DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]) {
+// The depth plane of an oriented, non-degenerate triangle, into plane (in place, as
+// setup_triangle).
+inline void set_depth_plane(const MapLayout& layout, const SnappedVertex v[3], DepthPlane& plane) {
   // The depth unit's input range: vertex depths saturate at +-2^16 (setup.h).
   const auto zin = [](double z) { return std::clamp(z, -kDepthVertexLimit, kDepthVertexLimit); };
   const double z0 = zin(v[0].z), z1 = zin(v[1].z), z2 = zin(v[2].z);
@@ -260,7 +261,6 @@ inline DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex 
   }
   const int64_t Z0 = setup_detail::round_half_away(z0 * z_scale);
   const int64_t QS = setup_detail::round_half_away(a * setup_detail::power_of_two(shift));
-  DepthPlane plane;
   plane.QP = setup_detail::round_half_away(b * setup_detail::power_of_two(shift));
   plane.shift = shift;
   const int sb = layout.subtexel_bits;
@@ -271,12 +271,17 @@ inline DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex 
   plane.set_R(Int128(QS) * Int128(S_ref - v[0].S) + round + (Int128(Z0) << shift) -
               Int128(plane.QP) * Int128(v[0].P));
   plane.dZi = int64_t(((Int128(QS) << sb) + round) >> shift);
+}
+inline DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]) {
+  DepthPlane plane;
+  set_depth_plane(layout, v, plane);
   return plane;
 }
-// Edge functions and depth plane (the texel box: compute_texel_box); v must be oriented and
-// non-degenerate.
-inline SetupTriangle setup_triangle(const MapLayout& layout, const SnappedVertex v[3]) {
-  SetupTriangle tri;
+// Edge functions and depth plane into tri (its texel box: compute_texel_box, binner.h); v must
+// be oriented and non-degenerate. In place: the setup loop writes straight into the pass's slot
+// (built on the stack and copied, each 16-byte load of the copy waited for the two 8-byte stores
+// before it: no store forwarding).
+inline void setup_triangle(const MapLayout& layout, const SnappedVertex v[3], SetupTriangle& tri) {
   for (int k = 0; k < 3; ++k) {
     const SnappedVertex& from = v[k];
     const SnappedVertex& to = v[(k + 1) % 3];
@@ -287,8 +292,7 @@ inline SetupTriangle setup_triangle(const MapLayout& layout, const SnappedVertex
     tri.B[k] = dS;
     tri.C[k] = dP * from.S - dS * from.P - (owns_edge(dS, dP) ? 0 : 1);
   }
-  tri.depth = make_depth_plane(layout, v);
-  return tri;
+  set_depth_plane(layout, v, tri.depth);
 }
 
 }  // namespace logpsm::hw

@@ -67,15 +67,15 @@ int check_rows(const MapLayout& layout, const std::vector<int64_t>& rows, std::m
     int64_t a = end(), b = end();
     if (a > b) std::swap(a, b);
     if (rng() % 4 == 0) b = a + pick(0, 3);  // thin boxes: often no row at all
-    SetupTriangle tri;
     const VertexBox box{0, layout.s_one * 2, a, b};
     int64_t row0 = 0, row1 = 0;
     scan_rows(rows, a, b, row0, row1);
-    const bool found = compute_texel_box(layout, rows, box, tri);
+    const TexelBox texels = compute_texel_box(layout, rows, box);
+    const bool found = !texels.empty();
     EXPECT_EQ(found, row0 <= row1) << "P [" << a << ", " << b << "]";
     if (found && row0 <= row1) {
-      EXPECT_EQ(tri.row0, row0) << "P [" << a << ", " << b << "]";
-      EXPECT_EQ(tri.row1, row1) << "P [" << a << ", " << b << "]";
+      EXPECT_EQ(texels.row0, row0) << "P [" << a << ", " << b << "]";
+      EXPECT_EQ(texels.row1, row1) << "P [" << a << ", " << b << "]";
       ++nonempty;
     }
     if (testing::Test::HasFailure()) return nonempty;
