@@ -122,8 +122,8 @@ struct DepthFormat {
 // Error against the double plane: <= 0.5 (Z0) + 2^(32-shift) (QP) + 0.5 + 0.5 |i - col_ref|
 // (dZi) units, i.e. below 2^13 units = 2^(13-G) LSB for |i - col_ref| < 2^14: within one step.
 // Stored folded: every term of base that does not depend on P is one 128-bit constant,
-//   R = QS (S_ref - S0) + 2^(shift-1) + Z0 2^shift - QP P0,   base(P) = floor((R + QP P) /
-//   2^shift),
+//   R = QS (S_ref - S0) + 2^(shift-1) + Z0 2^shift - QP P0,
+//   base(P) = floor((R + QP P) / 2^shift),
 // the same integer modulo 2^64 (Z0 2^shift is a multiple of the divisor, QP (P - P0) expands
 // exactly in 128 bits; |R| < 2^125 and |QP P| < 2^120 within the int64 budget), so that the
 // traversal's record holds four words of the plane (SetupTriangle: 128 bytes, two lines).
