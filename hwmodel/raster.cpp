@@ -86,7 +86,10 @@ struct ShadowMapRasterizer::Impl {
   MapLayout functional_layout;
   std::unique_ptr<ExpUnit> exp_unit;  // log maps only
   std::vector<int64_t> rows;          // P_j
-  std::vector<int64_t> spacing;       // dY_j (slope-scaled bias)
+  // rows and eight copies of the last one: the traversal loads the row positions of eight rows
+  // at a time (lanes past a rectangle's last row are computed and dropped).
+  std::vector<int64_t> traversal_rows;
+  std::vector<int64_t> spacing;  // dY_j (slope-scaled bias)
   DepthBias bias;
   DepthMap depth;
   bool count_coverage = false;
@@ -141,6 +144,8 @@ struct ShadowMapRasterizer::Impl {
       if (target.warp.logarithmic) ++exp_counts.linear_fallbacks;
     }
     spacing = row_spacings(rows);
+    traversal_rows = rows;
+    traversal_rows.insert(traversal_rows.end(), kTraversalRowPadding, rows.back());
   }
 
   uint64_t tile_entries(const TexelBox& box) const {
@@ -264,7 +269,7 @@ struct ShadowMapRasterizer::Impl {
                            following / bins.tiles_x);
             }
             const uint32_t begin = bins.offsets[size_t(t)], end = bins.offsets[size_t(t) + 1];
-            traverse_tile(bin_layout, rows.data(), triangles,
+            traverse_tile(bin_layout, traversal_rows.data(), triangles,
                           std::span<const uint32_t>(bins.entries.data() + begin, end - begin),
                           t % bins.tiles_x, t / bins.tiles_x, traversal_target, local,
                           local_scratch, trace ? &bin_accesses[size_t(t)] : nullptr);

@@ -79,7 +79,12 @@ struct TraversalScratch {
 // DRAM. Issued for the next bin while the current one is processed (raster.cpp).
 void prefetch_bin(const MapLayout& layout, const uint32_t* depth, int tile_x, int tile_y);
 
-// Processes bin (tile_x, tile_y) for the triangles listed in `entries` (submission order).
+// Rows past the map's last that `rows` of traverse_tile must hold (any values): the AVX-512 copy
+// loads the positions of eight rows at once.
+inline constexpr int kTraversalRowPadding = 8;
+
+// Processes bin (tile_x, tile_y) for the triangles listed in `entries` (submission order);
+// `rows` is the row table followed by kTraversalRowPadding more entries.
 // With tracing, appends the bin's depth-tile accesses to `accesses` (trace.h).
 void traverse_tile(const MapLayout& layout, const int64_t* rows,
                    std::span<const SetupTriangle> triangles, std::span<const uint32_t> entries,

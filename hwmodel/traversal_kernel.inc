@@ -343,10 +343,10 @@ class TriangleWalker {
     const size_t width = size_t(layout_.width);
     const __m512i z_lo_lanes = z16_lo_, z_hi_lanes = z16_hi_, z_chunk = z16_chunk_;
     const __m512i lanes = lanes32_, narrow = even_dwords16_;
-    alignas(64) int64_t P[8], lo[8], hi[8], z_first[8];
+    alignas(64) int64_t lo[8], hi[8], z_first[8];
     uint32_t* row = target_.depth + size_t(j0) * width;
     for (int j = j0; j <= j1; j += 8) {
-      for (int k = 0; k < 8; ++k) P[k] = rows_[std::min(j + k, j1)];  // past j1: row j1 again
+      const int64_t* P = rows_ + j;  // past j1: later rows or the padding (traversal.h)
       covered_columns8(edges, P, sb, r.c0, r.c1, lo, hi);
       row_bases8(plane, P, z_first);
       const int rows = std::min(8, j1 - j + 1);
@@ -410,12 +410,12 @@ class TriangleWalker {
     const __mmask16 columns = _mm512_cmpgt_epi32_mask(_mm512_set1_epi32(r.c1 - r.c0 + 1), lanes32_);
     const uint64_t z_column =
         uint64_t(int64_t(r.c0) - plane.col_ref) * uint64_t(plane.dZi) + uint64_t(kClamp ? 0 : half);
-    alignas(64) int64_t P[8], z_first[8];
+    alignas(64) int64_t z_first[8];
     alignas(64) int32_t start[3][16];  // per edge, per row (the first eight lanes)
     uint32_t* row = target_.depth + size_t(r.r0) * width + size_t(r.c0);
     for (int j = r.r0; j <= r.r1; j += 8) {
-      for (int k = 0; k < 8; ++k) P[k] = rows_[std::min(j + k, r.r1)];  // past r1: row r1 again
-      const I64 rows = I64(_mm512_load_si512(P));
+      const int64_t* P = rows_ + j;  // past r1: later rows or the padding (traversal.h)
+      const I64 rows = I64(_mm512_loadu_si512(P));
       for (int e = 0; e < 3; ++e) {
         const I64 value = ((rows * B[e] + offset[e]) >> sb) + A[e] * r.c0;
         const I64 saturated = value < -kSaturate32  ? I64{} - kSaturate32
