@@ -327,6 +327,45 @@ class TriangleWalker {
     }
   }
 #ifdef LOGPSM_HW_AVX512_ROW
+  // The depth unit's constants for depth_chunk16, copied into a local by each row kernel: a
+  // local cannot alias the map, so the stores between chunks need not reload them (the walker's
+  // own members might be written through the uint32_t stores, as far as the compiler knows).
+  struct Chunk16Constants {
+    int guard;
+    int64_t z_max, half;
+    __m512i narrow;  // the even dwords of two eight-lane halves
+  };
+  Chunk16Constants chunk16_constants() const {
+    return {format_.guard_bits, format_.z_max, format_.half, even_dwords16_};
+  }
+  // One 16-lane chunk of the depth unit at p: the depths (two halves of eight 64-bit lanes,
+  // modulo 2^64; the rounding half already added unless kClamp), clamped to [0, Zmax] and rounded
+  // when kClamp, narrowed to the stored values (0 <= z + half < 2^63 at covered lanes: the
+  // logical shift leaves the value in the low dword), tested LESS against the map and stored
+  // where they pass. Lanes outside `mask` are neither read nor written (masked memory operations
+  // neither fault nor write there). Returns the lanes that passed.
+  template <bool kClamp>
+  [[gnu::always_inline]] static inline __mmask16 depth_chunk16(uint32_t* p, __mmask16 mask,
+                                                               __m512i z_lo, __m512i z_hi,
+                                                               const Chunk16Constants& c) {
+    // The clamp and the shift in vector extensions (vpmaxsq, vpminsq, vpsrlq): GCC 12's
+    // intrinsics for them read an undefined register and warn (-Wmaybe-uninitialized).
+    I64x8 zl = I64x8(z_lo), zh = I64x8(z_hi);
+    if constexpr (kClamp) {
+      zl = zl < 0 ? I64x8{} : zl;
+      zh = zh < 0 ? I64x8{} : zh;
+      zl = (zl > c.z_max ? I64x8{} + c.z_max : zl) + c.half;
+      zh = (zh > c.z_max ? I64x8{} + c.z_max : zh) + c.half;
+    }
+    const __m512i q = _mm512_permutex2var_epi32(__m512i(U64x8(zl) >> c.guard), c.narrow,
+                                                __m512i(U64x8(zh) >> c.guard));
+    const __m512i old = _mm512_maskz_loadu_epi32(mask, p);
+    const __mmask16 pass = _mm512_mask_cmplt_epu32_mask(mask, q, old);
+    _mm512_mask_storeu_epi32(p, pass, q);
+    return pass;
+  }
+#endif
+#ifdef LOGPSM_HW_AVX512_ROW
   // The depth-only rows j0..j1 of row_spans in AVX-512, eight rows at a time: their spans
   // (covered_columns8), depth bases (row_bases8, depth_lanes.h) and the depth at each first
   // covered column in 64-bit lanes, then per row the 16-lane chunks of row_avx512 over the span
@@ -338,11 +377,11 @@ class TriangleWalker {
     using I64 = int64_t __attribute__((vector_size(64)));
     const DepthPlane plane = tri_->depth;
     const int64_t col_ref = plane.col_ref, dZi = plane.dZi;
-    const int64_t half = format_.half, z_max = format_.z_max;
-    const int guard = format_.guard_bits, sb = layout_.subtexel_bits;
+    const Chunk16Constants constants = chunk16_constants();
+    const int sb = layout_.subtexel_bits;
     const size_t width = size_t(layout_.width);
     const __m512i z_lo_lanes = z16_lo_, z_hi_lanes = z16_hi_, z_chunk = z16_chunk_;
-    const __m512i lanes = lanes32_, narrow = even_dwords16_;
+    const __m512i lanes = lanes32_;
     alignas(64) int64_t lo[8], hi[8], z_first[8];
     uint32_t* row = target_.depth + size_t(j0) * width;
     for (int j = j0; j <= j1; j += 8) {
@@ -358,7 +397,7 @@ class TriangleWalker {
       using U64 = uint64_t __attribute__((vector_size(64)));
       const U64 first = U64(_mm512_load_si512(z_first)) +
                         U64(I64(_mm512_load_si512(lo)) - col_ref) * uint64_t(dZi) +
-                        uint64_t(kClamp ? 0 : half);
+                        uint64_t(kClamp ? 0 : constants.half);
       _mm512_store_si512(z_first, __m512i(first));
       for (int k = 0; k < rows; ++k, row += width) {
         int left = int(hi[k] - lo[k] + 1);
@@ -369,17 +408,7 @@ class TriangleWalker {
                 z_hi = _mm512_add_epi64(base, z_hi_lanes);
         do {
           const __mmask16 mask = _mm512_cmpgt_epi32_mask(_mm512_set1_epi32(left), lanes);
-          I64x8 zl = I64x8(z_lo), zh = I64x8(z_hi);
-          if constexpr (kClamp) {
-            zl = zl < 0 ? I64x8{} : zl;
-            zh = zh < 0 ? I64x8{} : zh;
-            zl = (zl > z_max ? I64x8{} + z_max : zl) + half;
-            zh = (zh > z_max ? I64x8{} + z_max : zh) + half;
-          }
-          const __m512i q = _mm512_permutex2var_epi32(__m512i(U64x8(zl) >> guard), narrow,
-                                                      __m512i(U64x8(zh) >> guard));
-          const __m512i old = _mm512_maskz_loadu_epi32(mask, p);
-          _mm512_mask_storeu_epi32(p, _mm512_mask_cmplt_epu32_mask(mask, q, old), q);
+          depth_chunk16<kClamp>(p, mask, z_lo, z_hi, constants);
           z_lo = _mm512_add_epi64(z_lo, z_chunk);
           z_hi = _mm512_add_epi64(z_hi, z_chunk);
           p += 16;
@@ -400,16 +429,16 @@ class TriangleWalker {
     using I64 = int64_t __attribute__((vector_size(64)));
     const SetupTriangle& tri = *tri_;
     const DepthPlane plane = tri.depth;
-    const int64_t half = format_.half, z_max = format_.z_max;
-    const int guard = format_.guard_bits, sb = layout_.subtexel_bits;
+    const Chunk16Constants constants = chunk16_constants();
+    const int sb = layout_.subtexel_bits;
     const size_t width = size_t(layout_.width);
     const int64_t A[3] = {tri.A[0], tri.A[1], tri.A[2]}, B[3] = {tri.B[0], tri.B[1], tri.B[2]};
     const int64_t offset[3] = {row_offset_[0], row_offset_[1], row_offset_[2]};
-    const __m512i z_lo_lanes = z16_lo_, z_hi_lanes = z16_hi_, narrow = even_dwords16_;
+    const __m512i z_lo_lanes = z16_lo_, z_hi_lanes = z16_hi_;
     const __m512i edge_lanes[3] = {edge16_[0], edge16_[1], edge16_[2]};
     const __mmask16 columns = _mm512_cmpgt_epi32_mask(_mm512_set1_epi32(r.c1 - r.c0 + 1), lanes32_);
-    const uint64_t z_column =
-        uint64_t(int64_t(r.c0) - plane.col_ref) * uint64_t(plane.dZi) + uint64_t(kClamp ? 0 : half);
+    const uint64_t z_column = uint64_t(int64_t(r.c0) - plane.col_ref) * uint64_t(plane.dZi) +
+                              uint64_t(kClamp ? 0 : constants.half);
     alignas(64) int64_t z_first[8];
     alignas(64) int32_t start[3][16];  // per edge, per row (the first eight lanes)
     uint32_t* row = target_.depth + size_t(r.r0) * width + size_t(r.c0);
@@ -437,18 +466,8 @@ class TriangleWalker {
         // All three non-negative iff the OR is.
         const __mmask16 mask = _mm512_mask_cmpge_epi32_mask(columns, any, _mm512_setzero_si512());
         const __m512i base = _mm512_set1_epi64(int64_t(uint64_t(z_first[k]) + z_column));
-        I64x8 zl = I64x8(_mm512_add_epi64(base, z_lo_lanes));
-        I64x8 zh = I64x8(_mm512_add_epi64(base, z_hi_lanes));
-        if constexpr (kClamp) {
-          zl = zl < 0 ? I64x8{} : zl;
-          zh = zh < 0 ? I64x8{} : zh;
-          zl = (zl > z_max ? I64x8{} + z_max : zl) + half;
-          zh = (zh > z_max ? I64x8{} + z_max : zh) + half;
-        }
-        const __m512i q = _mm512_permutex2var_epi32(__m512i(U64x8(zl) >> guard), narrow,
-                                                    __m512i(U64x8(zh) >> guard));
-        const __m512i old = _mm512_maskz_loadu_epi32(mask, row);
-        _mm512_mask_storeu_epi32(row, _mm512_mask_cmplt_epu32_mask(mask, q, old), q);
+        depth_chunk16<kClamp>(row, mask, _mm512_add_epi64(base, z_lo_lanes),
+                              _mm512_add_epi64(base, z_hi_lanes), constants);
       }
     }
   }
@@ -726,11 +745,19 @@ class TriangleWalker {
   // texel's depth needs the clamp. Without a bias the row base is monotonic in P (a floor of a
   // linear function) and each row is linear in the column, so the four corners bound the plane;
   // with a bias the per-row offset depends on the row spacing, so the clamp stays.
-  bool plane_within_format(const Rect& r) const {
+  bool plane_within_format(const Rect& r) {
     if (biased_) return false;
     const DepthPlane& plane = tri_->depth;
     for (const int j : {r.r0, r.r1}) {
-      const int64_t base = plane.row_base(rows_[j]);
+      // The counted walk computes these rows' terms anyway (stamped, once per walk); the
+      // functional one only needs the two bases.
+      int64_t base;
+      if constexpr (kCounted) {
+        ensure_row(j);
+        base = row_z_[j - bin_row0_];  // = row_base: no bias here
+      } else {
+        base = plane.row_base(rows_[j]);
+      }
       for (const int c : {r.c0, r.c1}) {
         const Int128 z = Int128(base) + Int128(c - plane.col_ref) * plane.dZi;
         if (z < 0 || z > Int128(format_.z_max)) return false;
@@ -965,6 +992,7 @@ class TriangleWalker {
     const __m512i zb = _mm512_set1_epi64(int64_t(z_base));
     __m512i z_lo = _mm512_add_epi64(zb, z16_lo_), z_hi = _mm512_add_epi64(zb, z16_hi_);
     const __m512i zero = _mm512_setzero_si512();
+    const Chunk16Constants constants = chunk16_constants();
     [[maybe_unused]] uint64_t covered = 0, passed = 0;
     for (int b = c0; b <= c1; b += 16) {
       uint32_t* p = depth_row + b;
@@ -976,23 +1004,8 @@ class TriangleWalker {
         mask = _mm512_mask_cmpge_epi32_mask(mask, any, zero);
         for (int k = 0; k < 3; ++k) edge[k] = _mm512_add_epi32(edge[k], edge16_step_[k]);
       }
-      // The clamp and the shift in vector extensions (vpmaxsq, vpminsq, vpsrlq): GCC 12's
-      // intrinsics for them read an undefined register and warn (-Wmaybe-uninitialized).
-      I64x8 zl = I64x8(z_lo), zh = I64x8(z_hi);
-      if (clamp) {
-        zl = zl < 0 ? I64x8{} : zl;
-        zh = zh < 0 ? I64x8{} : zh;
-        zl = (zl > format_.z_max ? I64x8{} + format_.z_max : zl) + format_.half;
-        zh = (zh > format_.z_max ? I64x8{} + format_.z_max : zh) + format_.half;
-      }
-      // 0 <= z + half < 2^63 at covered lanes: the logical shift leaves the stored value in the
-      // low dword, and the even dwords of the two halves are the 16 values.
-      const __m512i q =
-          _mm512_permutex2var_epi32(__m512i(U64x8(zl) >> format_.guard_bits), even_dwords16_,
-                                    __m512i(U64x8(zh) >> format_.guard_bits));
-      const __m512i old = _mm512_maskz_loadu_epi32(mask, p);
-      const __mmask16 pass = _mm512_mask_cmplt_epu32_mask(mask, q, old);
-      _mm512_mask_storeu_epi32(p, pass, q);
+      const __mmask16 pass = clamp ? depth_chunk16<true>(p, mask, z_lo, z_hi, constants)
+                                   : depth_chunk16<false>(p, mask, z_lo, z_hi, constants);
       if constexpr (kCounted) {
         covered += uint64_t(std::popcount(unsigned(mask)));
         passed += uint64_t(std::popcount(unsigned(pass)));
