@@ -19,14 +19,15 @@ inline constexpr double kGuardBandMax = 2.0;
 // Setup runs per vertex and per triangle: its functions are inline, so that the setup loop
 // (raster.cpp) compiles them into one body.
 namespace setup_detail {
-// std::llround without the libm call (setup runs per vertex): half away from zero; |x| >= 2^52
-// is already an integer (x + 0.5 would round to even there).
+// std::llround without the libm call and without a branch (setup runs it nine times per
+// triangle): half away from zero for |x| < 2^63. Adding the largest double below 1/2 with x's
+// sign and truncating is exact: x + 0.5 would carry 0.49999999999999994 up to 1 and round
+// x = 2^52 + 1 to even, but the sum with 1/2 - 2^-54 lies within half an ulp of the exact sum on
+// the same side of every integer (x < n + 1/2 gives a sum below n + 1 - ulp/2; x >= n + 1/2 a sum
+// of at least n + 1 - 2^-54, which rounds to n + 1; at |x| >= 2^52 the sum rounds back to x).
+// SetupRounding.RoundHalfAwayIsLlround checks it against std::llround.
 inline int64_t round_half_away(double x) {
-  constexpr double kIntegral = 4503599627370496.0;  // 2^52
-  if (!(std::fabs(x) < kIntegral)) return int64_t(x);
-  const int64_t t = int64_t(x);       // toward zero
-  const double frac = x - double(t);  // exact below 2^52
-  return t + (frac >= 0.5) - (frac <= -0.5);
+  return int64_t(x + std::copysign(0.49999999999999994, x));
 }
 
 // 2^e as a double for |e| <= 1022 (exact; instead of the ldexp call).
