@@ -11,6 +11,8 @@
 #include <string>
 #include <utility>
 
+#include <unistd.h>
+
 namespace logpsm::hw {
 namespace {
 
@@ -112,28 +114,60 @@ TexelBox compute_texel_box(const MapLayout& layout, std::span<const int64_t> row
   return {int(col0), int(col1), int(row0), int(row1)};
 }
 
-int functional_bin_size(const MapLayout& layout, int threads) {
-  int size = std::max(kMaxFunctionalBin, layout.tile_size);
-  const auto bins = [&](int s) {
-    return int64_t((layout.width + s - 1) / s) * int64_t((layout.height + s - 1) / s);
+BinSize functional_bin_size(const MapLayout& layout, int threads, size_t bytes) {
+  constexpr int64_t kTexelBytes = sizeof(uint32_t);
+  BinSize bin;
+  bin.width = int(std::bit_ceil(unsigned(layout.width)));
+  const int64_t rows = int64_t(bytes) / (kTexelBytes * bin.width);
+  bin.height =
+      int(std::bit_floor(uint64_t(std::clamp<int64_t>(rows, kMinFunctionalBin, kMaxBinRows))));
+  while (bin.width > kMinFunctionalBin &&
+         kTexelBytes * bin.width * bin.height > int64_t(std::max<size_t>(bytes, 1))) {
+    bin.width /= 2;
+  }
+  const auto count = [&] {
+    return int64_t((layout.width + bin.width - 1) / bin.width) *
+           int64_t((layout.height + bin.height - 1) / bin.height);
   };
-  while (threads > 1 && size > layout.tile_size && bins(size) < int64_t{8} * threads) size /= 2;
-  return size;
+  while (threads > 1 && count() < int64_t{kFunctionalBinsPerThread} * threads) {
+    if (bin.height > kMinFunctionalBin) {
+      bin.height /= 2;
+    } else if (bin.width > kMinFunctionalBin) {
+      bin.width /= 2;
+    } else {
+      break;
+    }
+  }
+  return bin;
 }
 
-void bin_triangles(const MapLayout& layout, int bin_size, std::span<const TexelBox> boxes,
+size_t functional_bin_bytes() {
+  constexpr size_t kKiB = 1024;
+#ifdef _SC_LEVEL2_CACHE_SIZE
+  const long l2 = sysconf(_SC_LEVEL2_CACHE_SIZE);
+  if (l2 > 0) return std::clamp<size_t>(size_t(l2) / 2, 256 * kKiB, 2048 * kKiB);
+#endif
+  return 1024 * kKiB;
+}
+
+void bin_triangles(const MapLayout& layout, BinSize bin, std::span<const TexelBox> boxes,
                    TileBins& bins, BinnerCounts& counts) {
-  const int T = bin_size;
-  if (T < layout.tile_size || T > std::max(kMaxFunctionalBin, layout.tile_size) ||
-      !std::has_single_bit(unsigned(T))) {
-    throw std::invalid_argument("binner: bin size " + std::to_string(T) +
-                                " is not a power of two in [tile size, " +
-                                std::to_string(kMaxFunctionalBin) + "]");
+  const auto valid = [](int extent, int most) {
+    return extent >= 1 && extent <= most && std::has_single_bit(unsigned(extent));
+  };
+  if (!valid(bin.width, 1 << 16) || !valid(bin.height, kMaxBinRows)) {
+    throw std::invalid_argument("binner: bins of " + std::to_string(bin.width) + " x " +
+                                std::to_string(bin.height) +
+                                " texels; width and height must be powers of two, the height "
+                                "at most " +
+                                std::to_string(kMaxBinRows));
   }
-  const int shift = std::countr_zero(unsigned(T));
+  const int shift_x = std::countr_zero(unsigned(bin.width));
+  const int shift_y = std::countr_zero(unsigned(bin.height));
   const int model_shift = std::countr_zero(unsigned(layout.tile_size));  // a power of two
-  bins.tiles_x = (layout.width + T - 1) / T;
-  bins.tiles_y = (layout.height + T - 1) / T;
+  const bool model = shift_x == model_shift && shift_y == model_shift;
+  bins.tiles_x = (layout.width + bin.width - 1) / bin.width;
+  bins.tiles_y = (layout.height + bin.height - 1) / bin.height;
   const size_t tile_count = size_t(bins.tiles_x) * size_t(bins.tiles_y);
   // Counting sort in parallel, deterministic for any thread count: the triangles are split into
   // fixed slices; pass 1 counts each slice's entries per tile, the prefix sum runs over (tile,
@@ -161,9 +195,9 @@ void bin_triangles(const MapLayout& layout, int bin_size, std::span<const TexelB
     for (size_t index = begin; index < end; ++index) {
       const TexelBox& tri = boxes[index];
       slice_binned += tri.col0 <= tri.col1;
-      if (shift != model_shift) slice_model_entries += tile_entries(tri, model_shift);
-      const int tx0 = tri.col0 >> shift, tx1 = tri.col1 >> shift, ty0 = tri.row0 >> shift,
-                ty1 = tri.row1 >> shift;
+      if (!model) slice_model_entries += tile_entries(tri, model_shift);
+      const int tx0 = tri.col0 >> shift_x, tx1 = tri.col1 >> shift_x, ty0 = tri.row0 >> shift_y,
+                ty1 = tri.row1 >> shift_y;
       for (int ty = ty0; ty <= ty1; ++ty) {
         uint32_t* row = count + size_t(ty) * size_t(bins.tiles_x);
         for (int tx = tx0; tx <= tx1; ++tx) ++row[tx];
@@ -189,8 +223,8 @@ void bin_triangles(const MapLayout& layout, int bin_size, std::span<const TexelB
     const auto [begin, end] = slice_range(slice);
     for (size_t index = begin; index < end; ++index) {
       const TexelBox& tri = boxes[index];
-      const int tx0 = tri.col0 >> shift, tx1 = tri.col1 >> shift, ty0 = tri.row0 >> shift,
-                ty1 = tri.row1 >> shift;
+      const int tx0 = tri.col0 >> shift_x, tx1 = tri.col1 >> shift_x, ty0 = tri.row0 >> shift_y,
+                ty1 = tri.row1 >> shift_y;
       for (int ty = ty0; ty <= ty1; ++ty) {
         uint32_t* row = cursor + size_t(ty) * size_t(bins.tiles_x);
         for (int tx = tx0; tx <= tx1; ++tx) bins.entries[row[tx]++] = uint32_t(index);
@@ -198,7 +232,7 @@ void bin_triangles(const MapLayout& layout, int bin_size, std::span<const TexelB
     }
   });
   counts.triangles_binned += binned.combine(std::plus<>());
-  counts.tile_entries += shift == model_shift ? total : model_entries.combine(std::plus<>());
+  counts.tile_entries += model ? total : model_entries.combine(std::plus<>());
 }
 
 }  // namespace logpsm::hw

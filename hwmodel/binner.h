@@ -50,13 +50,25 @@ struct TileBins {
 inline constexpr size_t kBinSlice = 8192;
 inline constexpr size_t kMaxSliceCounters = size_t{1} << 22;
 
-// Counting sort of the triangles' tile rectangles into bins of bin_size texels (reuses bins'
+// The most rows of one bin (traversal_kernel.inc: the walker's per-row arrays).
+inline constexpr int kMaxBinRows = 256;
+
+// A bin's extent in texels, both powers of two, the height at most kMaxBinRows: the model's
+// square tiles (model_bins), or the functional traversal's wide bins (functional_bin_size).
+struct BinSize {
+  int width = 64, height = 64;
+  bool operator==(const BinSize&) const = default;
+};
+inline BinSize model_bins(const MapLayout& layout) {
+  return {layout.tile_size, layout.tile_size};
+}
+
+// Counting sort of the triangles' tile rectangles into bins of `bin` texels (reuses bins'
 // storage), in parallel (TBB, in the caller's arena) with the same result for any thread count.
 // boxes[i] is triangle i's texel box; an empty box (col1 < col0) is an unused slot, not a
-// triangle. bin_size is a power of two >= layout.tile_size: the model's tiles, or the larger bins
-// of the functional traversal (functional_bin_size); counts are the model's either way
-// (tile_entries counts (triangle, tile) pairs of layout.tile_size tiles).
-void bin_triangles(const MapLayout& layout, int bin_size, std::span<const TexelBox> boxes,
+// triangle. Counts are the model's whatever the bins (tile_entries counts (triangle, tile) pairs
+// of layout.tile_size tiles).
+void bin_triangles(const MapLayout& layout, BinSize bin, std::span<const TexelBox> boxes,
                    TileBins& bins, BinnerCounts& counts);
 
 // (triangle, tile) pairs of one texel box with tiles of 2^tile_shift texels (0 for an empty box).
@@ -66,14 +78,22 @@ inline uint64_t tile_entries(const TexelBox& box, int tile_shift) {
          uint64_t((box.row1 >> tile_shift) - (box.row0 >> tile_shift) + 1);
 }
 
-// The largest functional traversal's bins, in texels (traversal_kernel.inc: its per-row arrays).
-inline constexpr int kMaxFunctionalBin = 256;
-// The bin size of the functional traversal (counters and tracing off: raster.h,
+// The bins of the functional traversal (counters and tracing off: raster.h,
 // RasterConfig::count_events), which only the map can observe: the bins touch disjoint texels
-// and keep each texel's triangles in submission order whatever their size, so any size gives the
-// same map, and larger ones cut triangles into fewer (triangle, bin) walks and row segments
-// (docs/hardware-model.md, "Functional bins"). kMaxFunctionalBin, halved while more than one
-// thread would share fewer than 8 bins each, and never below the model's tile_size.
-int functional_bin_size(const MapLayout& layout, int threads);
+// and keep each texel's triangles in submission order whatever their shape, so any shape gives
+// the same map (docs/hardware-model.md, "Functional bins"). Bands of whole map rows: a bin as wide
+// as the map (the next power of two) cuts no triangle's rows into segments, and its texels are
+// one contiguous run of memory (no cache-set conflicts, one stream for the prefetch); as many rows
+// as fit in `bytes` of depth texels (at least kMinFunctionalBin, at most kMaxBinRows; a map too
+// wide for kMinFunctionalBin rows in `bytes` gets narrower bins). With more than one thread, the
+// height and then the width are halved, down to kMinFunctionalBin, while the threads would share
+// fewer than kFunctionalBinsPerThread bins each (scenes crowd some bands: more bins balance the
+// threads' loads).
+inline constexpr int kMinFunctionalBin = 16;
+inline constexpr int kFunctionalBinsPerThread = 16;
+BinSize functional_bin_size(const MapLayout& layout, int threads, size_t bytes);
+// The depth texels one functional bin should hold: half of this machine's per-core L2 cache
+// (sysconf), within [256 KiB, 2 MiB]; 1 MiB when the OS does not say.
+size_t functional_bin_bytes();
 
 }  // namespace logpsm::hw

@@ -81,9 +81,9 @@ struct ShadowMapRasterizer::Impl {
   RasterConfig config;
   MapTarget target;
   MapLayout layout;
-  // layout with the functional traversal's bins (binner.h, functional_bin_size): the counted and
-  // traced draws bin at the model's tile size, the others at this one.
-  MapLayout functional_layout;
+  // The functional traversal's bins (binner.h, functional_bin_size): the counted and traced draws
+  // bin at the model's tiles, the others at these.
+  BinSize functional_bins;
   std::unique_ptr<ExpUnit> exp_unit;  // log maps only
   std::vector<int64_t> rows;          // P_j
   // rows and eight copies of the last one: the traversal loads the row positions of eight rows
@@ -217,9 +217,8 @@ struct ShadowMapRasterizer::Impl {
     // Counters, coverage and traces describe the model's tiles; otherwise only the map is
     // observable, which the larger functional bins give the same (binner.h).
     const bool functional = !config.count_events && !count_coverage && !trace;
-    const MapLayout& bin_layout = functional ? functional_layout : layout;
-    bin_triangles(layout, bin_layout.tile_size, std::span(pass_boxes.data(), triangles.size()),
-                  bins, bin_counts);
+    const BinSize bin = functional ? functional_bins : model_bins(layout);
+    bin_triangles(layout, bin, std::span(pass_boxes.data(), triangles.size()), bins, bin_counts);
     const auto traverse_start = Clock::now();
     stage_seconds.binning += seconds_between(bin_start, traverse_start);
     TraversalTarget traversal_target;
@@ -228,6 +227,7 @@ struct ShadowMapRasterizer::Impl {
     traversal_target.depth_max = double(depth.max_value());
     traversal_target.count_events = config.count_events;
     traversal_target.model_tile_size = layout.tile_size;
+    traversal_target.bin = bin;
     traversal_target.kernel = config.kernel;
     traversal_target.bias = bias;
     traversal_target.row_spacing = spacing.data();
@@ -261,15 +261,15 @@ struct ShadowMapRasterizer::Impl {
           };
           int t = next_bin(r.begin());
           if (t != r.end())
-            prefetch_bin(bin_layout, depth.texels.data(), t % bins.tiles_x, t / bins.tiles_x);
+            prefetch_bin(layout, depth.texels.data(), bin, t % bins.tiles_x, t / bins.tiles_x);
           for (; t != r.end();) {
             const int following = next_bin(t + 1);
             if (following != r.end()) {
-              prefetch_bin(bin_layout, depth.texels.data(), following % bins.tiles_x,
+              prefetch_bin(layout, depth.texels.data(), bin, following % bins.tiles_x,
                            following / bins.tiles_x);
             }
             const uint32_t begin = bins.offsets[size_t(t)], end = bins.offsets[size_t(t) + 1];
-            traverse_tile(bin_layout, traversal_rows.data(), triangles,
+            traverse_tile(layout, traversal_rows.data(), triangles,
                           std::span<const uint32_t>(bins.entries.data() + begin, end - begin),
                           t % bins.tiles_x, t / bins.tiles_x, traversal_target, local,
                           local_scratch, trace ? &bin_accesses[size_t(t)] : nullptr);
@@ -481,9 +481,9 @@ ShadowMapRasterizer::ShadowMapRasterizer(const RasterConfig& config, const MapTa
   impl_->bias = make_depth_bias(config);
   if (impl_->layout.logarithmic) impl_->exp_unit = make_exp_unit(config.exp);
   if (config.threads > 0) impl_->arena = std::make_unique<tbb::task_arena>(config.threads);
-  impl_->functional_layout = impl_->layout;
-  impl_->functional_layout.tile_size = functional_bin_size(
-      impl_->layout, config.threads > 0 ? config.threads : tbb::info::default_concurrency());
+  impl_->functional_bins = functional_bin_size(
+      impl_->layout, config.threads > 0 ? config.threads : tbb::info::default_concurrency(),
+      functional_bin_bytes());
   impl_->depth.width = target.width;
   impl_->depth.height = target.height;
   impl_->depth.depth_bits = config.depth_bits;

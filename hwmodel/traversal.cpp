@@ -94,10 +94,10 @@ namespace {
 #pragma GCC pop_options
 #endif
 
-void prefetch_bin(const MapLayout& layout, const uint32_t* depth, int tile_x, int tile_y) {
-  const int T = layout.tile_size;
-  const int col0 = tile_x * T, col1 = std::min(col0 + T, layout.width) - 1;
-  const int row0 = tile_y * T, row1 = std::min(row0 + T, layout.height) - 1;
+void prefetch_bin(const MapLayout& layout, const uint32_t* depth, BinSize bin, int tile_x,
+                  int tile_y) {
+  const int col0 = tile_x * bin.width, col1 = std::min(col0 + bin.width, layout.width) - 1;
+  const int row0 = tile_y * bin.height, row1 = std::min(row0 + bin.height, layout.height) - 1;
   constexpr int kLineTexels = 16;  // 64-byte lines
   for (int j = row0; j <= row1; ++j) {
     const uint32_t* row = depth + size_t(j) * size_t(layout.width);

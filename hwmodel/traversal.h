@@ -56,6 +56,8 @@ struct TraversalTarget {
   // The model's tile size T, for which setup checked SetupTriangle::steps32 (32-bit edge lanes
   // over at most T columns); the functional traversal's bins may be larger (binner.h).
   int model_tile_size = 64;
+  // The bins of this draw (binner.h): the model's tiles, or the functional traversal's.
+  BinSize bin;
   RasterConfig::Kernel kernel = RasterConfig::Kernel::automatic;
   // Slope-scaled bias (setup.h, DepthBias); row_spacing[j] = dY_j, used when bias.enabled().
   DepthBias bias;
@@ -73,17 +75,20 @@ struct TraversalScratch {
   uint32_t next_stamp = 0;
 };
 
-// Prefetches the depth texels of bin (tile_x, tile_y) for writing. The map is row-major, so a
-// bin's rows are T separate 4 T-byte runs, each in its own 4 KiB page for maps >= 1024 wide:
-// the hardware prefetchers do not follow them and the first touch of every row would wait for
-// DRAM. Issued for the next bin while the current one is processed (raster.cpp).
-void prefetch_bin(const MapLayout& layout, const uint32_t* depth, int tile_x, int tile_y);
+// Prefetches the depth texels of bin (tile_x, tile_y) of size `bin` for writing. The map is
+// row-major, so a square bin's rows are separate runs, each in its own 4 KiB page for maps >= 1024
+// wide: the hardware prefetchers do not follow them and the first touch of every row would wait
+// for DRAM. Even a bin of whole rows (one run) is first touched at random, by the triangles in
+// submission order. Issued for the next bin while the current one is processed (raster.cpp).
+void prefetch_bin(const MapLayout& layout, const uint32_t* depth, BinSize bin, int tile_x,
+                  int tile_y);
 
 // Rows past the map's last that `rows` of traverse_tile must hold (any values): the AVX-512 copy
 // loads the positions of eight rows at once.
 inline constexpr int kTraversalRowPadding = 8;
 
-// Processes bin (tile_x, tile_y) for the triangles listed in `entries` (submission order);
+// Processes bin (tile_x, tile_y) of size target.bin for the triangles listed in `entries`
+// (submission order);
 // `rows` is the row table followed by kTraversalRowPadding more entries.
 // With tracing, appends the bin's depth-tile accesses to `accesses` (trace.h).
 void traverse_tile(const MapLayout& layout, const int64_t* rows,

@@ -1082,7 +1082,7 @@ class TriangleWalker {
     accesses_->push_back(uint32_t(ty) * uint32_t(target_.access_tiles_x) + uint32_t(tx));
   }
 
-  static constexpr int kMaxBin = kMaxFunctionalBin;  // >= every model tile size (<= 128)
+  static constexpr int kMaxBin = kMaxBinRows;  // >= every model tile size (<= 128)
   static constexpr int kBisectRows = 8;  // row_spans: rectangles of more rows bisect each edge
   const MapLayout& layout_;
   const int64_t* rows_;
@@ -1148,9 +1148,11 @@ inline void traverse_tile_impl(const MapLayout& layout, const int64_t* rows,
                                std::span<const uint32_t> entries, int tile_x, int tile_y,
                                const TraversalTarget& target, TraversalCounts& counts,
                                TraversalScratch& scratch, std::vector<uint32_t>* accesses) {
-  const int T = layout.tile_size;
-  const int bin_col0 = tile_x * T, bin_col1 = std::min(bin_col0 + T, layout.width) - 1;
-  const int bin_row0 = tile_y * T, bin_row1 = std::min(bin_row0 + T, layout.height) - 1;
+  const BinSize bin = target.bin;
+  const int bin_col0 = tile_x * bin.width;
+  const int bin_col1 = std::min(bin_col0 + bin.width, layout.width) - 1;
+  const int bin_row0 = tile_y * bin.height;
+  const int bin_row1 = std::min(bin_row0 + bin.height, layout.height) - 1;
   TriangleWalker<kInstrumented, kCounted> walker(layout, rows, target, counts, scratch, accesses,
                                                  bin_col0, bin_col1, bin_row0);
   // A bin's entries point all over the set-up triangles (a random-position workload leaves no

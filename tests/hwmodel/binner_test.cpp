@@ -2,8 +2,8 @@
 // found by searching the row table from the warp's guess of each end. The guess only shortens the
 // search, so the rows must be those of a plain scan of the table, whatever the guess: for the real
 // row tables of several warps and for arbitrary non-decreasing tables the warp does not describe.
-// The bins (bin_triangles): at the model's tile size or the functional traversal's larger one,
-// each list holds exactly the boxes that overlap its bin, in submission order, and the counts
+// The bins (bin_triangles): at the model's tiles or in the functional traversal's shapes, each
+// list holds exactly the boxes that overlap its bin, in submission order, and the counts
 // are the model's.
 #include "hwmodel/binner.h"
 #include "hwmodel/raster.h"
@@ -121,32 +121,45 @@ TEST(BinnerTexelBox, RowsOfAnyNonDecreasingTableMatchAScan) {
   }
 }
 
-// functional_bin_size: the largest bins (256) unless more than one thread would share fewer
-// than 8 bins each, never below the model's tile. Expected sizes counted by hand: a 2048^2 map
-// has 8 x 8 bins of 256 (64 >= 8 threads x 8), 16 x 16 of 128; a 300 x 200 map has 2 x 1 bins of
-// 256, 3 x 2 of 128 and 5 x 4 = 20 of 64.
-TEST(BinnerFunctionalBins, LargestSizeThatKeepsEightBinsPerThread) {
-  const auto size = [](int width, int height, int tile, int threads) {
+// functional_bin_size: bands as wide as the map (the next power of two) holding `bytes` of
+// texels, at least kMinFunctionalBin and at most kMaxBinRows rows; with more threads the height
+// and then the width halve until each thread has kFunctionalBinsPerThread (16) bins. Expected
+// shapes worked out by hand from those rules (1 MiB = 2^20 bytes = 2^18 texels):
+TEST(BinnerFunctionalBins, BandsOfTheMapsRowsThatFitTheBudgetAndFeedTheThreads) {
+  constexpr size_t kMiB = size_t{1} << 20;
+  const auto shape = [](int width, int height, int threads, size_t bytes) {
     RasterConfig config;
-    config.tile_size = tile;
-    config.block_size = std::min(16, tile);
-    config.sub_block_size = std::min(4, tile);
-    return functional_bin_size(make_map_layout(config, MapTarget{width, height, Warp{}}), threads);
+    return functional_bin_size(make_map_layout(config, MapTarget{width, height, Warp{}}), threads,
+                               bytes);
   };
-  EXPECT_EQ(size(2048, 2048, 64, 1), 256);
-  EXPECT_EQ(size(2048, 2048, 64, 2), 256);
-  EXPECT_EQ(size(2048, 2048, 64, 8), 256);
-  EXPECT_EQ(size(2048, 2048, 64, 9), 128);  // 64 bins of 256 < 72
-  EXPECT_EQ(size(300, 200, 64, 1), 256);    // one thread: any number of bins
-  EXPECT_EQ(size(300, 200, 64, 2), 64);     // 6 bins of 128 < 16 <= 20 of 64
-  EXPECT_EQ(size(300, 200, 128, 2), 128);   // never below the model's tile
-  EXPECT_EQ(size(300, 200, 8, 2), 64);
-  EXPECT_EQ(size(1, 1, 8, 1), 256);
+  // 2^18 texels / 2048 = 128 rows; 2 threads want 32 bins: 2048 / 64.
+  EXPECT_EQ(shape(2048, 2048, 1, kMiB), (BinSize{2048, 128}));
+  EXPECT_EQ(shape(2048, 2048, 2, kMiB), (BinSize{2048, 64}));
+  // 8 threads want 128 bins: 16 rows (128 bins); 9 want 144: 16 rows is the least, so the width
+  // halves (2 x 128 = 256 bins).
+  EXPECT_EQ(shape(2048, 2048, 8, kMiB), (BinSize{2048, 16}));
+  EXPECT_EQ(shape(2048, 2048, 9, kMiB), (BinSize{1024, 16}));
+  EXPECT_EQ(shape(2048, 2048, 1, kMiB / 4), (BinSize{2048, 32}));
+  EXPECT_EQ(shape(4096, 4096, 1, kMiB), (BinSize{4096, 64}));
+  // 300 x 200: 512 wide, 512 rows fit but at most 256; 2 threads want 32 bins: 16 rows give 13,
+  // 256 wide 26, 128 wide 3 x 13 = 39.
+  EXPECT_EQ(shape(300, 200, 1, kMiB), (BinSize{512, 256}));
+  EXPECT_EQ(shape(300, 200, 2, kMiB), (BinSize{128, 16}));
+  // 1000 x 1000, 2 threads: 1024 wide, 256 rows (4 bins), 128 (8), 64 (16), 32 (32).
+  EXPECT_EQ(shape(1000, 1000, 2, kMiB), (BinSize{1024, 32}));
+  // 32768 wide: 8 rows fit, at least 16 are taken, and 16 rows of 32768 (2 MiB) are too many
+  // bytes: 16384 wide.
+  EXPECT_EQ(shape(32768, 64, 1, kMiB), (BinSize{16384, 16}));
+  EXPECT_EQ(shape(1, 1, 1, kMiB), (BinSize{1, 256}));
+  // Half this machine's L2, clamped.
+  EXPECT_GE(functional_bin_bytes(), 256u * 1024u);
+  EXPECT_LE(functional_bin_bytes(), 2048u * 1024u);
 }
 
 // Random boxes (some empty, some on bin edges, some covering the map) binned at the model's tile
-// and at every larger power of two up to 256: against a brute-force overlap test per bin, with
-// the model's entry count computed independently.
+// and in square, wide, tall and one-row bins smaller and larger than it: against a brute-force
+// overlap test per bin, with the model's entry count computed independently; shapes that are not
+// powers of two, or taller than the traversal's rows, are refused.
 TEST(BinnerFunctionalBins, ListsHoldTheOverlappingBoxesInOrderWithTheModelsCounts) {
   std::mt19937_64 rng(11u);
   for (const int tile : {8, 64}) {
@@ -174,35 +187,40 @@ TEST(BinnerFunctionalBins, ListsHoldTheOverlappingBoxesInOrderWithTheModelsCount
         }
       }
     }
-    for (int bin = tile; bin <= kMaxFunctionalBin; bin *= 2) {
+    for (const BinSize bin :
+         {BinSize{tile, tile}, BinSize{16, 16}, BinSize{256, 256}, BinSize{1024, 16},
+          BinSize{1024, 256}, BinSize{32, 128}, BinSize{8, 64}, BinSize{512, 1}}) {
       TileBins bins;
       BinnerCounts counts;
       bin_triangles(layout, bin, boxes, bins, counts);
-      EXPECT_EQ(counts.tile_entries, model_entries) << "tile " << tile << " bin " << bin;
+      const int w = bin.width, h = bin.height;
+      EXPECT_EQ(counts.tile_entries, model_entries) << "tile " << tile << " bin " << w << "x" << h;
       EXPECT_EQ(counts.triangles_binned, binned);
-      ASSERT_EQ(bins.tiles_x, (700 + bin - 1) / bin);
-      ASSERT_EQ(bins.tiles_y, (333 + bin - 1) / bin);
+      ASSERT_EQ(bins.tiles_x, (700 + w - 1) / w);
+      ASSERT_EQ(bins.tiles_y, (333 + h - 1) / h);
       for (int t = 0; t < bins.tiles_x * bins.tiles_y; ++t) {
-        const int x0 = (t % bins.tiles_x) * bin, y0 = (t / bins.tiles_x) * bin;
+        const int x0 = (t % bins.tiles_x) * w, y0 = (t / bins.tiles_x) * h;
         std::vector<uint32_t> expected;
         for (uint32_t i = 0; i < boxes.size(); ++i) {
           const TexelBox& b = boxes[i];
-          if (b.col0 <= b.col1 && b.col0 < x0 + bin && b.col1 >= x0 && b.row0 < y0 + bin &&
+          if (b.col0 <= b.col1 && b.col0 < x0 + w && b.col1 >= x0 && b.row0 < y0 + h &&
               b.row1 >= y0) {
             expected.push_back(i);
           }
         }
         const std::vector<uint32_t> got(bins.entries.begin() + bins.offsets[size_t(t)],
                                         bins.entries.begin() + bins.offsets[size_t(t) + 1]);
-        ASSERT_EQ(got, expected) << "tile " << tile << " bin " << bin << " at " << t;
+        ASSERT_EQ(got, expected) << "tile " << tile << " bin " << w << "x" << h << " at " << t;
       }
     }
     TileBins bins;
     BinnerCounts counts;
-    EXPECT_THROW(bin_triangles(layout, tile / 2, boxes, bins, counts), std::invalid_argument);
-    EXPECT_THROW(bin_triangles(layout, 2 * kMaxFunctionalBin, boxes, bins, counts),
-                 std::invalid_argument);
-    EXPECT_THROW(bin_triangles(layout, tile * 3, boxes, bins, counts), std::invalid_argument);
+    for (const BinSize bad :
+         {BinSize{tile * 3, tile}, BinSize{tile, 2 * kMaxBinRows}, BinSize{0, tile},
+          BinSize{tile, 0}, BinSize{1 << 17, 16}, BinSize{-64, 64}}) {
+      EXPECT_THROW(bin_triangles(layout, bad, boxes, bins, counts), std::invalid_argument)
+          << bad.width << "x" << bad.height;
+    }
   }
 }
 

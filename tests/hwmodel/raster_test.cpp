@@ -612,12 +612,14 @@ TEST(RasterFunctional, RowSpansGiveTheHierarchysMap) {
 }
 
 // With the counters off the bins are the functional traversal's (binner.h, functional_bin_size:
-// up to 256 texels, whatever the model's tile), which only the map can observe: it must be the
-// counted draw's bit for bit, for small model tiles (8: the functional bins are 32 times larger)
-// and one and two threads, and the binner's counts must stay the model's. The small triangles
-// at the far end of the log maps have edges with |A| near the 32-bit stepping budget of 8-texel
-// tiles (|A| 8 <= 2^30) in rectangles up to 16 texels wide, which the functional walk may step
-// in 32-bit lanes only over the model's tile width (traversal.cpp, "32-bit stepping").
+// bands of whole rows, whatever the model's tile), which only the map can observe: it must be the
+// counted draw's bit for bit, for small model tiles (8: the functional bins are hundreds of times
+// larger), one and two threads (with 2 MiB of L2: 2048 x 128 and 2048 x 64 bins for the big map,
+// 256 x 16 for two threads on the wide one), and the binner's counts must stay the model's. The
+// small triangles at the far end of the log maps have edges with |A| near the 32-bit stepping
+// budget of 8-texel tiles (|A| 8 <= 2^30) in rectangles up to 16 texels wide, which the functional
+// walk may step in 32-bit lanes only over the model's tile width (traversal.cpp, "32-bit
+// stepping").
 std::vector<ClipTriangle> far_end_triangles(const Warp& warp, int width, int height, int count,
                                             uint32_t seed) {
   std::mt19937 rng(seed);
@@ -638,9 +640,9 @@ std::vector<ClipTriangle> far_end_triangles(const Warp& warp, int width, int hei
 }
 
 TEST(RasterFunctional, LargerBinsGiveTheModelsMapAndCounts) {
-  for (const MapTarget& target :
-       {MapTarget{300, 200, Warp{}}, MapTarget{256, 256, log_warp(1e4)},
-        MapTarget{70, 133, log_warp(1e3)}, MapTarget{2048, 2048, log_warp(1e4)}}) {
+  for (const MapTarget& target : {MapTarget{300, 200, Warp{}}, MapTarget{256, 256, log_warp(1e4)},
+                                  MapTarget{70, 133, log_warp(1e3)}, MapTarget{1500, 90, Warp{}},
+                                  MapTarget{2048, 2048, log_warp(1e4)}}) {
     const bool big = target.width == 2048;
     auto soup = random_soup(target.warp, big ? 20000 : 1500, big ? 0.005 : 0.04, 47u);
     const auto large = random_soup(target.warp, 30, 0.6, 53u);
