@@ -1,7 +1,12 @@
 #include "hwmodel/clipper.h"
 
 #include <cmath>
+#include <cstddef>
 #include <utility>
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace logpsm::hw {
 namespace {
@@ -148,5 +153,125 @@ int clip_triangle(const ClipTriangle& triangle, double w_epsilon,
   counts.triangles_out += uint64_t(count - 2);
   return count;
 }
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+bool clip_lanes_available() {
+  static const bool available =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+  return available;
+}
+
+namespace {
+// Lane-wise lexicographically_less of vertices a and b (coordinates sh, ph, zh, w): the first
+// coordinate that differs decides.
+[[gnu::target("avx512f,avx512dq")]] inline __mmask8 lanes_less(const __m512d a[4],
+                                                               const __m512d b[4]) {
+  __mmask8 less = 0, undecided = 0xFF;
+  for (int c = 0; c < 4; ++c) {
+    less |= undecided & _mm512_cmp_pd_mask(a[c], b[c], _CMP_LT_OQ);
+    undecided &= _mm512_cmp_pd_mask(a[c], b[c], _CMP_EQ_OQ);
+  }
+  return less;
+}
+// setup.h's snap of one coordinate in lanes: clamp to [lo, hi], scale, round half away from zero
+// (round_half_away: add the largest double below 1/2 with x's sign, truncate).
+[[gnu::target("avx512f,avx512dq")]] inline __m512i snap_lanes(__m512d x, __m512d scale, __m512d lo,
+                                                              __m512d hi) {
+  // (Min and max in their masked forms with every lane: GCC 12's unmasked ones read an undefined
+  // register and warn.)
+  constexpr __mmask8 kAll = 0xFF;
+  x = _mm512_mask_min_pd(x, kAll, _mm512_mask_max_pd(x, kAll, x, lo), hi);
+  x = _mm512_mul_pd(x, scale);
+  const __m512i sign = _mm512_and_si512(_mm512_castpd_si512(x), _mm512_set1_epi64(INT64_MIN));
+  const __m512d half = _mm512_castsi512_pd(
+      _mm512_or_si512(sign, _mm512_castpd_si512(_mm512_set1_pd(0.49999999999999994))));
+  return _mm512_cvttpd_epi64(_mm512_add_pd(x, half));
+}
+[[gnu::target("avx512f,avx512dq")]] inline __m512d select3(__mmask8 is1, __mmask8 is2, __m512d x0,
+                                                           __m512d x1, __m512d x2) {
+  return _mm512_mask_blend_pd(is2, _mm512_mask_blend_pd(is1, x0, x1), x2);
+}
+}  // namespace
+
+[[gnu::target("avx512f,avx512dq")]] unsigned clip_and_snap8(const ClipTriangle* triangles,
+                                                            double w_epsilon,
+                                                            const MapLayout& layout,
+                                                            SnappedVertex out[3 * kClipLanes],
+                                                            ClipperCounts& counts) {
+  static_assert(sizeof(ClipVertex) == 4 * sizeof(double) &&
+                sizeof(ClipTriangle) == 3 * sizeof(ClipVertex));
+  constexpr int kStride = 12;  // doubles per triangle
+  const __m512i lane_offset =
+      _mm512_mullo_epi64(_mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7), _mm512_set1_epi64(kStride));
+  const double* base = &triangles[0].v[0].sh;
+  __m512d v[3][4];  // vertex, coordinate (sh, ph, zh, w)
+  __m512d sum = _mm512_setzero_pd();
+  for (int k = 0; k < 3; ++k) {
+    for (int c = 0; c < 4; ++c) {
+      // (The masked form with every lane: GCC 12's unmasked one reads an undefined register.)
+      v[k][c] =
+          _mm512_mask_i64gather_pd(_mm512_setzero_pd(), 0xFF, lane_offset, base + 4 * k + c, 8);
+      sum = _mm512_add_pd(sum, _mm512_sub_pd(v[k][c], v[k][c]));  // 0, or NaN if not finite
+    }
+  }
+  __mmask8 inside = _mm512_cmp_pd_mask(sum, _mm512_setzero_pd(), _CMP_EQ_OQ);
+  const __m512d eps = _mm512_set1_pd(w_epsilon), lo = _mm512_set1_pd(kGuardBandMin),
+                hi = _mm512_set1_pd(kGuardBandMax), zero = _mm512_setzero_pd();
+  for (int k = 0; k < 3; ++k) {  // inside every plane: no plane value below 0 (outside_planes)
+    const __m512d w = v[k][3];
+    inside &= _mm512_cmp_pd_mask(_mm512_sub_pd(w, eps), zero, _CMP_NLT_UQ);
+    inside &= _mm512_cmp_pd_mask(_mm512_sub_pd(v[k][0], _mm512_mul_pd(lo, w)), zero, _CMP_NLT_UQ);
+    inside &= _mm512_cmp_pd_mask(_mm512_sub_pd(_mm512_mul_pd(hi, w), v[k][0]), zero, _CMP_NLT_UQ);
+    inside &= _mm512_cmp_pd_mask(_mm512_sub_pd(v[k][1], _mm512_mul_pd(lo, w)), zero, _CMP_NLT_UQ);
+    inside &= _mm512_cmp_pd_mask(_mm512_sub_pd(_mm512_mul_pd(hi, w), v[k][1]), zero, _CMP_NLT_UQ);
+    inside &= _mm512_cmp_pd_mask(w, zero, _CMP_GT_OQ);  // clip_triangle's w > 0
+  }
+  if (inside == 0) return 0;
+  // Canonical order, as clip_triangle: first = v1 if v1 < v0, then v2 if v2 < v[first]; the other
+  // two in cyclic order, swapped when the later one is smaller.
+  const __mmask8 l10 = lanes_less(v[1], v[0]), l20 = lanes_less(v[2], v[0]);
+  const __mmask8 l21 = lanes_less(v[2], v[1]), l02 = lanes_less(v[0], v[2]);
+  const __mmask8 first2 = (l10 & l21) | (~l10 & l20);
+  const __mmask8 first1 = l10 & ~first2, first0 = ~(first1 | first2);
+  const __mmask8 swap = (first0 & l21) | (first1 & l02) | (first2 & l10);
+  // second: (first + 1) % 3 unless swapped, else (first + 2) % 3; third the other.
+  const __mmask8 second1 = (first0 & ~swap) | (first2 & swap);
+  const __mmask8 second2 = (first1 & ~swap) | (first0 & swap);
+  const __mmask8 third1 = (first0 & swap) | (first2 & ~swap);
+  const __mmask8 third2 = (first1 & swap) | (first0 & ~swap);
+  const __mmask8 is1[3] = {first1, second1, third1}, is2[3] = {first2, second2, third2};
+  // Divide, then snap (setup.h, snap_vertex: clamp to the guard band, scale, round half away by
+  // adding the largest double below 1/2 with the sign and truncating).
+  const __m512d s_scale = _mm512_set1_pd(layout.s_scale), p_scale = _mm512_set1_pd(layout.p_scale);
+  alignas(64) int64_t S[3][kClipLanes], P[3][kClipLanes];
+  alignas(64) double z[3][kClipLanes];
+  const __m512d one = _mm512_set1_pd(1.0);
+  for (int k = 0; k < 3; ++k) {
+    const __m512d w = select3(is1[k], is2[k], v[0][3], v[1][3], v[2][3]);
+    const __m512d inv_w = _mm512_div_pd(one, w);
+    const __m512d sk = _mm512_mul_pd(select3(is1[k], is2[k], v[0][0], v[1][0], v[2][0]), inv_w);
+    const __m512d pk = _mm512_mul_pd(select3(is1[k], is2[k], v[0][1], v[1][1], v[2][1]), inv_w);
+    _mm512_store_si512(S[k], snap_lanes(sk, s_scale, lo, hi));
+    _mm512_store_si512(P[k], snap_lanes(pk, p_scale, lo, hi));
+    _mm512_store_pd(z[k], _mm512_mul_pd(select3(is1[k], is2[k], v[0][2], v[1][2], v[2][2]), inv_w));
+  }
+  for (int lane = 0; lane < kClipLanes; ++lane) {
+    if (!(inside >> lane & 1u)) continue;
+    for (int k = 0; k < 3; ++k) out[3 * lane + k] = {S[k][lane], P[k][lane], z[k][lane]};
+  }
+  const int accepted = __builtin_popcount(inside);
+  counts.triangles_in += uint64_t(accepted);
+  counts.triangles_out += uint64_t(accepted);
+  return inside;
+}
+#else
+bool clip_lanes_available() {
+  return false;
+}
+unsigned clip_and_snap8(const ClipTriangle*, double, const MapLayout&, SnappedVertex*,
+                        ClipperCounts&) {
+  return 0;
+}
+#endif
 
 }  // namespace logpsm::hw

@@ -55,6 +55,7 @@ struct SetupChunk {
   // The clipper's output buffer, kept with the chunk: ScreenVertex has member initializers, and a
   // local array of 96 would be filled on every triangle.
   std::array<ScreenVertex, kMaxClippedVertices> polygon;
+  std::array<SnappedVertex, 3 * kClipLanes> lanes;  // clip_and_snap8's output
   std::vector<SetupTriangle> triangles;
   uint64_t tile_entries = 0;  // bin entries the triangles will make
   ClipperCounts clip;
@@ -81,6 +82,9 @@ struct ShadowMapRasterizer::Impl {
   RasterConfig config;
   MapTarget target;
   MapLayout layout;
+  // Setup clips eight triangles at a time where it can (clipper.h, clip_and_snap8): with the widest
+  // kernel only, so that RasterConfig::kernel = baseline or avx2 also times the scalar clipper.
+  bool clip_lanes = false;
   // The functional traversal's bins (binner.h, functional_bin_size): the counted and traced draws
   // bin at the model's tiles, the others at these.
   BinSize functional_bins;
@@ -161,14 +165,31 @@ struct ShadowMapRasterizer::Impl {
     chunk.triangles.clear();
     chunk.tile_entries = 0;
     size_t written = 0;
-    ScreenVertex* polygon = chunk.polygon.data();
-    for (const ClipTriangle& triangle : input) {
-      const int count = clip_triangle(triangle, config.clip_w_epsilon, polygon, chunk.clip);
+    unsigned inside = 0;  // lanes of the current group of kClipLanes done by clip_and_snap8
+    for (size_t index = 0; index < input.size(); ++index) {
+      const size_t lane = index % kClipLanes;
+      if (lane == 0) {
+        inside = clip_lanes && input.size() - index >= kClipLanes
+                     ? clip_and_snap8(&input[index], config.clip_w_epsilon, layout,
+                                      chunk.lanes.data(), chunk.clip)
+                     : 0;
+      }
+      const SnappedVertex* snapped = chunk.lanes.data() + 3 * lane;
+      const ScreenVertex* polygon = chunk.polygon.data();
+      int count = 3;
+      if (!(inside >> lane & 1u)) {
+        count =
+            clip_triangle(input[index], config.clip_w_epsilon, chunk.polygon.data(), chunk.clip);
+        snapped = nullptr;
+      }
       if (count == 0) continue;
-      const SnappedVertex first = snap_vertex(layout, polygon[0]);
-      SnappedVertex previous = snap_vertex(layout, polygon[1]);
+      const auto vertex = [&](int k) {
+        return snapped != nullptr ? snapped[k] : snap_vertex(layout, polygon[k]);
+      };
+      const SnappedVertex first = vertex(0);
+      SnappedVertex previous = vertex(1);
       for (int k = 2; k < count; ++k) {
-        const SnappedVertex current = snap_vertex(layout, polygon[k]);
+        const SnappedVertex current = vertex(k);
         SnappedVertex v[3] = {first, previous, current};
         previous = current;
         ++chunk.setup.triangles_in;
@@ -478,6 +499,7 @@ ShadowMapRasterizer::ShadowMapRasterizer(const RasterConfig& config, const MapTa
   impl_->config = config;
   impl_->target = target;
   impl_->layout = make_map_layout(config, target);
+  impl_->clip_lanes = config.kernel == RasterConfig::Kernel::automatic && clip_lanes_available();
   impl_->bias = make_depth_bias(config);
   if (impl_->layout.logarithmic) impl_->exp_unit = make_exp_unit(config.exp);
   if (config.threads > 0) impl_->arena = std::make_unique<tbb::task_arena>(config.threads);
