@@ -31,6 +31,11 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 add_library(logpsm_options INTERFACE)
 target_compile_options(logpsm_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                                                  -Wno-missing-field-initializers)
+# No fused multiply-add contraction: GCC contracts a * b + c by default in C++ wherever the target
+# has FMA (the AVX-512 functions of the hardware model, every function under LOGPSM_NATIVE), and
+# a fused result rounds once where the scalar code rounds twice, so the lanes and the scalar setup
+# (and builds for different machines) would give different maps.
+target_compile_options(logpsm_options INTERFACE -ffp-contract=off)
 if(LOGPSM_WERROR)
   target_compile_options(logpsm_options INTERFACE -Werror)
 endif()

@@ -196,7 +196,7 @@ namespace {
 [[gnu::target("avx512f,avx512dq")]] unsigned clip_and_snap8(const ClipTriangle* triangles,
                                                             double w_epsilon,
                                                             const MapLayout& layout,
-                                                            SnappedVertex out[3 * kClipLanes],
+                                                            SnappedLanes& out,
                                                             ClipperCounts& counts) {
   static_assert(sizeof(ClipVertex) == 4 * sizeof(double) &&
                 sizeof(ClipTriangle) == 3 * sizeof(ClipVertex));
@@ -243,21 +243,16 @@ namespace {
   // Divide, then snap (setup.h, snap_vertex: clamp to the guard band, scale, round half away by
   // adding the largest double below 1/2 with the sign and truncating).
   const __m512d s_scale = _mm512_set1_pd(layout.s_scale), p_scale = _mm512_set1_pd(layout.p_scale);
-  alignas(64) int64_t S[3][kClipLanes], P[3][kClipLanes];
-  alignas(64) double z[3][kClipLanes];
   const __m512d one = _mm512_set1_pd(1.0);
   for (int k = 0; k < 3; ++k) {
     const __m512d w = select3(is1[k], is2[k], v[0][3], v[1][3], v[2][3]);
     const __m512d inv_w = _mm512_div_pd(one, w);
     const __m512d sk = _mm512_mul_pd(select3(is1[k], is2[k], v[0][0], v[1][0], v[2][0]), inv_w);
     const __m512d pk = _mm512_mul_pd(select3(is1[k], is2[k], v[0][1], v[1][1], v[2][1]), inv_w);
-    _mm512_store_si512(S[k], snap_lanes(sk, s_scale, lo, hi));
-    _mm512_store_si512(P[k], snap_lanes(pk, p_scale, lo, hi));
-    _mm512_store_pd(z[k], _mm512_mul_pd(select3(is1[k], is2[k], v[0][2], v[1][2], v[2][2]), inv_w));
-  }
-  for (int lane = 0; lane < kClipLanes; ++lane) {
-    if (!(inside >> lane & 1u)) continue;
-    for (int k = 0; k < 3; ++k) out[3 * lane + k] = {S[k][lane], P[k][lane], z[k][lane]};
+    _mm512_store_si512(out.S[k], snap_lanes(sk, s_scale, lo, hi));
+    _mm512_store_si512(out.P[k], snap_lanes(pk, p_scale, lo, hi));
+    _mm512_store_pd(out.z[k],
+                    _mm512_mul_pd(select3(is1[k], is2[k], v[0][2], v[1][2], v[2][2]), inv_w));
   }
   const int accepted = __builtin_popcount(inside);
   counts.triangles_in += uint64_t(accepted);
@@ -268,7 +263,7 @@ namespace {
 bool clip_lanes_available() {
   return false;
 }
-unsigned clip_and_snap8(const ClipTriangle*, double, const MapLayout&, SnappedVertex*,
+unsigned clip_and_snap8(const ClipTriangle*, double, const MapLayout&, SnappedLanes&,
                         ClipperCounts&) {
   return 0;
 }

@@ -37,15 +37,22 @@ struct ClipperCounts {
 int clip_triangle(const ClipTriangle& triangle, double w_epsilon,
                   ScreenVertex out[kMaxClippedVertices], ClipperCounts& counts);
 
+// Eight snapped triangles in lanes (vertex k of lane l: S[k][l], P[k][l], z[k][l]).
+inline constexpr int kClipLanes = 8;
+struct SnappedLanes {
+  alignas(64) int64_t S[3][kClipLanes];
+  alignas(64) int64_t P[3][kClipLanes];
+  alignas(64) double z[3][kClipLanes];
+};
+
 // The common case eight triangles at a time, where the CPU has AVX-512 (F, DQ): lanes whose
 // triangle is finite and inside every plane (which clip_triangle leaves unclipped) get their three
-// vertices divided, in canonical order and snapped (setup.h, snap_vertex) at out[3 lane ..], with
-// the counts clip_triangle would add; the returned mask has their bits. The caller passes every
-// other lane to clip_triangle. The same comparisons, order, divisions and roundings as
-// clip_triangle and snap_vertex, so the same bits (ClipperLanes tests).
-inline constexpr int kClipLanes = 8;
+// vertices divided, in canonical order and snapped (setup.h, snap_vertex) into `out`, with the
+// counts clip_triangle would add; the returned mask has their bits. The caller passes every other
+// lane to clip_triangle. The same comparisons, order, divisions and roundings as clip_triangle
+// and snap_vertex, so the same bits (ClipperLanes tests).
 bool clip_lanes_available();
 unsigned clip_and_snap8(const ClipTriangle* triangles, double w_epsilon, const MapLayout& layout,
-                        SnappedVertex out[3 * kClipLanes], ClipperCounts& counts);
+                        SnappedLanes& out, ClipperCounts& counts);
 
 }  // namespace logpsm::hw

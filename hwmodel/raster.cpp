@@ -7,6 +7,7 @@
 #include "hwmodel/exp_unit.h"
 #include "hwmodel/huge_pages.h"
 #include "hwmodel/setup.h"
+#include "hwmodel/setup_lanes.h"
 #include "hwmodel/trace.h"
 #include "hwmodel/traversal.h"
 
@@ -55,7 +56,8 @@ struct SetupChunk {
   // The clipper's output buffer, kept with the chunk: ScreenVertex has member initializers, and a
   // local array of 96 would be filled on every triangle.
   std::array<ScreenVertex, kMaxClippedVertices> polygon;
-  std::array<SnappedVertex, 3 * kClipLanes> lanes;  // clip_and_snap8's output
+  SnappedLanes snapped;  // clip_and_snap8's output
+  SetupLanes lanes;      // setup_lanes8's
   std::vector<SetupTriangle> triangles;
   uint64_t tile_entries = 0;  // bin entries the triangles will make
   ClipperCounts clip;
@@ -82,8 +84,9 @@ struct ShadowMapRasterizer::Impl {
   RasterConfig config;
   MapTarget target;
   MapLayout layout;
-  // Setup clips eight triangles at a time where it can (clipper.h, clip_and_snap8): with the widest
-  // kernel only, so that RasterConfig::kernel = baseline or avx2 also times the scalar clipper.
+  // Setup clips, snaps and sets up eight triangles at a time where it can (clipper.h,
+  // clip_and_snap8; setup_lanes.h): with the widest kernel only, so that RasterConfig::kernel =
+  // baseline or avx2 runs (and times) the scalar setup.
   bool clip_lanes = false;
   // The functional traversal's bins (binner.h, functional_bin_size): the counted and traced draws
   // bin at the model's tiles, the others at these.
@@ -166,30 +169,57 @@ struct ShadowMapRasterizer::Impl {
     chunk.tile_entries = 0;
     size_t written = 0;
     unsigned inside = 0;  // lanes of the current group of kClipLanes done by clip_and_snap8
+    // One set-up triangle (oriented, non-degenerate, with its texel box) into the next slot: false
+    // when the slots are full.
+    const auto emit = [&](const TexelBox& box, const auto& set_up) {
+      if (box.empty()) {
+        ++chunk.bin.triangles_without_texels;
+        return true;
+      }
+      chunk.tile_entries += tile_entries(box);
+      if (slots != nullptr && written == kSetupChunk) return false;
+      // In place, in the next slot (setup.h, setup_triangle).
+      SetupTriangle& tri = slots != nullptr ? slots[written] : chunk.triangles.emplace_back();
+      set_up(tri);
+      tri.col0 = box.col0;
+      tri.col1 = box.col1;
+      tri.row0 = box.row0;
+      tri.row1 = box.row1;
+      if (slots != nullptr) slot_boxes[written++] = box;
+      return true;
+    };
     for (size_t index = 0; index < input.size(); ++index) {
-      const size_t lane = index % kClipLanes;
+      const int lane = int(index % kClipLanes);
       if (lane == 0) {
         inside = clip_lanes && input.size() - index >= kClipLanes
-                     ? clip_and_snap8(&input[index], config.clip_w_epsilon, layout,
-                                      chunk.lanes.data(), chunk.clip)
+                     ? clip_and_snap8(&input[index], config.clip_w_epsilon, layout, chunk.snapped,
+                                      chunk.clip)
                      : 0;
+        if (inside != 0) setup_lanes8(layout, chunk.snapped, chunk.lanes);
       }
-      const SnappedVertex* snapped = chunk.lanes.data() + 3 * lane;
-      const ScreenVertex* polygon = chunk.polygon.data();
-      int count = 3;
-      if (!(inside >> lane & 1u)) {
-        count =
-            clip_triangle(input[index], config.clip_w_epsilon, chunk.polygon.data(), chunk.clip);
-        snapped = nullptr;
+      if (inside >> lane & 1u) {  // set up in lanes (setup_lanes.h)
+        ++chunk.setup.triangles_in;
+        if (!(chunk.lanes.oriented >> lane & 1u)) {
+          ++chunk.setup.zero_area_dropped;
+          continue;
+        }
+        ++chunk.setup.triangles_set_up;
+        const TexelBox box =
+            layout.logarithmic ? compute_texel_box(layout, rows, lane_vertex_box(chunk.lanes, lane))
+                               : lane_texel_box(chunk.lanes, lane);
+        const bool fits = emit(
+            box, [&](SetupTriangle& tri) { finish_setup_lane(layout, chunk.lanes, lane, tri); });
+        if (!fits) return false;
+        continue;
       }
+      const int count =
+          clip_triangle(input[index], config.clip_w_epsilon, chunk.polygon.data(), chunk.clip);
       if (count == 0) continue;
-      const auto vertex = [&](int k) {
-        return snapped != nullptr ? snapped[k] : snap_vertex(layout, polygon[k]);
-      };
-      const SnappedVertex first = vertex(0);
-      SnappedVertex previous = vertex(1);
+      const ScreenVertex* polygon = chunk.polygon.data();
+      const SnappedVertex first = snap_vertex(layout, polygon[0]);
+      SnappedVertex previous = snap_vertex(layout, polygon[1]);
       for (int k = 2; k < count; ++k) {
-        const SnappedVertex current = vertex(k);
+        const SnappedVertex current = snap_vertex(layout, polygon[k]);
         SnappedVertex v[3] = {first, previous, current};
         previous = current;
         ++chunk.setup.triangles_in;
@@ -199,20 +229,7 @@ struct ShadowMapRasterizer::Impl {
         }
         ++chunk.setup.triangles_set_up;
         const TexelBox box = compute_texel_box(layout, rows, vertex_box(v));
-        if (box.empty()) {
-          ++chunk.bin.triangles_without_texels;
-          continue;
-        }
-        chunk.tile_entries += tile_entries(box);
-        if (slots != nullptr && written == kSetupChunk) return false;
-        // In place, in the next slot (setup.h, setup_triangle).
-        SetupTriangle& tri = slots != nullptr ? slots[written] : chunk.triangles.emplace_back();
-        setup_triangle(layout, v, tri);
-        tri.col0 = box.col0;
-        tri.col1 = box.col1;
-        tri.row0 = box.row0;
-        tri.row1 = box.row1;
-        if (slots != nullptr) slot_boxes[written++] = box;
+        if (!emit(box, [&](SetupTriangle& tri) { setup_triangle(layout, v, tri); })) return false;
       }
     }
     if (slots != nullptr) {

@@ -236,6 +236,19 @@ inline bool orient_counter_clockwise(SnappedVertex v[3]) {
   if (area < 0) std::swap(v[1], v[2]);
   return true;
 }
+// The integer part of the depth plane, from its rounded slopes QS (dZ/dS) and plane.QP (dZ/dP)
+// at plane.shift, the depth Z0 at vertex 0 (S0, P0) and plane.col_ref: the folded constant R and
+// the column step dZi (setup_lanes.h shares it).
+inline void finish_depth_plane(const MapLayout& layout, int64_t QS, int64_t Z0, int64_t S0,
+                               int64_t P0, DepthPlane& plane) {
+  const int sb = layout.subtexel_bits, shift = plane.shift;
+  const int64_t S_ref = (int64_t(plane.col_ref) << sb) + layout.s_half;
+  const Int128 round = shift > 0 ? Int128(1) << (shift - 1) : 0;
+  // R = QS (S_ref - S0) + 2^(shift-1) + Z0 2^shift - QP P0.
+  plane.set_R(Int128(QS) * Int128(S_ref - S0) + round + (Int128(Z0) << shift) -
+              Int128(plane.QP) * Int128(P0));
+  plane.dZi = int64_t(((Int128(QS) << sb) + round) >> shift);
+}
 // The depth plane of an oriented, non-degenerate triangle, into plane (in place, as
 // setup_triangle).
 inline void set_depth_plane(const MapLayout& layout, const SnappedVertex v[3], DepthPlane& plane) {
@@ -264,14 +277,8 @@ inline void set_depth_plane(const MapLayout& layout, const SnappedVertex v[3], D
   const int64_t QS = setup_detail::round_half_away(a * setup_detail::power_of_two(shift));
   plane.QP = setup_detail::round_half_away(b * setup_detail::power_of_two(shift));
   plane.shift = shift;
-  const int sb = layout.subtexel_bits;
-  plane.col_ref = int(v[0].S >> sb);  // floor; S in [-Sw, 2Sw] so the column fits in int
-  const int64_t S_ref = (int64_t(plane.col_ref) << sb) + layout.s_half;
-  const Int128 round = shift > 0 ? Int128(1) << (shift - 1) : 0;
-  // R = QS (S_ref - S0) + 2^(shift-1) + Z0 2^shift - QP P0 (S0, P0: vertex 0).
-  plane.set_R(Int128(QS) * Int128(S_ref - v[0].S) + round + (Int128(Z0) << shift) -
-              Int128(plane.QP) * Int128(v[0].P));
-  plane.dZi = int64_t(((Int128(QS) << sb) + round) >> shift);
+  plane.col_ref = int(v[0].S >> layout.subtexel_bits);  // floor; S in [-Sw, 2Sw]: fits in int
+  finish_depth_plane(layout, QS, Z0, v[0].S, v[0].P, plane);
 }
 inline DepthPlane make_depth_plane(const MapLayout& layout, const SnappedVertex v[3]) {
   DepthPlane plane;

@@ -1,0 +1,137 @@
+#include "hwmodel/setup_lanes.h"
+
+#include <bit>
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>
+
+// The whole file for AVX-512 F and DQ (setup_lanes8 runs only where clip_lanes_available()).
+#pragma GCC push_options
+#pragma GCC target("avx2,avx512f,avx512dq")
+namespace logpsm::hw {
+namespace {
+
+constexpr __mmask8 kAll = 0xFF;
+using I64 = int64_t __attribute__((vector_size(64)));  // GCC vector extensions: exact int64 ops
+
+// max(a, b) and min(a, b) on doubles as std::max / std::clamp compare them (the masked forms with
+// every lane: GCC 12's unmasked ones read an undefined register and warn). MAXPD(a, b) returns b
+// when a > b fails (equal or unordered), so max_pd(lo, x) = x < lo ? lo : x and min_pd(hi, x) =
+// hi < x ? hi : x, NaN passing through as in std::clamp.
+[[gnu::always_inline]] inline __m512d max_pd(__m512d a, __m512d b) {
+  return _mm512_mask_max_pd(a, kAll, a, b);
+}
+[[gnu::always_inline]] inline __m512d min_pd(__m512d a, __m512d b) {
+  return _mm512_mask_min_pd(a, kAll, a, b);
+}
+// setup_detail::round_half_away in lanes (|x| < 2^63).
+[[gnu::always_inline]] inline I64 round_half_away(__m512d x) {
+  const __m512i sign = _mm512_and_si512(_mm512_castpd_si512(x), _mm512_set1_epi64(INT64_MIN));
+  const __m512d half = _mm512_castsi512_pd(
+      _mm512_or_si512(sign, _mm512_castpd_si512(_mm512_set1_pd(0.49999999999999994))));
+  return I64(_mm512_cvttpd_epi64(_mm512_add_pd(x, half)));
+}
+[[gnu::always_inline]] inline __m512d to_double(I64 x) {
+  return _mm512_cvtepi64_pd(__m512i(x));
+}
+[[gnu::always_inline]] inline I64 load(const int64_t* p) {
+  return I64(_mm512_load_si512(p));
+}
+[[gnu::always_inline]] inline void store(int64_t* p, I64 x) {
+  _mm512_store_si512(p, __m512i(x));
+}
+[[gnu::always_inline]] inline I64 min64(I64 a, I64 b) {
+  return a < b ? a : b;
+}
+[[gnu::always_inline]] inline I64 max64(I64 a, I64 b) {
+  return a < b ? b : a;
+}
+
+}  // namespace
+
+void setup_lanes8(const MapLayout& layout, const SnappedLanes& in, SetupLanes& out) {
+  I64 S[3], P[3];
+  __m512d z[3];
+  for (int k = 0; k < 3; ++k) {
+    S[k] = load(in.S[k]);
+    P[k] = load(in.P[k]);
+    z[k] = _mm512_load_pd(in.z[k]);
+  }
+  // orient_counter_clockwise: twice the signed area; clockwise lanes swap vertices 1 and 2.
+  const I64 area = (S[1] - S[0]) * (P[2] - P[0]) - (S[2] - S[0]) * (P[1] - P[0]);
+  out.oriented = _mm512_cmpneq_epi64_mask(__m512i(area), _mm512_setzero_si512());
+  const I64 clockwise = area < 0;  // -1 where the lanes swap
+  const I64 S1 = clockwise ? S[2] : S[1], S2 = clockwise ? S[1] : S[2];
+  const I64 P1 = clockwise ? P[2] : P[1], P2 = clockwise ? P[1] : P[2];
+  const __mmask8 swap = _mm512_movepi64_mask(__m512i(clockwise));
+  const __m512d z1 = _mm512_mask_blend_pd(swap, z[1], z[2]);
+  const __m512d z2 = _mm512_mask_blend_pd(swap, z[2], z[1]);
+  S[1] = S1;
+  S[2] = S2;
+  P[1] = P1;
+  P[2] = P2;
+  // setup_triangle's edges: E_k = A S + B P + C from vertex k to k + 1, C biased by -1 where the
+  // edge is not owned (owns_edge: dP < 0, or dP == 0 and dS > 0).
+  for (int k = 0; k < 3; ++k) {
+    const int n = (k + 1) % 3;
+    const I64 dS = S[n] - S[k], dP = P[n] - P[k];
+    const I64 owned = (dP < 0) | ((dP == 0) & (dS > 0));  // -1 or 0
+    store(out.A[k], -dP);
+    store(out.B[k], dS);
+    store(out.C[k], dP * S[k] - dS * P[k] - (owned + 1));
+  }
+  // set_depth_plane's floating-point part, operation for operation.
+  const __m512d limit = _mm512_set1_pd(kDepthVertexLimit), low = _mm512_set1_pd(-kDepthVertexLimit);
+  const auto zin = [&](__m512d x) { return min_pd(limit, max_pd(low, x)); };
+  const __m512d z0c = zin(z[0]), z1c = zin(z1), z2c = zin(z2);
+  const __m512d dS1 = to_double(S[1] - S[0]), dP1 = to_double(P[1] - P[0]);
+  const __m512d dS2 = to_double(S[2] - S[0]), dP2 = to_double(P[2] - P[0]);
+  const __m512d dz1 = _mm512_sub_pd(z1c, z0c), dz2 = _mm512_sub_pd(z2c, z0c);
+  const __m512d det = to_double(clockwise ? -area : area);  // the oriented triangle's
+  const DepthFormat format(layout.depth_bits >= 32 ? 0xFFFFFFFFu : (1u << layout.depth_bits) - 1u);
+  const __m512d z_scale = _mm512_set1_pd(double(format.z_max >> format.guard_bits) *
+                                         setup_detail::power_of_two(format.guard_bits));
+  const __m512d a = _mm512_mul_pd(
+      _mm512_div_pd(_mm512_sub_pd(_mm512_mul_pd(dz1, dP2), _mm512_mul_pd(dz2, dP1)), det), z_scale);
+  const __m512d b = _mm512_mul_pd(
+      _mm512_div_pd(_mm512_sub_pd(_mm512_mul_pd(dS1, dz2), _mm512_mul_pd(dS2, dz1)), det), z_scale);
+  // The largest shift <= 62 with |a|, |b| 2^shift < 2^61, from the exponent of the larger.
+  const __m512d magnitude = _mm512_castsi512_pd(_mm512_set1_epi64(INT64_MAX));
+  const __m512d abs_a = _mm512_and_pd(a, magnitude), abs_b = _mm512_and_pd(b, magnitude);
+  const __m512d largest =
+      _mm512_mask_blend_pd(_mm512_cmp_pd_mask(abs_a, abs_b, _CMP_LT_OQ), abs_a, abs_b);  // std::max
+  const I64 exponent = ((I64(_mm512_castpd_si512(largest)) >> 52) & 0x7FF) - 1023;
+  const I64 clamped = min64(max64(60 - exponent, I64{} + 0), I64{} + 62);
+  const __mmask8 positive = _mm512_cmp_pd_mask(largest, _mm512_setzero_pd(), _CMP_GT_OQ);
+  const I64 shift = I64(_mm512_mask_blend_epi64(positive, _mm512_set1_epi64(62), __m512i(clamped)));
+  const __m512d scale = _mm512_castsi512_pd(__m512i((shift + 1023) << 52));  // 2^shift
+  store(out.Z0, round_half_away(_mm512_mul_pd(z0c, z_scale)));
+  store(out.QS, round_half_away(_mm512_mul_pd(a, scale)));
+  store(out.QP, round_half_away(_mm512_mul_pd(b, scale)));
+  store(out.shift, shift);
+  const int sb = layout.subtexel_bits;
+  store(out.col_ref, S[0] >> sb);
+  store(out.S0, S[0]);
+  store(out.P0, P[0]);
+  // vertex_box and compute_texel_box's linear rows and columns: ceil((min - half) / 2^sb) and
+  // floor((max - half) / 2^sb), clamped to the map.
+  const I64 S_min = min64(min64(S[0], S[1]), S[2]), S_max = max64(max64(S[0], S[1]), S[2]);
+  const I64 P_min = min64(min64(P[0], P[1]), P[2]), P_max = max64(max64(P[0], P[1]), P[2]);
+  store(out.vertex_box[0], S_min);
+  store(out.vertex_box[1], S_max);
+  store(out.vertex_box[2], P_min);
+  store(out.vertex_box[3], P_max);
+  const int64_t half = layout.s_half;
+  store(out.box[0], max64(-((half - S_min) >> sb), I64{} + 0));
+  store(out.box[1], min64((S_max - half) >> sb, I64{} + (layout.width - 1)));
+  store(out.box[2], max64(-((half - P_min) >> sb), I64{} + 0));
+  store(out.box[3], min64((P_max - half) >> sb, I64{} + (layout.height - 1)));
+}
+
+}  // namespace logpsm::hw
+#pragma GCC pop_options
+#else
+namespace logpsm::hw {
+void setup_lanes8(const MapLayout&, const SnappedLanes&, SetupLanes&) {}
+}  // namespace logpsm::hw
+#endif
