@@ -195,7 +195,7 @@ struct ShadowMapRasterizer::Impl {
                      ? clip_and_snap8(&input[index], config.clip_w_epsilon, layout, chunk.snapped,
                                       chunk.clip)
                      : 0;
-        if (inside != 0) setup_lanes8(layout, chunk.snapped, chunk.lanes);
+        if (inside != 0) setup_lanes8(layout, rows, chunk.snapped, chunk.lanes);
       }
       if (inside >> lane & 1u) {  // set up in lanes (setup_lanes.h)
         ++chunk.setup.triangles_in;
@@ -205,8 +205,9 @@ struct ShadowMapRasterizer::Impl {
         }
         ++chunk.setup.triangles_set_up;
         const TexelBox box =
-            layout.logarithmic ? compute_texel_box(layout, rows, lane_vertex_box(chunk.lanes, lane))
-                               : lane_texel_box(chunk.lanes, lane);
+            chunk.lanes.box_found >> lane & 1u
+                ? lane_texel_box(chunk.lanes, lane)
+                : compute_texel_box(layout, rows, lane_vertex_box(chunk.lanes, lane));
         const bool fits = emit(
             box, [&](SetupTriangle& tri) { finish_setup_lane(layout, chunk.lanes, lane, tri); });
         if (!fits) return false;

@@ -47,9 +47,56 @@ using I64 = int64_t __attribute__((vector_size(64)));  // GCC vector extensions:
   return a < b ? b : a;
 }
 
+// binner.cpp's approximate_log in lanes (ln x for x > 0 within ~1e-6): only a guess, which the
+// row table then confirms or not.
+[[gnu::always_inline]] inline __m512d approximate_log(__m512d x) {
+  const I64 bits = I64(_mm512_castpd_si512(x));
+  I64 exponent = ((bits >> 52) & 0x7FF) - 1023;
+  __m512d m = _mm512_castsi512_pd(
+      __m512i((bits & int64_t(0x000FFFFFFFFFFFFF)) | int64_t(0x3FF0000000000000)));
+  const __mmask8 high = _mm512_cmp_pd_mask(m, _mm512_set1_pd(1.4142135623730951), _CMP_GT_OQ);
+  m = _mm512_mask_mul_pd(m, high, m, _mm512_set1_pd(0.5));
+  exponent =
+      I64(_mm512_mask_add_epi64(__m512i(exponent), high, __m512i(exponent), _mm512_set1_epi64(1)));
+  const __m512d one = _mm512_set1_pd(1.0);
+  const __m512d u = _mm512_div_pd(_mm512_sub_pd(m, one), _mm512_add_pd(m, one));
+  const __m512d u2 = _mm512_mul_pd(u, u);
+  const __m512d series =
+      _mm512_add_pd(one, _mm512_mul_pd(u2, _mm512_add_pd(_mm512_set1_pd(1.0 / 3.0),
+                                                         _mm512_mul_pd(u2, _mm512_set1_pd(0.2)))));
+  return _mm512_add_pd(_mm512_mul_pd(to_double(exponent), _mm512_set1_pd(0.6931471805599453)),
+                       _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(2.0), u), series));
+}
+// The warp's guess of the first row at or above P (binner.cpp, guess_row), clamped to [0, n].
+[[gnu::always_inline]] inline I64 guess_rows(const MapLayout& layout, int64_t n, I64 P) {
+  const __m512d p = _mm512_mul_pd(to_double(P), _mm512_set1_pd(layout.p_unit));
+  const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
+  __m512d t = _mm512_mul_pd(
+      _mm512_set1_pd(layout.c0),
+      approximate_log(_mm512_add_pd(one, _mm512_mul_pd(_mm512_set1_pd(layout.c1), p))));
+  t = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(p, zero, _CMP_LE_OQ), t, zero);
+  t = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(p, one, _CMP_GE_OQ), t, one);
+  const I64 guess = I64(_mm512_cvttpd_epi64(
+      _mm512_add_pd(_mm512_mul_pd(t, _mm512_set1_pd(double(layout.height))), _mm512_set1_pd(0.5))));
+  return min64(max64(guess, I64{} + 0), I64{} + n);
+}
+// Lanes where j is the first index in [0, n] with rows[j] >= value: rows[j - 1] < value (or
+// j = 0) and rows[j] >= value (or j = n).
+[[gnu::always_inline]] inline __mmask8 confirmed(const int64_t* rows, int64_t n, I64 j, I64 value) {
+  const __mmask8 has_before = _mm512_cmpgt_epi64_mask(__m512i(j), _mm512_setzero_si512());
+  const __mmask8 has_at = _mm512_cmplt_epi64_mask(__m512i(j), _mm512_set1_epi64(n));
+  const __m512i zero = _mm512_setzero_si512();
+  const I64 before = I64(_mm512_mask_i64gather_epi64(zero, has_before, __m512i(j - 1), rows, 8));
+  const I64 at = I64(_mm512_mask_i64gather_epi64(zero, has_at, __m512i(j), rows, 8));
+  const __mmask8 below = _mm512_cmplt_epi64_mask(__m512i(before), __m512i(value));
+  const __mmask8 reaches = _mm512_cmpge_epi64_mask(__m512i(at), __m512i(value));
+  return (below | __mmask8(~has_before)) & (reaches | __mmask8(~has_at));
+}
+
 }  // namespace
 
-void setup_lanes8(const MapLayout& layout, const SnappedLanes& in, SetupLanes& out) {
+void setup_lanes8(const MapLayout& layout, std::span<const int64_t> rows, const SnappedLanes& in,
+                  SetupLanes& out) {
   I64 S[3], P[3];
   __m512d z[3];
   for (int k = 0; k < 3; ++k) {
@@ -124,8 +171,19 @@ void setup_lanes8(const MapLayout& layout, const SnappedLanes& in, SetupLanes& o
   const int64_t half = layout.s_half;
   store(out.box[0], max64(-((half - S_min) >> sb), I64{} + 0));
   store(out.box[1], min64((S_max - half) >> sb, I64{} + (layout.width - 1)));
-  store(out.box[2], max64(-((half - P_min) >> sb), I64{} + 0));
-  store(out.box[3], min64((P_max - half) >> sb, I64{} + (layout.height - 1)));
+  if (!layout.logarithmic) {
+    store(out.box[2], max64(-((half - P_min) >> sb), I64{} + 0));
+    store(out.box[3], min64((P_max - half) >> sb, I64{} + (layout.height - 1)));
+    out.box_found = kAll;
+    return;
+  }
+  // A log map's rows: [first row >= P_min, first row >= P_max + 1), from the warp's guesses.
+  const int64_t n = int64_t(rows.size());
+  const I64 first = guess_rows(layout, n, P_min), past = guess_rows(layout, n, P_max);
+  out.box_found =
+      confirmed(rows.data(), n, first, P_min) & confirmed(rows.data(), n, past, P_max + 1);
+  store(out.box[2], first);
+  store(out.box[3], past - 1);
 }
 
 }  // namespace logpsm::hw

@@ -226,7 +226,7 @@ SnappedLanes random_snapped(std::mt19937_64& rng, const MapLayout& layout) {
 TEST(SetupLanes, EightAtOnceEqualTheScalarSetup) {
   if (!clip_lanes_available()) GTEST_SKIP() << "the CPU lacks AVX-512 F and DQ";
   std::mt19937_64 rng(7u);
-  int oriented = 0, dropped = 0, with_texels = 0, without = 0;
+  int oriented = 0, dropped = 0, with_texels = 0, without = 0, searched = 0, log_found = 0;
   for (const MapTarget& target :
        {MapTarget{2048, 2048, Warp{}}, MapTarget{300, 77, Warp{}},
         MapTarget{1024, 1024, log_warp(1e3)}, MapTarget{64, 333, log_warp(1e5)}}) {
@@ -239,7 +239,7 @@ TEST(SetupLanes, EightAtOnceEqualTheScalarSetup) {
       for (int group = 0; group < 1500; ++group) {
         const SnappedLanes in = random_snapped(rng, layout);
         SetupLanes lanes;
-        setup_lanes8(layout, in, lanes);
+        setup_lanes8(layout, rows, in, lanes);
         for (int l = 0; l < kClipLanes; ++l) {
           SnappedVertex v[3];
           for (int k = 0; k < 3; ++k) v[k] = {in.S[k][l], in.P[k][l], in.z[k][l]};
@@ -273,12 +273,17 @@ TEST(SetupLanes, EightAtOnceEqualTheScalarSetup) {
           ASSERT_EQ(lane_vb.P_max, vb.P_max) << where;
           const TexelBox box = compute_texel_box(layout, rows, vb);
           (box.empty() ? without : with_texels) += 1;
-          if (layout.logarithmic) continue;  // log maps search the rows per lane (raster.cpp)
+          if (!(lanes.box_found >> l & 1u)) {  // left to the search (log maps only)
+            ASSERT_TRUE(layout.logarithmic) << where;
+            ++searched;
+            continue;
+          }
           const TexelBox lane_box = lane_texel_box(lanes, l);
           ASSERT_EQ(lane_box.col0, box.col0) << where;
           ASSERT_EQ(lane_box.col1, box.col1) << where;
           ASSERT_EQ(lane_box.row0, box.row0) << where;
           ASSERT_EQ(lane_box.row1, box.row1) << where;
+          log_found += layout.logarithmic;
         }
       }
     }
@@ -287,6 +292,8 @@ TEST(SetupLanes, EightAtOnceEqualTheScalarSetup) {
   EXPECT_GT(oriented, 50000);
   EXPECT_GT(with_texels, 20000);
   EXPECT_GT(without, 5000);
+  // The warp's guess is confirmed for nearly every log-map box; the rest are searched.
+  EXPECT_GT(log_found, 20 * searched);
 }
 
 }  // namespace
