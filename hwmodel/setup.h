@@ -249,6 +249,11 @@ inline void finish_depth_plane(const MapLayout& layout, int64_t QS, int64_t Z0, 
               Int128(plane.QP) * Int128(P0));
   plane.dZi = int64_t(((Int128(QS) << sb) + round) >> shift);
 }
+// Z units per unit of depth: max_value 2^G (DepthFormat), as a double.
+inline double depth_z_scale(const MapLayout& layout) {
+  const DepthFormat format(layout.depth_bits >= 32 ? 0xFFFFFFFFu : (1u << layout.depth_bits) - 1u);
+  return double(format.z_max >> format.guard_bits) * setup_detail::power_of_two(format.guard_bits);
+}
 // The depth plane of an oriented, non-degenerate triangle, into plane (in place, as
 // setup_triangle).
 inline void set_depth_plane(const MapLayout& layout, const SnappedVertex v[3], DepthPlane& plane) {
@@ -261,9 +266,7 @@ inline void set_depth_plane(const MapLayout& layout, const SnappedVertex v[3], D
   const double dS2 = double(v[2].S - v[0].S), dP2 = double(v[2].P - v[0].P);
   const double dz1 = z1 - z0, dz2 = z2 - z0;
   const double det = double(doubled_area(v[0], v[1], v[2]));
-  const DepthFormat format(layout.depth_bits >= 32 ? 0xFFFFFFFFu : (1u << layout.depth_bits) - 1u);
-  const double z_scale =
-      double(format.z_max >> format.guard_bits) * setup_detail::power_of_two(format.guard_bits);
+  const double z_scale = depth_z_scale(layout);
   const double a = (dz1 * dP2 - dz2 * dP1) / det * z_scale;  // dZ/dS
   const double b = (dS1 * dz2 - dS2 * dz1) / det * z_scale;  // dZ/dP
   // Normalisation: the largest shift <= 62 with |a|, |b| 2^shift < 2^61.

@@ -135,9 +135,7 @@ void setup_lanes8(const MapLayout& layout, std::span<const int64_t> rows, const 
   const __m512d dS2 = to_double(S[2] - S[0]), dP2 = to_double(P[2] - P[0]);
   const __m512d dz1 = _mm512_sub_pd(z1c, z0c), dz2 = _mm512_sub_pd(z2c, z0c);
   const __m512d det = to_double(clockwise ? -area : area);  // the oriented triangle's
-  const DepthFormat format(layout.depth_bits >= 32 ? 0xFFFFFFFFu : (1u << layout.depth_bits) - 1u);
-  const __m512d z_scale = _mm512_set1_pd(double(format.z_max >> format.guard_bits) *
-                                         setup_detail::power_of_two(format.guard_bits));
+  const __m512d z_scale = _mm512_set1_pd(depth_z_scale(layout));
   const __m512d a = _mm512_mul_pd(
       _mm512_div_pd(_mm512_sub_pd(_mm512_mul_pd(dz1, dP2), _mm512_mul_pd(dz2, dP1)), det), z_scale);
   const __m512d b = _mm512_mul_pd(
@@ -190,6 +188,6 @@ void setup_lanes8(const MapLayout& layout, std::span<const int64_t> rows, const 
 #pragma GCC pop_options
 #else
 namespace logpsm::hw {
-void setup_lanes8(const MapLayout&, const SnappedLanes&, SetupLanes&) {}
+void setup_lanes8(const MapLayout&, std::span<const int64_t>, const SnappedLanes&, SetupLanes&) {}
 }  // namespace logpsm::hw
 #endif
