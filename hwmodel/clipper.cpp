@@ -6,6 +6,8 @@
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #include <immintrin.h>
+
+#include "hwmodel/round_lanes.h"
 #endif
 
 namespace logpsm::hw {
@@ -174,18 +176,14 @@ namespace {
   return less;
 }
 // setup.h's snap of one coordinate in lanes: clamp to [lo, hi], scale, round half away from zero
-// (round_half_away: add the largest double below 1/2 with x's sign, truncate).
+// (round_lanes.h).
 [[gnu::target("avx512f,avx512dq")]] inline __m512i snap_lanes(__m512d x, __m512d scale, __m512d lo,
                                                               __m512d hi) {
   // (Min and max in their masked forms with every lane: GCC 12's unmasked ones read an undefined
   // register and warn.)
   constexpr __mmask8 kAll = 0xFF;
   x = _mm512_mask_min_pd(x, kAll, _mm512_mask_max_pd(x, kAll, x, lo), hi);
-  x = _mm512_mul_pd(x, scale);
-  const __m512i sign = _mm512_and_si512(_mm512_castpd_si512(x), _mm512_set1_epi64(INT64_MIN));
-  const __m512d half = _mm512_castsi512_pd(
-      _mm512_or_si512(sign, _mm512_castpd_si512(_mm512_set1_pd(0.49999999999999994))));
-  return _mm512_cvttpd_epi64(_mm512_add_pd(x, half));
+  return round_half_away8(_mm512_mul_pd(x, scale));
 }
 [[gnu::target("avx512f,avx512dq")]] inline __m512d select3(__mmask8 is1, __mmask8 is2, __m512d x0,
                                                            __m512d x1, __m512d x2) {

@@ -5,6 +5,8 @@
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #include <immintrin.h>
 
+#include "hwmodel/round_lanes.h"
+
 // The whole file for AVX-512 F and DQ (setup_lanes8 runs only where clip_lanes_available()).
 #pragma GCC push_options
 #pragma GCC target("avx2,avx512f,avx512dq")
@@ -24,12 +26,9 @@ using I64 = int64_t __attribute__((vector_size(64)));  // GCC vector extensions:
 [[gnu::always_inline]] inline __m512d min_pd(__m512d a, __m512d b) {
   return _mm512_mask_min_pd(a, kAll, a, b);
 }
-// setup_detail::round_half_away in lanes (|x| < 2^63).
+// setup_detail::round_half_away in lanes (round_lanes.h).
 [[gnu::always_inline]] inline I64 round_half_away(__m512d x) {
-  const __m512i sign = _mm512_and_si512(_mm512_castpd_si512(x), _mm512_set1_epi64(INT64_MIN));
-  const __m512d half = _mm512_castsi512_pd(
-      _mm512_or_si512(sign, _mm512_castpd_si512(_mm512_set1_pd(0.49999999999999994))));
-  return I64(_mm512_cvttpd_epi64(_mm512_add_pd(x, half)));
+  return I64(round_half_away8(x));
 }
 [[gnu::always_inline]] inline __m512d to_double(I64 x) {
   return _mm512_cvtepi64_pd(__m512i(x));
