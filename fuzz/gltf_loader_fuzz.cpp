@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <system_error>
 
 namespace {
 
@@ -37,9 +38,27 @@ fs::path make_folder() {
   return folder;
 }
 
+// The folder lives as long as the fuzzing process and is removed when it exits normally
+// (-max_total_time, -runs, a finished corpus replay): runs by the thousand (fork mode, CI)
+// otherwise leave one folder each behind in the temporary directory.
+class FuzzFolder {
+ public:
+  FuzzFolder() : path_(make_folder()) {}
+  FuzzFolder(const FuzzFolder&) = delete;
+  FuzzFolder& operator=(const FuzzFolder&) = delete;
+  ~FuzzFolder() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
 const fs::path& folder() {
-  static const fs::path f = make_folder();
-  return f;
+  static const FuzzFolder f;
+  return f.path();
 }
 
 void write_file(const fs::path& path, const uint8_t* data, size_t size) {
