@@ -263,13 +263,19 @@ class TriangleWalker {
     // triangles crossing a bin diagonally leave most of its rows out. An edge along the rows
     // (A = 0) bounds only rows, so after its bisection it drops out of the row loop.
     int j0 = r.r0, j1 = r.r1;
+    // Only a bin that cuts the triangle's columns leaves rows without texels inside the
+    // rectangle: with all its columns, every row of the texel box crosses the triangle, so no
+    // edge misses a row's columns (but for a row between two texel centres, empty anyway). The
+    // bisection would then find nothing, and its branches mispredict (50-texel legs in bins as
+    // wide as the map: 9% of their time).
+    const bool columns_clipped = r.c0 != tri.col0 || r.c1 != tri.col1;
     RowSpanEdges edges;
     for (int a = 0; a < n_active; ++a) {
       const int k = active[a];
       const int64_t A = tri.A[k], B = tri.B[k];
       if (A > 0) edges.left[edges.n_left++] = {A, B, row_offset_[k], inverse_a_[k]};
       if (A < 0) edges.right[edges.n_right++] = {A, B, row_offset_[k], inverse_a_[k]};
-      if (B == 0 || (A != 0 && j1 - j0 < kBisectRows)) continue;
+      if (B == 0 || (A != 0 && (j1 - j0 < kBisectRows || !columns_clipped))) continue;
       const int64_t a_c = A * (A > 0 ? r.c1 : r.c0);
       const auto reaches = [&](int j) {
         return ((B * rows_[j] + row_offset_[k]) >> sb) + a_c >= 0;
