@@ -388,23 +388,36 @@ class TriangleWalker {
     const size_t width = size_t(layout_.width);
     const __m512i z_lo_lanes = z16_lo_, z_hi_lanes = z16_hi_, z_chunk = z16_chunk_;
     const __m512i lanes = lanes32_;
-    alignas(64) int64_t lo[8], hi[8], z_first[8];
-    uint32_t* row = target_.depth + size_t(j0) * width;
-    for (int j = j0; j <= j1; j += 8) {
+    // The terms of eight rows. Those of the next eight are computed before the chunks of these:
+    // their chain of multiplies and conversions (~80 cycles) then overlaps the chunks instead
+    // of holding up the next rows' first loads.
+    struct Terms {
+      alignas(64) int64_t lo[8], hi[8], z_first[8];
+    };
+    Terms terms[2];
+    const auto compute_terms = [&](int j, Terms& t) {
       const int64_t* P = rows_ + j;  // past j1: later rows or the padding (traversal.h)
-      covered_columns8(edges, P, sb, r.c0, r.c1, lo, hi);
-      row_bases8(plane, P, z_first);
-      const int rows = std::min(8, j1 - j + 1);
+      covered_columns8(edges, P, sb, r.c0, r.c1, t.lo, t.hi);
+      row_bases8(plane, P, t.z_first);
       if (biased_) {
-        for (int k = 0; k < rows; ++k) z_first[k] = with_bias(j + k, z_first[k]);
+        const int rows = std::min(8, j1 - j + 1);
+        for (int k = 0; k < rows; ++k) t.z_first[k] = with_bias(j + k, t.z_first[k]);
       }
       // Without the clamp the quantizer's rounding half joins the base (as in row_avx512); modulo
       // 2^64 (unsigned lanes), as the scalar.
       using U64 = uint64_t __attribute__((vector_size(64)));
-      const U64 first = U64(_mm512_load_si512(z_first)) +
-                        U64(I64(_mm512_load_si512(lo)) - col_ref) * uint64_t(dZi) +
+      const U64 first = U64(_mm512_load_si512(t.z_first)) +
+                        U64(I64(_mm512_load_si512(t.lo)) - col_ref) * uint64_t(dZi) +
                         uint64_t(kClamp ? 0 : constants.half);
-      _mm512_store_si512(z_first, __m512i(first));
+      _mm512_store_si512(t.z_first, __m512i(first));
+    };
+    uint32_t* row = target_.depth + size_t(j0) * width;
+    compute_terms(j0, terms[0]);
+    for (int j = j0, current = 0; j <= j1; j += 8, current ^= 1) {
+      if (j + 8 <= j1) compute_terms(j + 8, terms[current ^ 1]);
+      const int64_t *lo = terms[current].lo, *hi = terms[current].hi,
+                    *z_first = terms[current].z_first;
+      const int rows = std::min(8, j1 - j + 1);
       for (int k = 0; k < rows; ++k, row += width) {
         int left = int(hi[k] - lo[k] + 1);
         if (left <= 0) continue;
