@@ -458,10 +458,14 @@ class TriangleWalker {
     const __mmask16 columns = _mm512_cmpgt_epi32_mask(_mm512_set1_epi32(r.c1 - r.c0 + 1), lanes32_);
     const uint64_t z_column = uint64_t(int64_t(r.c0) - plane.col_ref) * uint64_t(plane.dZi) +
                               uint64_t(kClamp ? 0 : constants.half);
-    alignas(64) int64_t z_first[8];
-    alignas(64) int32_t start[3][16];  // per edge, per row (the first eight lanes)
-    uint32_t* row = target_.depth + size_t(r.r0) * width + size_t(r.c0);
-    for (int j = r.r0; j <= r.r1; j += 8) {
+    // The terms of eight rows, those of the next eight computed before these rows' chunks (as in
+    // span_rows_avx512).
+    struct Terms {
+      alignas(64) int64_t z_first[8];
+      alignas(64) int32_t start[3][16];  // per edge, per row (the first eight lanes)
+    };
+    Terms terms[2];
+    const auto compute_terms = [&](int j, Terms& t) {
       const int64_t* P = rows_ + j;  // past r1: later rows or the padding (traversal.h)
       const I64 rows = I64(_mm512_loadu_si512(P));
       for (int e = 0; e < 3; ++e) {
@@ -469,14 +473,22 @@ class TriangleWalker {
         const I64 saturated = value < -kSaturate32  ? I64{} - kSaturate32
                               : value > kSaturate32 ? I64{} + kSaturate32
                                                     : value;
-        _mm256_store_si256(reinterpret_cast<__m256i*>(start[e]),
+        _mm256_store_si256(reinterpret_cast<__m256i*>(t.start[e]),
                            _mm512_maskz_cvtepi64_epi32(0xFF, __m512i(saturated)));
       }
-      row_bases8(plane, P, z_first);
-      const int rows_here = std::min(8, r.r1 - j + 1);
+      row_bases8(plane, P, t.z_first);
       if (biased_) {
-        for (int k = 0; k < rows_here; ++k) z_first[k] = with_bias(j + k, z_first[k]);
+        const int rows_here = std::min(8, r.r1 - j + 1);
+        for (int k = 0; k < rows_here; ++k) t.z_first[k] = with_bias(j + k, t.z_first[k]);
       }
+    };
+    uint32_t* row = target_.depth + size_t(r.r0) * width + size_t(r.c0);
+    compute_terms(r.r0, terms[0]);
+    for (int j = r.r0, current = 0; j <= r.r1; j += 8, current ^= 1) {
+      if (j + 8 <= r.r1) compute_terms(j + 8, terms[current ^ 1]);
+      const int64_t* z_first = terms[current].z_first;
+      const auto& start = terms[current].start;
+      const int rows_here = std::min(8, r.r1 - j + 1);
       for (int k = 0; k < rows_here; ++k, row += width) {
         const __m512i any = _mm512_or_si512(
             _mm512_or_si512(_mm512_add_epi32(_mm512_set1_epi32(start[0][k]), edge_lanes[0]),
