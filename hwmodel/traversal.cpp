@@ -79,7 +79,7 @@ namespace {
 // The AVX-512 copy: the AVX2 copy with its row loop in 16-lane AVX-512 (row_avx512: masked
 // loads and stores, 64-bit min/max, the narrowing by one permute).
 #pragma GCC push_options
-#pragma GCC target("avx2,avx512f,avx512dq,avx512bw,avx512vl")
+#pragma GCC target("avx2,bmi2,avx512f,avx512dq,avx512bw,avx512vl")
 namespace kernel_avx512 {
 namespace {
 #define LOGPSM_HW_LANES 8
@@ -114,9 +114,10 @@ KernelCopy kernel_copy(RasterConfig::Kernel requested) {
   // Properties of the machine (and its OS: the checks include the saved register state), fixed
   // for the process.
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  static const bool avx512 =
-      avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
+  static const bool avx512 = avx2 && __builtin_cpu_supports("avx512f") &&
+                             __builtin_cpu_supports("avx512dq") &&
+                             __builtin_cpu_supports("avx512bw") &&
+                             __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("bmi2");
   if (avx512 && requested == RasterConfig::Kernel::automatic) return KernelCopy::avx512;
   if (avx2 && requested != RasterConfig::Kernel::baseline) return KernelCopy::avx2;
 #else

@@ -387,7 +387,6 @@ class TriangleWalker {
     const int sb = layout_.subtexel_bits;
     const size_t width = size_t(layout_.width);
     const __m512i z_lo_lanes = z16_lo_, z_hi_lanes = z16_hi_, z_chunk = z16_chunk_;
-    const __m512i lanes = lanes32_;
     // The terms of eight rows. Those of the next eight are computed before the chunks of these:
     // their chain of multiplies and conversions (~80 cycles) then overlaps the chunks instead
     // of holding up the next rows' first loads.
@@ -425,14 +424,16 @@ class TriangleWalker {
         const __m512i base = _mm512_set1_epi64(z_first[k]);
         __m512i z_lo = _mm512_add_epi64(base, z_lo_lanes),
                 z_hi = _mm512_add_epi64(base, z_hi_lanes);
-        do {
-          const __mmask16 mask = _mm512_cmpgt_epi32_mask(_mm512_set1_epi32(left), lanes);
-          depth_chunk16<kClamp>(p, mask, z_lo, z_hi, constants);
+        // Whole chunks, then the last one's first `left` lanes (1..16) from a scalar register: a
+        // broadcast and a compare per chunk would take two more cycles of the vector shuffle
+        // port, which bounds this loop.
+        for (; left > 16; left -= 16, p += 16) {
+          depth_chunk16<kClamp>(p, 0xFFFF, z_lo, z_hi, constants);
           z_lo = _mm512_add_epi64(z_lo, z_chunk);
           z_hi = _mm512_add_epi64(z_hi, z_chunk);
-          p += 16;
-          left -= 16;
-        } while (left > 0);
+        }
+        depth_chunk16<kClamp>(p, __mmask16(_bzhi_u32(0xFFFFu, unsigned(left))), z_lo, z_hi,
+                              constants);
       }
     }
   }
@@ -494,8 +495,9 @@ class TriangleWalker {
             _mm512_or_si512(_mm512_add_epi32(_mm512_set1_epi32(start[0][k]), edge_lanes[0]),
                             _mm512_add_epi32(_mm512_set1_epi32(start[1][k]), edge_lanes[1])),
             _mm512_add_epi32(_mm512_set1_epi32(start[2][k]), edge_lanes[2]));
-        // All three non-negative iff the OR is.
-        const __mmask16 mask = _mm512_mask_cmpge_epi32_mask(columns, any, _mm512_setzero_si512());
+        // All three non-negative iff the OR is: its sign bits (vpmovd2m) clear the columns'
+        // lanes, off the vector shuffle port a compare would take.
+        const __mmask16 mask = _kandn_mask16(_mm512_movepi32_mask(any), columns);
         const __m512i base = _mm512_set1_epi64(int64_t(uint64_t(z_first[k]) + z_column));
         depth_chunk16<kClamp>(row, mask, _mm512_add_epi64(base, z_lo_lanes),
                               _mm512_add_epi64(base, z_hi_lanes), constants);
