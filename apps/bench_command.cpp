@@ -162,9 +162,16 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
     for (const bool log : modes) {
       const hw::MapTarget target{kMap, kMap, log ? log_warp_k999() : hw::Warp{}};
       const std::vector<hw::ClipTriangle> tris = fill_triangles(kMap, leg, count, target.warp);
-      // One rasterizer per thread count, timed alternately repetition by repetition, so that a
-      // change of machine speed between them hits all of them; the speed-up over the first
-      // thread count is the median of the per-repetition ratios.
+      // One rasterizer per thread count, timed in blocks of consecutive repetitions: two rounds,
+      // each a block per thread count (A B A B, so that a change of machine speed between them
+      // hits all of them), each block after untimed draws (at least two, for 30% of the minimum
+      // time with more than one thread count) and then timed for a quarter of the minimum time
+      // and half the minimum repetitions. Not alternating repetition by repetition: on this
+      // 2-core VM a single thread's draws right after two-thread ones ran 15-20% slower at
+      // 50-texel legs than on their own and recovered over a few tenths of a second (the
+      // machine's clock and caches follow the load), so single alternating repetitions timed the
+      // single thread in the two-thread state and inflated the speed-ups (up to 2.2x on two
+      // cores). The speed-up over the first thread count is the ratio of the medians.
       std::vector<std::unique_ptr<hw::ShadowMapRasterizer>> rasters;
       hw::RasterConfig config;
       for (const int th : threads) {
@@ -172,21 +179,34 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
         config.depth_bits = 32;  // the workload: exact per-texel 32-bit depth
         rasters.push_back(std::make_unique<hw::ShadowMapRasterizer>(config, target));
       }
+      constexpr int kRounds = 2, kMinWarmUps = 2;
+      const int block_reps = (loop.min_reps + kRounds - 1) / kRounds;
+      const int block_max = std::max(1, loop.max_reps / kRounds);
+      const double block_time = loop.min_time / (2 * kRounds);
+      const double warm_up_time = threads.size() > 1 ? 0.3 * loop.min_time : 0.0;
+      const auto since = [](Clock::time_point t) {
+        return std::chrono::duration<double>(Clock::now() - t).count();
+      };
       std::vector<std::vector<double>> times(threads.size());
       std::vector<std::vector<hw::RasterStageSeconds>> stages(threads.size());
-      std::vector<std::vector<double>> speedups(threads.size());
-      double total = 0;
-      while ((int(times[0].size()) < loop.min_reps || total < loop.min_time) &&
-             int(times[0].size()) < loop.max_reps) {
+      for (int round = 0; round < kRounds; ++round) {
         for (size_t k = 0; k < threads.size(); ++k) {
-          rasters[k]->clear();
-          const auto start = Clock::now();
-          rasters[k]->draw(tris);
-          const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-          times[k].push_back(seconds);
-          stages[k].push_back(rasters[k]->stage_seconds());
-          speedups[k].push_back(times[0].back() / seconds);
-          total += seconds;
+          hw::ShadowMapRasterizer& raster = *rasters[k];
+          const auto block_start = Clock::now();
+          for (int warm = 0; warm < kMinWarmUps || since(block_start) < warm_up_time; ++warm) {
+            raster.clear();
+            raster.draw(tris);
+          }
+          double timed = 0;
+          for (int rep = 0; (rep < block_reps || timed < block_time) && rep < block_max; ++rep) {
+            raster.clear();
+            const auto start = Clock::now();
+            raster.draw(tris);
+            const double seconds = since(start);
+            times[k].push_back(seconds);
+            stages[k].push_back(raster.stage_seconds());
+            timed += seconds;
+          }
         }
       }
       // Covered texels do not depend on the thread count.
@@ -208,7 +228,7 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
                         {"mtris_per_s", count / med / 1e6},
                         {"gtexels_per_s", count * per_tri / med / 1e9},
                         {"covered_texels_per_triangle", covered / count},
-                        {"speedup_over_first_thread_count", median(speedups[k])},
+                        {"speedup_over_first_thread_count", median(times[0]) / med},
                         {"stage_share",
                          {{"setup", share(&hw::RasterStageSeconds::setup)},
                           {"binning", share(&hw::RasterStageSeconds::binning)},
@@ -579,8 +599,8 @@ std::vector<Target> targets(const Json& w) {
   for (const int leg : {50, 100, 250, 500})
     if (const Json* a = fr(leg, 1, "linear"))
       if (const Json* b = fr(leg, 2, "linear")) {
-        // The median of the per-repetition ratios when 1 thread was the first count measured
-        // (interleaved, robust to drift), else the ratio of the medians.
+        // The workload's speed-up when 1 thread was the first count measured, else the ratio of
+        // the medians (the same quantity, fill_rate).
         const double v = (*b).contains("speedup_over_first_thread_count") &&
                                  (*a)["speedup_over_first_thread_count"].get<double>() == 1.0
                              ? (*b)["speedup_over_first_thread_count"].get<double>()
