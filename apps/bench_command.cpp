@@ -51,8 +51,19 @@ struct Timing {
 
 // Runs prepare() untimed and work() timed until both min_reps repetitions and min_time seconds
 // of timed work are reached; the median is robust to the other agents sharing the machine.
+// warm_up_s > 0: first untimed repetitions for that long (at least two), for a measurement that
+// follows one at another thread count (see fill_rate).
 template <class Prepare, class Work>
-Timing time_loop(const Loop& loop, Prepare&& prepare, Work&& work) {
+Timing time_loop(const Loop& loop, Prepare&& prepare, Work&& work, double warm_up_s = 0) {
+  if (warm_up_s > 0) {
+    const auto start = Clock::now();
+    for (int rep = 0;
+         rep < 2 || std::chrono::duration<double>(Clock::now() - start).count() < warm_up_s;
+         ++rep) {
+      prepare();
+      work();
+    }
+  }
   std::vector<double> t;
   double total = 0;
   while ((int(t.size()) < loop.min_reps || total < loop.min_time) &&
@@ -309,8 +320,10 @@ Json scene_map(const BenchOptions& o, const Loop& loop) {
         const hw::RasterConfig config = timed_config(o, th);
         const hw::MapTarget target{r, r, {}};
         hw::ShadowMapRasterizer raster(config, target);
+        // Warmed up when the thread count changes from one measurement to the next.
         const Timing t = time_loop(
-            loop, [&] { raster.clear(); }, [&] { raster.draw(tris); });
+            loop, [&] { raster.clear(); }, [&] { raster.draw(tris); },
+            threads.size() > 1 ? 0.3 * loop.min_time : 0.0);
         rows.push_back({{"scene", s.label},
                         {"res", r},
                         {"threads", th},
