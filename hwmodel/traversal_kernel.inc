@@ -267,7 +267,7 @@ class TriangleWalker {
     // rectangle: with all its columns, every row of the texel box crosses the triangle, so no
     // edge misses a row's columns (but for a row between two texel centres, empty anyway). The
     // bisection would then find nothing, and its branches mispredict (50-texel legs in bins as
-    // wide as the map: 9% of their time).
+    // wide as the map: 5-9% of their time).
     const bool columns_clipped = r.c0 != tri.col0 || r.c1 != tri.col1;
     RowSpanEdges edges;
     for (int a = 0; a < n_active; ++a) {
@@ -375,7 +375,7 @@ class TriangleWalker {
   // The depth-only rows j0..j1 of row_spans in AVX-512, eight rows at a time: their spans
   // (covered_columns8), depth bases (row_bases8, depth_lanes.h) and the depth at each first
   // covered column in 64-bit lanes, then per row the 16-lane chunks of row_avx512 over the span
-  // (the same integers; the lanes beyond the span masked by one compare with the texels left).
+  // (the same integers; the last chunk's lanes beyond the span masked).
   // The plane's terms are locals, so the stores to the map need not reload them. kClamp: the
   // plane may leave [0, Zmax] in the rectangle (plane_within_format false).
   template <bool kClamp>
