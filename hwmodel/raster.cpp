@@ -290,8 +290,7 @@ struct ShadowMapRasterizer::Impl {
           TraversalCounts local;
           TraversalScratch& local_scratch = scratch.local();
           // The next non-empty bin of this range is prefetched while the current one is
-          // traversed, if it holds enough entries (traversal.h, prefetch_bin,
-          // worth_prefetching).
+          // traversed (traversal.h, prefetch_bin).
           auto next_bin = [&](int from) {
             while (from != r.end() &&
                    bins.offsets[size_t(from)] == bins.offsets[size_t(from) + 1]) {
@@ -299,15 +298,12 @@ struct ShadowMapRasterizer::Impl {
             }
             return from;
           };
-          const auto worth = [&](int b) {
-            return worth_prefetching(bin, bins.offsets[size_t(b) + 1] - bins.offsets[size_t(b)]);
-          };
           int t = next_bin(r.begin());
-          if (t != r.end() && worth(t))
+          if (t != r.end())
             prefetch_bin(layout, depth.texels.data(), bin, t % bins.tiles_x, t / bins.tiles_x);
           for (; t != r.end();) {
             const int following = next_bin(t + 1);
-            if (following != r.end() && worth(following)) {
+            if (following != r.end()) {
               prefetch_bin(layout, depth.texels.data(), bin, following % bins.tiles_x,
                            following / bins.tiles_x);
             }

@@ -82,15 +82,6 @@ struct TraversalScratch {
 // submission order. Issued for the next bin while the current one is processed (raster.cpp).
 void prefetch_bin(const MapLayout& layout, const uint32_t* depth, BinSize bin, int tile_x,
                   int tile_y);
-// Whether a bin with `entries` triangle entries is worth prefetching: with fewer than
-// kPrefetchEntriesPerRow per bin row its triangles are large, their rows long runs that the
-// hardware prefetchers follow, and the prefetch's burst of misses only delays the walks
-// (250- and 500-texel legs: 10-12% faster without it; 10 to 100-texel legs, whose bins hold
-// hundreds to thousands of entries, unchanged).
-inline constexpr int kPrefetchEntriesPerRow = 4;
-inline bool worth_prefetching(BinSize bin, size_t entries) {
-  return entries >= size_t(kPrefetchEntriesPerRow) * size_t(bin.height);
-}
 
 // Rows past the map's last that `rows` of traverse_tile must hold (any values): the AVX-512 copy
 // loads the positions of eight rows at once.
