@@ -13,9 +13,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace logpsm::sweep {
 namespace {
@@ -300,11 +301,18 @@ TEST(Report, ReferencesOnlyFilesThatExist) {
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
   // Every src/href is a data URI, an in-page anchor, or a file next to the page; no network.
-  const std::regex ref(R"((?:src|href)=\"([^\"]*)\")");
+  // (A scan for src=" and href=" rather than std::regex, whose GCC 12 headers warn under ASan.)
+  std::vector<std::string> targets;
+  for (const std::string attribute : {"src=\"", "href=\""}) {
+    for (size_t at = html.find(attribute); at != std::string::npos;
+         at = html.find(attribute, at + 1)) {
+      const size_t begin = at + attribute.size(), end = html.find('"', begin);
+      ASSERT_NE(end, std::string::npos) << "unterminated " << attribute;
+      targets.push_back(html.substr(begin, end - begin));
+    }
+  }
   size_t files = 0;
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), ref); it != std::sregex_iterator();
-       ++it) {
-    const std::string target = (*it)[1];
+  for (const std::string& target : targets) {
     if (target.rfind("data:", 0) == 0 || target.rfind("#", 0) == 0) continue;
     EXPECT_EQ(target.find("://"), std::string::npos) << target;
     EXPECT_TRUE(fs::exists(d / "html" / target)) << target;
