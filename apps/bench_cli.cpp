@@ -14,13 +14,14 @@ CommandHandle add_bench_command(CLI::App& cli) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* cmd = cli.add_subcommand(
       "bench",
-      "benchmarks: fill rate, scene maps, lookup, Embree truth, exp unit, with the "
+      "benchmarks: fill rate, map traffic, scene maps, lookup, Embree truth, exp unit, with the "
       "performance targets next to the measured numbers");
   cmd->add_flag("--json", o->json, "print JSON instead of tables");
   cmd->add_flag("--quick", o->quick, "a short run (fewer repetitions, smaller workloads)");
   cmd->add_option(
       "--workload", o->workload,
-      "run one workload: fill-rate, scene-map, log-ratio, lookup, truth, exp-unit, render");
+      "run one workload: fill-rate, map-traffic, scene-map, log-ratio, lookup, truth, exp-unit, "
+      "render");
   cmd->add_option("--scene", o->scene,
                   "scene-map, log-ratio, lookup, truth: town, plane-poles "
                   "or FILE.glb");

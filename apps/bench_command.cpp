@@ -11,6 +11,10 @@
 #include "scene/view_spec.h"
 #include "truth/ray_caster.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
 #include <nlohmann/json.hpp>
 
 #include <spawn.h>
@@ -80,6 +84,50 @@ Timing time_loop(const Loop& loop, Prepare&& prepare, Work&& work, double warm_u
   const size_t n = sorted.size();
   return {n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]), sorted.front(),
           int(n)};
+}
+
+// Times `count` variants (thread counts) of one workload in blocks of consecutive repetitions:
+// two rounds, each a block per variant (A B A B, so that a change of machine speed between them
+// hits all of them), each block after untimed repetitions (at least two, for 30% of the minimum
+// time with more than one variant), then timed for a quarter of the minimum time and half the
+// minimum repetitions. prepare(k) runs untimed before each work(k), after(k) after each timed
+// one. Not alternating repetition by repetition: on this 2-core VM a single thread's draws right
+// after two-thread ones ran 15-20% slower at 50-texel legs than on their own and recovered over
+// a few tenths of a second (the machine's clock and caches follow the load), so single
+// alternating repetitions timed the single thread in the two-thread state and inflated the
+// speed-ups (up to 2.2x on two cores). Returns each variant's times.
+template <class Prepare, class Work, class After>
+std::vector<std::vector<double>> time_blocks(const Loop& loop, size_t count, Prepare&& prepare,
+                                             Work&& work, After&& after) {
+  constexpr int kRounds = 2, kMinWarmUps = 2;
+  const int block_reps = (loop.min_reps + kRounds - 1) / kRounds;
+  const int block_max = std::max(1, loop.max_reps / kRounds);
+  const double block_time = loop.min_time / (2 * kRounds);
+  const double warm_up_time = count > 1 ? 0.3 * loop.min_time : 0.0;
+  const auto since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
+  std::vector<std::vector<double>> times(count);
+  for (int round = 0; round < kRounds; ++round) {
+    for (size_t k = 0; k < count; ++k) {
+      const auto block_start = Clock::now();
+      for (int warm = 0; warm < kMinWarmUps || since(block_start) < warm_up_time; ++warm) {
+        prepare(k);
+        work(k);
+      }
+      double timed = 0;
+      for (int rep = 0; (rep < block_reps || timed < block_time) && rep < block_max; ++rep) {
+        prepare(k);
+        const auto start = Clock::now();
+        work(k);
+        const double seconds = since(start);
+        times[k].push_back(seconds);
+        after(k);
+        timed += seconds;
+      }
+    }
+  }
+  return times;
 }
 
 double median(std::vector<double> v) {
@@ -173,16 +221,8 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
     for (const bool log : modes) {
       const hw::MapTarget target{kMap, kMap, log ? log_warp_k999() : hw::Warp{}};
       const std::vector<hw::ClipTriangle> tris = fill_triangles(kMap, leg, count, target.warp);
-      // One rasterizer per thread count, timed in blocks of consecutive repetitions: two rounds,
-      // each a block per thread count (A B A B, so that a change of machine speed between them
-      // hits all of them), each block after untimed draws (at least two, for 30% of the minimum
-      // time with more than one thread count) and then timed for a quarter of the minimum time
-      // and half the minimum repetitions. Not alternating repetition by repetition: on this
-      // 2-core VM a single thread's draws right after two-thread ones ran 15-20% slower at
-      // 50-texel legs than on their own and recovered over a few tenths of a second (the
-      // machine's clock and caches follow the load), so single alternating repetitions timed the
-      // single thread in the two-thread state and inflated the speed-ups (up to 2.2x on two
-      // cores). The speed-up over the first thread count is the ratio of the medians.
+      // One rasterizer per thread count, timed in blocks (time_blocks); the speed-up over the
+      // first thread count is the ratio of the medians.
       std::vector<std::unique_ptr<hw::ShadowMapRasterizer>> rasters;
       hw::RasterConfig config;
       for (const int th : threads) {
@@ -190,36 +230,11 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
         config.depth_bits = 32;  // the workload: exact per-texel 32-bit depth
         rasters.push_back(std::make_unique<hw::ShadowMapRasterizer>(config, target));
       }
-      constexpr int kRounds = 2, kMinWarmUps = 2;
-      const int block_reps = (loop.min_reps + kRounds - 1) / kRounds;
-      const int block_max = std::max(1, loop.max_reps / kRounds);
-      const double block_time = loop.min_time / (2 * kRounds);
-      const double warm_up_time = threads.size() > 1 ? 0.3 * loop.min_time : 0.0;
-      const auto since = [](Clock::time_point t) {
-        return std::chrono::duration<double>(Clock::now() - t).count();
-      };
-      std::vector<std::vector<double>> times(threads.size());
       std::vector<std::vector<hw::RasterStageSeconds>> stages(threads.size());
-      for (int round = 0; round < kRounds; ++round) {
-        for (size_t k = 0; k < threads.size(); ++k) {
-          hw::ShadowMapRasterizer& raster = *rasters[k];
-          const auto block_start = Clock::now();
-          for (int warm = 0; warm < kMinWarmUps || since(block_start) < warm_up_time; ++warm) {
-            raster.clear();
-            raster.draw(tris);
-          }
-          double timed = 0;
-          for (int rep = 0; (rep < block_reps || timed < block_time) && rep < block_max; ++rep) {
-            raster.clear();
-            const auto start = Clock::now();
-            raster.draw(tris);
-            const double seconds = since(start);
-            times[k].push_back(seconds);
-            stages[k].push_back(raster.stage_seconds());
-            timed += seconds;
-          }
-        }
-      }
+      const std::vector<std::vector<double>> times = time_blocks(
+          loop, threads.size(), [&](size_t k) { rasters[k]->clear(); },
+          [&](size_t k) { rasters[k]->draw(tris); },
+          [&](size_t k) { stages[k].push_back(rasters[k]->stage_seconds()); });
       // Covered texels do not depend on the thread count.
       const double covered = double(texels_covered(*rasters[0], config, target, tris));
       for (size_t k = 0; k < threads.size(); ++k) {
@@ -510,6 +525,52 @@ Json exp_unit(const BenchOptions& o, const Loop& loop) {
   return rows;
 }
 
+// ---- the map's memory traffic ----
+
+// The fill-rate workload's map (2048^2 32-bit depths, 16 MiB) read and written back without the
+// rasterizer's arithmetic: one dword of every 64-byte line incremented, in address order (every
+// line read and dirtied, as by a draw that covers the map), after an untimed clear as before
+// every timed draw; with two threads each takes one half of the rows, as the traversal's bins
+// are split. The speed-up is what the machine's memory path alone allows two threads: a draw's
+// two-thread speed-up is its arithmetic's (near 2x on separate cores) diluted by this.
+Json map_traffic(const BenchOptions& o, const Loop& loop) {
+  constexpr size_t kMap = 2048, kLineTexels = 64 / sizeof(uint32_t);
+  const std::vector<int> threads = o.threads.empty() ? std::vector<int>{1, 2} : o.threads;
+  std::vector<uint32_t> map(kMap * kMap);
+  const double bytes = 2.0 * double(map.size() * sizeof(uint32_t));  // read, then written back
+  std::vector<std::unique_ptr<tbb::task_arena>> arenas;
+  for (const int th : threads) arenas.push_back(std::make_unique<tbb::task_arena>(th));
+  const std::vector<std::vector<double>> times = time_blocks(
+      loop, threads.size(), [&](size_t) { std::fill(map.begin(), map.end(), UINT32_MAX); },
+      [&](size_t k) {
+        const int parts = threads[k];
+        const size_t part =
+            (map.size() / size_t(parts) + kLineTexels - 1) / kLineTexels * kLineTexels;
+        arenas[k]->execute([&] {
+          tbb::parallel_for(
+              tbb::blocked_range<int>(0, parts, 1),
+              [&](const tbb::blocked_range<int>& r) {
+                for (int p = r.begin(); p != r.end(); ++p) {
+                  const size_t end = std::min(map.size(), size_t(p + 1) * part);
+                  for (size_t i = size_t(p) * part; i < end; i += kLineTexels) --map[i];
+                }
+              },
+              tbb::simple_partitioner());
+        });
+      },
+      [](size_t) {});
+  Json rows = Json::array();
+  for (size_t k = 0; k < threads.size(); ++k) {
+    const double med = median(times[k]);
+    rows.push_back({{"threads", threads[k]},
+                    {"median_s", med},
+                    {"reps", times[k].size()},
+                    {"gbytes_per_s", bytes / med / 1e9},
+                    {"speedup_over_first_thread_count", median(times[0]) / med}});
+  }
+  return rows;
+}
+
 // ---- the default render frame ----
 
 // `logpsm render --out DIR` on the bundled default scene, as a user runs it: this executable
@@ -609,6 +670,15 @@ std::vector<Target> targets(const Json& w) {
       t.push_back({"fill rate, " + std::to_string(leg) + "-texel legs, 1 thread, linear",
                    ">= 1 Gtexel/s", fmt("%.2f Gtexels/s", v), verdict(v >= 1.0)});
     }
+  // The speed-up the memory path alone allows (map_traffic), next to each fill-rate one.
+  std::string traffic_bound;
+  const auto traffic = [&](int th) {
+    return find_row(rows_of("map_traffic"), [&](const Json& r) { return r["threads"] == th; });
+  };
+  if (const Json* a = traffic(1))
+    if (const Json* b = traffic(2))
+      traffic_bound = fmt(" (the map's traffic alone: %.2fx)",
+                          (*a)["median_s"].get<double>() / (*b)["median_s"].get<double>());
   for (const int leg : {50, 100, 250, 500})
     if (const Json* a = fr(leg, 1, "linear"))
       if (const Json* b = fr(leg, 2, "linear")) {
@@ -619,7 +689,7 @@ std::vector<Target> targets(const Json& w) {
                              ? (*b)["speedup_over_first_thread_count"].get<double>()
                              : (*a)["median_s"].get<double>() / (*b)["median_s"].get<double>();
         t.push_back({"2 threads / 1 thread, " + std::to_string(leg) + "-texel legs, linear",
-                     ">= 1.7x", fmt("%.2fx", v), verdict(v >= 1.7)});
+                     ">= 1.7x", fmt("%.2fx", v) + traffic_bound, verdict(v >= 1.7)});
       }
   if (const Json* r = fr(10, 1, "linear"))
     t.push_back({"llvmpipe: ~1.3 MTris/s at 10-texel legs (beat it at every leg)", "> 1.3 MTris/s",
@@ -697,6 +767,16 @@ void print_tables(const Json& doc) {
                       std::max(1.0, r["linear_texels_covered"].get<double>()),
                   r["log_over_linear_per_texel"].get<double>());
   }
+  if (w.contains("map_traffic")) {
+    std::printf(
+        "\nmap traffic: the 2048^2 map's 16 MiB read and written back, no arithmetic (the "
+        "fill rate's memory alone)\n%7s %10s %10s %8s\n",
+        "threads", "ms", "GB/s", "speedup");
+    for (const Json& r : w["map_traffic"])
+      std::printf("%7d %10.3f %10.2f %7.2fx\n", r["threads"].get<int>(),
+                  r["median_s"].get<double>() * 1e3, r["gbytes_per_s"].get<double>(),
+                  r["speedup_over_first_thread_count"].get<double>());
+  }
   if (w.contains("lookup")) {
     const Json& r = w["lookup"];
     std::printf("\nlookup pass: %s %s, %llu visible pixels: %.2f ms, %.2f Mpixels/s\n",
@@ -746,12 +826,13 @@ int run_bench(const BenchOptions& o) {
   if (o.min_time_s >= 0) loop.min_time = o.min_time_s;
   for (const int t : o.threads)
     if (t < 1 || t > 256) throw InputError("--threads: " + std::to_string(t) + " is not in 1..256");
-  const std::vector<std::string> all = {"fill-rate", "scene-map", "log-ratio", "lookup",
-                                        "truth",     "exp-unit",  "render"};
+  const std::vector<std::string> all = {"fill-rate", "map-traffic", "scene-map", "log-ratio",
+                                        "lookup",    "truth",       "exp-unit",  "render"};
   if (!o.workload.empty() && std::find(all.begin(), all.end(), o.workload) == all.end())
     throw InputError(
         "--workload: '" + o.workload +
-        "' is not one of fill-rate, scene-map, log-ratio, lookup, truth, exp-unit, render");
+        "' is not one of fill-rate, map-traffic, scene-map, log-ratio, lookup, truth, exp-unit, "
+        "render");
   const auto want = [&](const char* w) { return o.workload.empty() || o.workload == w; };
   BenchOptions quick_o = o;
   if (o.quick && o.workload.empty()) {
@@ -769,6 +850,7 @@ int run_bench(const BenchOptions& o) {
   Json& w = doc["workloads"];
   w = Json::object();
   if (want("fill-rate")) w["fill_rate"] = fill_rate(quick_o, loop);
+  if (want("map-traffic")) w["map_traffic"] = map_traffic(quick_o, loop);
   if (want("scene-map")) w["scene_map"] = scene_map(quick_o, loop);
   if (want("log-ratio")) w["log_ratio"] = log_ratio(quick_o, loop);
   if (want("lookup")) w["lookup"] = lookup(quick_o, loop);

@@ -13,7 +13,8 @@ namespace logpsm::app {
 struct BenchOptions {
   bool json = false;
   bool quick = false;    // fewer repetitions and smaller workloads: a smoke run
-  std::string workload;  // empty: all; fill-rate, scene-map, log-ratio, lookup, truth, exp-unit
+  std::string workload;  // empty: all; fill-rate, map-traffic, scene-map, log-ratio, lookup, truth,
+                         // exp-unit, render
   // Parameters of a single workload (defaults: the full suite's values).
   std::string scene;      // scene-map, log-ratio, lookup, truth
   std::string light_dir;  // scene-map: X,Y,Z the light travels

@@ -189,5 +189,23 @@ fi
 "$bin" bench --workload fill-rate --quick --kernel sse9 >/dev/null 2>"$work/bench_kernel.err"
 status=$?
 if [ $status = 2 ] && [ "$(wc -l <"$work/bench_kernel.err")" = 1 ] && grep -q -- "--kernel: 'sse9'" "$work/bench_kernel.err"; then pass; else fail "bench --kernel sse9 (status $status)"; fi
+# bench map-traffic: one row per thread count, the first the reference of the speed-ups; in a
+# whole run each two-thread fill-rate target carries the map traffic's own speed-up (the ratio
+# of its medians, recomputed here from the JSON).
+if "$bin" bench --quick --min-reps 1 --min-time 0 --json >"$work/bench_all.json" 2>/dev/null &&
+   python3 - "$work/bench_all.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+rows = d["workloads"]["map_traffic"]
+assert [r["threads"] for r in rows] == [1, 2], rows
+assert all(r["median_s"] > 0 and r["gbytes_per_s"] > 0 for r in rows), rows
+assert rows[0]["speedup_over_first_thread_count"] == 1.0, rows
+alone = "%.2fx" % (rows[0]["median_s"] / rows[1]["median_s"])
+two = [t for t in d["targets"] if t["what"].startswith("2 threads / 1 thread")]
+assert len(two) == 4, two
+for t in two:
+    assert t["measured"].endswith("(the map's traffic alone: " + alone + ")"), (t, alone)
+PY
+then pass; else fail "bench map-traffic rows and the two-thread targets' note"; fi
 echo "cli: $passed passed, $failed failed"
 [ "$failed" = 0 ]
