@@ -528,11 +528,12 @@ Json exp_unit(const BenchOptions& o, const Loop& loop) {
 // ---- the map's memory traffic ----
 
 // The fill-rate workload's map (2048^2 32-bit depths, 16 MiB) read and written back without the
-// rasterizer's arithmetic: one dword of every 64-byte line incremented, in address order (every
+// rasterizer's arithmetic: one dword of every 64-byte line decremented, in address order (every
 // line read and dirtied, as by a draw that covers the map), after an untimed clear as before
 // every timed draw; with two threads each takes one half of the rows, as the traversal's bins
 // are split. The speed-up is what the machine's memory path alone allows two threads: a draw's
-// two-thread speed-up is its arithmetic's (near 2x on separate cores) diluted by this.
+// two-thread speed-up is its arithmetic's (about 2x on cores that share nothing else) diluted
+// by this.
 Json map_traffic(const BenchOptions& o, const Loop& loop) {
   constexpr size_t kMap = 2048, kLineTexels = 64 / sizeof(uint32_t);
   const std::vector<int> threads = o.threads.empty() ? std::vector<int>{1, 2} : o.threads;
