@@ -1,10 +1,12 @@
 // The exp unit (hwmodel/exp_unit.h): exactness of the exact model, the a priori error bound of
 // the table models, and monotone convergence in N (entries) and F (output fraction bits).
 #include "hwmodel/exp_unit.h"
+#include "hwmodel/hw_config.h"
 #include "hwmodel/raster.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -73,19 +75,80 @@ TEST(ExpUnit, TableErrorWithinBoundAndFallingWithOutputBits) {
   }
 }
 
-// At the table's entry points (frac(x) = i/N) only rounding is left: the error is at most
-// the two roundings 2^-(F+1) each over |c1|, far below the interpolation bound.
+// At the table's entry points (f = -i/N in the n = 0 branch, x = -1 + i/N) only the two
+// roundings are left: at most 2^-F relative each (exp_unit.h), far below the interpolation bound.
 TEST(ExpUnit, EntryPointsAreExactUpToRounding) {
   const Warp warp = log_warp(1e3);
   const int entries = 16, bits = 24;
   for (ExpMode mode : {ExpMode::table, ExpMode::table_lerp}) {
     const auto unit = make_exp_unit({mode, entries, bits});
-    for (int i : {1, entries - 1}) {                // just after 0 and just before N
-      const double x = -1.0 + double(i) / entries;  // floor(x) = -1, frac = i/N
+    for (int i : {1, entries - 1}) {                // just after -1 and just before 0
+      const double x = -1.0 + double(i) / entries;  // ceil(x) = 0, f = x
       const double t = x * warp.c0 * std::numbers::ln2;
-      const double error = std::fabs(unit->inverse_warp(warp, t) - exact_inverse_warp(warp, t));
-      EXPECT_LE(error, (std::ldexp(1.0, -bits) + 1e-12) / std::fabs(warp.c1)) << "entry " << i;
+      const double exact = exact_inverse_warp(warp, t);
+      const double error = std::fabs(unit->inverse_warp(warp, t) - exact);
+      EXPECT_LE(error, 2.0 * std::ldexp(1.0, -bits) * std::fabs(exact) + 1e-15) << "entry " << i;
     }
+  }
+}
+
+// The row error as a fraction of the local exact row spacing, max over the rows of a map.
+double max_row_error(const ExpUnit& unit, const Warp& warp, int height) {
+  double worst = 0;
+  for (int j = 0; j < height; ++j) {
+    const double t = (j + 0.5) / height;
+    const double spacing = std::exp(t / warp.c0) / (warp.c0 * warp.c1) / height;  // dp/dt / H
+    worst = std::max(worst,
+                     std::fabs(unit.inverse_warp(warp, t) - exact_inverse_warp(warp, t)) / spacing);
+  }
+  return worst;
+}
+
+// The unit is well conditioned: its row error stays within exp_unit_row_error_bound, a bound
+// independent of c1, from c1 -> 0 (k = 1e-9, where (2^x - 1) / c1 with 2^x rounded to F fraction
+// bits would be off by 2^-F / |c1| = 6e1 in p, thousands of rows) to c1 -> -1 (k = 1e6), and
+// across the branch switch at x = -1 (k = 1, where 1/(c0 ln 2) = 1 puts t = 1 on it). Beyond
+// k = 1e6 the last rows are closer than double's 2^-53 near p = 1 (and than any P grid the int64
+// budget allows), so the comparison would measure double rounding, not the unit.
+TEST(ExpUnit, RowErrorWithinABoundIndependentOfC1) {
+  const int height = 2048;
+  for (ExpMode mode : {ExpMode::table, ExpMode::table_lerp}) {
+    for (int entries : {16, 64, 1024}) {
+      const ExpUnitConfig config{mode, entries, 24};
+      const auto unit = make_exp_unit(config);
+      const double bound = exp_unit_row_error_bound(config, height);
+      double largest = 0;
+      for (double k : {1e-9, 1e-7, 1e-4, 0.01, 0.5, 1.0, 1.0000001, 3.0, 999.0, 1e6}) {
+        const Warp warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
+        const double error = max_row_error(*unit, warp, height);
+        EXPECT_LE(error, bound) << to_string(mode) << " N " << entries << " k " << k;
+        largest = std::max(largest, error);
+      }
+      // Not vacuous: the worst case over these warps is within 8x of the bound.
+      EXPECT_GE(largest, bound / 8) << to_string(mode) << " N " << entries;
+    }
+  }
+}
+
+// Continuity in c1 at small |c1|: the row table of a nearly linear warp is the linear one to
+// within the bound, on both sides of the default linear_fallback_c1 (1e-7), so handing over to
+// linear rasterization there moves no row by more than a small fraction of a row.
+TEST(ExpUnit, NearlyLinearWarpGivesNearlyLinearRows) {
+  const int height = 4096;
+  const ExpUnitConfig config{ExpMode::table_lerp, 64, 24};
+  const auto unit = make_exp_unit(config);
+  for (double c1 : {-1.01e-7, -0.99e-7, -1e-5}) {
+    const double k = -c1 / (1.0 + c1);
+    const Warp warp{true, -1.0 / std::log1p(k), c1};
+    double worst = 0;
+    for (int j = 0; j < height; ++j) {
+      const double t = (j + 0.5) / height;
+      worst = std::max(worst, std::fabs(unit->inverse_warp(warp, t) - t) * height);
+    }
+    // |p - t| <= |c1| / 8 (the warp's own departure from linear, Eq. 75 to second order) plus
+    // the unit's error: in rows.
+    EXPECT_LE(worst, std::fabs(c1) / 8 * height * 1.01 + exp_unit_row_error_bound(config, height))
+        << "c1 " << c1;
   }
 }
 
