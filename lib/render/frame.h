@@ -27,10 +27,13 @@ struct ShadowSettings {
   //   bias = bias_constant * 2^-depth_bits + min(bias_slope * depth_slope, bias_slope_max),
   // depth_slope the light-depth change across one texel on the surface (render/metrics.h).
   // The receiver plane removes the sampling offset itself, so the slope term only covers
-  // vertex snapping (2^-subtexel_bits texel) and depth rounding: a few percent suffice.
+  // vertex snapping (2^-subtexel_bits texel) and depth rounding: a few percent suffice. Both
+  // scale with depth_slope, so the slope term has no cap by default (bias_slope_max = 1, the
+  // whole depth range): a cap of 1e-3 let vertex snapping alone (1/256 texel of a ground seen at
+  // 2 degrees, depth_slope 0.55) shadow the whole ground at some light directions.
   double bias_constant = 4.0;
   double bias_slope = 0.05;
-  double bias_slope_max = 0.001;
+  double bias_slope_max = 1.0;
   int edge_radius = 2;  // "near a true shadow edge": within this many pixels
   // Checking mismatches against the truth more finely: pixels not near a pixel-level edge get
   // primary rays every 1/4 pixel within edge_radius; every mismatching pixel gets shadow rays
