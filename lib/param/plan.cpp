@@ -501,7 +501,15 @@ ShadowPlan finish_plan(ShadowPlan plan, const PlanInputs& in) {
 
 }  // namespace
 
-ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
+double plan_near(const PlanInputs& in) {
+  const View& v = in.view;
+  if (!(v.far > v.near * in.max_far_over_near)) return v.near;
+  double n = v.far / in.max_far_over_near;
+  if (in.visible_depth_min) n = std::min(n, *in.visible_depth_min);
+  return std::max(n, v.near);
+}
+
+ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs) {
   const auto& table = algorithm_table();
   const auto found = std::find_if(table.begin(), table.end(),
                                   [&](const AlgorithmSpec& a) { return a.name == algorithm; });
@@ -513,12 +521,20 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& in) {
   if (!spec)
     throw InputError("unknown algorithm '" + algorithm +
                      "' (implemented: " + valid_names_message() + ")");
-  if (in.light.kind != LightKind::directional && spec->face_variant < 0)
+  if (inputs.light.kind != LightKind::directional && spec->face_variant < 0)
     throw InputError("algorithm '" + algorithm +
                      "' covers directional lights only; for point lights use face partitioning "
                      "(fp+p, fp+logp)");
-  in.view.validate();
-  in.light.validate();
+  inputs.view.validate();
+  inputs.light.validate();
+  if (!(inputs.max_far_over_near >= 2) || !std::isfinite(inputs.max_far_over_near))
+    throw InputError("plan: max_far_over_near = " + std::to_string(inputs.max_far_over_near) +
+                     " must be finite and >= 2");
+  // The plan's own view: its near plane raised where f/n exceeds the limit (plan.h), so that
+  // the frustum's faces and corners (face partitioning's planes) are computed from it too; a
+  // near face 1e-10 from the eye makes a side face's normal 1e-4 radians wrong.
+  PlanInputs in = inputs;
+  if (!in.pseudo_near) in.view.near = plan_near(inputs);
 
   ShadowPlan plan;
   plan.algorithm = algorithm;

@@ -91,7 +91,18 @@ struct PlanInputs {
   bool include_cos_theta = false;  // Table IV leaves the 1/cos^2(theta) factor out
   // Sec. 7.1 pseudo-near (and far) plane: eye-depth range of the visible geometry, when known.
   std::optional<double> pseudo_near, pseudo_far;
+  // Extreme depth ranges (docs/parameterizations.md, "Extreme depth ranges"): without a
+  // pseudo-near plane, a view whose far/near exceeds max_far_over_near is planned as if its
+  // near plane were far / max_far_over_near, lowered to the nearest visible depth when that is
+  // known (visible_depth_min) and nearer, so that no visible surface leaves the maps. Below the
+  // limit nothing changes, and the plan is continuous in f/n across it.
+  double max_far_over_near = 1e5;
+  std::optional<double> visible_depth_min;
 };
+
+// The near plane build_plan fits a plan to without a pseudo-near plane (see PlanInputs): the
+// view's near, or the one max_far_over_near implies.
+double plan_near(const PlanInputs& inputs);
 
 // Per-pixel partition selection for face partitioning, as a small cube-map lookup would do it
 // (Sec. 6.4): follow the light ray through the point to where it leaves the view frustum

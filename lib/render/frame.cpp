@@ -268,6 +268,7 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   in.alpha = settings.alpha;
   in.clip_to_scene = settings.clip_to_scene;
   in.include_cos_theta = settings.include_cos_theta;
+  if (eye.visible_pixels > 0) in.visible_depth_min = eye.visible_depth_min * (1 - 1e-6);
   if (settings.pseudo_near && eye.visible_pixels > 0) {
     // A small margin keeps the nearest visible surface inside the body despite rounding.
     in.pseudo_near = std::max(eye.view.near, eye.visible_depth_min * (1 - 1e-6));
@@ -323,7 +324,7 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
       out.projection[i] = float(tm.projection);
       out.partition[i] = float(pi);
       degenerate[i] = tm.degenerate;
-      if (glm::dot(nrm, to_light) <= 0) {
+      if (!faces_light(nrm, to_light)) {
         out.lit[i] = kShadowed;  // faces away from the light: unlit whatever the map says
         continue;
       }

@@ -1,7 +1,7 @@
-// The hard-case matrix (DESIGN.md sec. 9, issue 6): every algorithm name against directional
+// The hard-case matrix (DESIGN.md sec. 9): every algorithm name against directional
 // lights at gamma in {0, 1e-6, theta - 1e-3, theta + 1e-3, 90, 180 - 1e-6, 180} degrees
-// (theta = 30: fov 60, image wider than tall) and f/n in {10, 1000, 1e5}, and against point
-// lights inside the view frustum, on a face plane and far away. Each case renders plane-poles
+// (theta = 30: fov 60, image wider than tall) and f/n in {10, 1000, 1e5, 1e8, 1e12}, and against
+// point lights inside the view frustum, on a face plane and far away. Each case renders plane-poles
 // at 64 x 48 pixels with a 128 x 128 texel budget and checks that the plan and every per-pixel
 // channel and report field are finite, that no pixel is looked up outside every map, and that
 // every mismatch against Embree truth has a true shadow edge within one texel of it.
@@ -27,7 +27,7 @@ using robustness::takes_point_lights;
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kTheta = 30.0;  // half the vertical field of view; the smaller half-angle
 const double kGammas[] = {0.0, 1e-6, kTheta - 1e-3, kTheta + 1e-3, 90.0, 180.0 - 1e-6, 180.0};
-const double kFarOverNear[] = {10.0, 1000.0, 1e5};
+const double kFarOverNear[] = {10.0, 1000.0, 1e5, 1e8, 1e12};
 constexpr uint64_t kTexels = 128 * 128;
 
 // plane-poles seen from its default eye, raised a little above the horizon so that a light at
