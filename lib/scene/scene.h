@@ -52,6 +52,18 @@ struct Light {
   void validate() const;
 };
 
+// The one facing test of the truth (truth/ray_caster.cpp) and the lookup (render/frame.cpp): a
+// surface faces the light when n . l > kFacingTolerance for its unit normal n and the unit
+// direction l towards the light. Below that the light lies in the surface's plane to within the
+// rounding of the light direction and of normals computed from float vertices, and both sides
+// call the point unlit: a wall edge-on to the light gets one answer whether the rounding of the
+// direction leaves n . l at +3e-16 or -3e-16 (azimuth 360 against 0).
+inline constexpr double kFacingTolerance = 1e-6;
+// to_light need not be unit length (a point light's position - p).
+inline bool faces_light(const Vec3& unit_normal, const Vec3& to_light) {
+  return glm::dot(unit_normal, to_light) > kFacingTolerance * glm::length(to_light);
+}
+
 struct Scene {
   std::string name;                   // "town", "plane-poles" or the file name
   std::vector<glm::vec3> positions;   // world space (float, as Embree and the GPU take them)

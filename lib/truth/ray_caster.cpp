@@ -437,7 +437,7 @@ std::vector<uint8_t> RayCaster::lit_by(const EyeHits& hits, const Light& light) 
       const Vec3& normal = hits.normal[i];
       const Vec3 to_light =
           light.kind == LightKind::directional ? to_directional : light.position - p;
-      if (!(glm::dot(normal, to_light) > 0)) {
+      if (!faces_light(normal, to_light)) {
         result[i] = kShadowed;  // faces away from the light (or the light lies in its plane)
         continue;
       }
