@@ -48,7 +48,7 @@ class TableExpUnit final : public ExpUnit {
     // x = t / (c0 ln 2) <= 0 for t in [0,1] and c0 < 0; x = n + f, n = ceil(x), f in (-1, 0].
     const double x = t / (warp.c0 * std::numbers::ln2);
     const double n = std::ceil(x);
-    const double f = x - n;  // exact (Sterbenz) for |x| < 2^52
+    const double f = x - n;                         // exact (Sterbenz) for |x| < 2^52
     const double position = -f * double(entries_);  // in [0, N)
     double g;
     if (interpolate_) {
@@ -97,8 +97,8 @@ double exp_unit_relative_error_bound(const ExpUnitConfig& config) {
   if (config.mode == ExpMode::exact) return 0.0;
   const double n = double(config.entries);
   const double ln2 = std::numbers::ln2;
-  const double table_error = config.mode == ExpMode::table ? ln2 * ln2 / (2.0 * n)
-                                                           : ln2 * ln2 * ln2 / (12.0 * n * n);
+  const double table_error =
+      config.mode == ExpMode::table ? ln2 * ln2 / (2.0 * n) : ln2 * ln2 * ln2 / (12.0 * n * n);
   return table_error + 2.0 * std::ldexp(1.0, -config.output_bits);
 }
 
