@@ -25,8 +25,33 @@ struct Field {
   std::function<std::string(const HwConfig&)> get;
 };
 
+const Field* find_field(const std::string& key);
+
+// A value that does not parse: the message adds the key's unit and description (its range).
 [[noreturn]] void bad_value(const std::string& key, const std::string& value, const char* what) {
-  throw InputError("hw config: " + key + " = \"" + value + "\": " + what);
+  std::string detail = " = \"" + value + "\": " + what;
+  if (const Field* f = find_field(key)) {
+    detail += " (";
+    detail += *f->unit ? std::string(f->unit) + ": " : std::string();
+    detail += f->description;
+    detail += ")";
+  }
+  throw HwConfigError(key, detail);
+}
+
+[[noreturn]] void out_of_range(const char* key, const std::string& value, const char* unit,
+                               const std::string& rule) {
+  throw HwConfigError(key, " = " + value + (*unit ? " " : "") + unit + ": " + rule);
+}
+
+// Checked when set (a sweep's points fail before any work) and by validate(), one message.
+void check_exp_entries(int64_t entries) {
+  if (entries < 1 || entries > (1 << 20))
+    out_of_range("exp.entries", std::to_string(entries), "entries", "must be in [1, 2^20]");
+}
+void check_exp_bits(int64_t bits) {
+  if (bits < 4 || bits > 52)
+    out_of_range("exp.bits", std::to_string(bits), "bits", "must be in [4, 52]");
 }
 
 int64_t parse_int(const std::string& key, const std::string& text) {
@@ -128,8 +153,7 @@ const std::vector<Field>& fields() {
     f.push_back(Field{"exp.entries", "entries", "N, table entries of 2^frac(x), [1, 2^20]",
                       [](HwConfig& c, const std::string& v) {
                         const int64_t x = parse_int("exp.entries", v);
-                        if (x < 1 || x > (1 << 20))
-                          bad_value("exp.entries", v, "must be in [1, 2^20] entries");
+                        check_exp_entries(x);
                         c.raster.exp.entries = int(x);
                       },
                       [](const HwConfig& c) { return std::to_string(c.raster.exp.entries); }});
@@ -137,7 +161,7 @@ const std::vector<Field>& fields() {
                       "F, fraction bits of the table entries and output, [4, 52]",
                       [](HwConfig& c, const std::string& v) {
                         const int64_t x = parse_int("exp.bits", v);
-                        if (x < 4 || x > 52) bad_value("exp.bits", v, "must be in [4, 52] bits");
+                        check_exp_bits(x);
                         c.raster.exp.output_bits = int(x);
                       },
                       [](const HwConfig& c) { return std::to_string(c.raster.exp.output_bits); }});
@@ -213,12 +237,6 @@ std::string valid_keys() {
   std::string list;
   for (const Field& f : fields()) list += (list.empty() ? "" : ", ") + std::string(f.key);
   return list;
-}
-
-[[noreturn]] void out_of_range(const char* key, const std::string& value, const char* unit,
-                               const std::string& rule) {
-  throw InputError("hw config: " + std::string(key) + " = " + value + (*unit ? " " : "") + unit +
-                   ": " + rule);
 }
 
 bool power_of_two_in(int64_t v, int64_t lo, int64_t hi) {
@@ -331,10 +349,8 @@ void validate(const HwConfig& c) {
         s(r.p_fraction_bits), "bits", "must be in [0, 58] (0 = derive)");
   check(r.clip_w_epsilon > 0 && std::isfinite(r.clip_w_epsilon), "clipper.w_epsilon",
         format_double(r.clip_w_epsilon), "w", "must be finite and > 0");
-  check(r.exp.entries >= 1 && r.exp.entries <= (1 << 20), "exp.entries", s(r.exp.entries),
-        "entries", "must be in [1, 2^20]");
-  check(r.exp.output_bits >= 4 && r.exp.output_bits <= 52, "exp.bits", s(r.exp.output_bits), "bits",
-        "must be in [4, 52]");
+  check_exp_entries(r.exp.entries);
+  check_exp_bits(r.exp.output_bits);
   check(r.linear_fallback_c1 >= 0 && r.linear_fallback_c1 < 1, "exp.linear_fallback_c1",
         format_double(r.linear_fallback_c1), "", "must be in [0, 1)");
   check(r.depth_bits == 24 || r.depth_bits == 32, "depth.bits", s(r.depth_bits), "bits",

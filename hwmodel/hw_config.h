@@ -4,10 +4,12 @@
 // out-of-range values are InputErrors naming the key and its unit. Loadable from a JSON file
 // (nested objects or dotted keys) and settable by "key=value" overrides (the CLI's --set).
 #include "hwmodel/raster.h"
+#include "lib/core/error.h"
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace logpsm::hw {
@@ -41,6 +43,22 @@ struct HwConfig {
   RasterConfig raster;  // raster.*, setup.*, clipper.*, exp.*, depth.bits
   CompressionConfig compression;
   MemoryConfig memory;
+};
+
+// The InputError for one key's value (a parse or range error): what() is
+// "hw config: KEY = VALUE UNIT: RULE". key() and detail() (" = VALUE UNIT: RULE") let a caller
+// that set the key from a flag of its own name the flag instead (`render --exp-entries`).
+class HwConfigError : public InputError {
+ public:
+  HwConfigError(std::string key, std::string detail)
+      : InputError("hw config: " + key + detail),
+        key_(std::move(key)),
+        detail_(std::move(detail)) {}
+  const std::string& key() const { return key_; }
+  const std::string& detail() const { return detail_; }
+
+ private:
+  std::string key_, detail_;
 };
 
 // One configuration key: its name, unit, default (as text) and description.
