@@ -23,6 +23,12 @@ using nlohmann::json;
 
 constexpr int kMaxImageSize = 16384;  // the same limit as View::validate()
 constexpr double kDegree = std::numbers::pi / 180.0;
+// The valid ranges, as every message gives them.
+constexpr const char* kFovRange = "in (0, 180) degrees";
+constexpr const char* kNearRange = "> 0 (scene units) and below the far distance";
+constexpr const char* kFarRange = "> 0 (scene units)";
+constexpr const char* kFnRange = "> 1 (the far/near ratio)";
+constexpr const char* kGammaRange = "in [0, 180] degrees";
 
 std::string number(double x) {
   char text[32];
@@ -202,12 +208,14 @@ ViewLightSpec spec_from_json(const json& root, const std::string& origin) {
 }
 
 [[noreturn]] void fail(const ViewLightSpec& spec, const std::string& key, const std::string& what) {
+  const auto named = spec.key_names.find(key);
+  if (named != spec.key_names.end()) throw InputError(named->second + " (" + key + "): " + what);
   throw InputError(prefix(spec.origin) + key + ": " + what);
 }
 
 void check_finite(const ViewLightSpec& spec, const char* key, const std::optional<Vec3>& v) {
   if (v && !(std::isfinite(v->x) && std::isfinite(v->y) && std::isfinite(v->z))) {
-    fail(spec, key, vector(*v) + " is not finite");
+    fail(spec, key, vector(*v) + " is not finite; must be three finite numbers x, y, z");
   }
 }
 void check_direction(const ViewLightSpec& spec, const char* key, const std::optional<Vec3>& v) {
@@ -218,8 +226,9 @@ void check_direction(const ViewLightSpec& spec, const char* key, const std::opti
          vector(*v) + " is a zero vector (or too long to normalise): it has no direction");
   }
 }
-void check_scalar(const ViewLightSpec& spec, const char* key, const std::optional<double>& x) {
-  if (x && !std::isfinite(*x)) fail(spec, key, number(*x) + " is not finite");
+void check_scalar(const ViewLightSpec& spec, const char* key, const std::optional<double>& x,
+                  const char* range) {
+  if (x && !std::isfinite(*x)) fail(spec, key, number(*x) + " is not finite; must be " + range);
 }
 
 Vec3 orthogonal_up(const Vec3& up, const Vec3& forward) {
@@ -264,32 +273,37 @@ void validate(const ViewLightSpec& spec) {
   check_direction(spec, "camera.up", spec.camera_up);
   check_direction(spec, "light.direction", spec.light_direction);
   check_finite(spec, "light.point", spec.light_point);
-  using Scalar = std::pair<const char*, const std::optional<double>*>;
-  for (const auto& [key, value] :
-       std::array<Scalar, 6>{{{"camera.fov", &spec.fov_deg},
-                              {"camera.near", &spec.near},
-                              {"camera.far", &spec.far},
-                              {"camera.fn", &spec.fn},
-                              {"light.gamma", &spec.light_gamma_deg},
-                              {"light.azimuth", &spec.light_azimuth_deg}}}) {
-    check_scalar(spec, key, *value);
+  struct Scalar {
+    const char* key;
+    const std::optional<double>* value;
+    const char* range;
+  };
+  for (const Scalar& s : std::array<Scalar, 6>{
+           {{"camera.fov", &spec.fov_deg, kFovRange},
+            {"camera.near", &spec.near, kNearRange},
+            {"camera.far", &spec.far, kFarRange},
+            {"camera.fn", &spec.fn, kFnRange},
+            {"light.gamma", &spec.light_gamma_deg, kGammaRange},
+            {"light.azimuth", &spec.light_azimuth_deg, "a finite angle in degrees"}}}) {
+    check_scalar(spec, s.key, *s.value, s.range);
   }
   if (spec.camera_target && spec.camera_direction) {
     fail(spec, "camera.target", "give camera.target or camera.direction, not both");
   }
   if (spec.near && spec.fn) fail(spec, "camera.near", "give camera.near or camera.fn, not both");
   if (spec.fov_deg && !(*spec.fov_deg > 0 && *spec.fov_deg < 180)) {
-    fail(spec, "camera.fov", number(*spec.fov_deg) + " must be in (0, 180) degrees");
+    fail(spec, "camera.fov", number(*spec.fov_deg) + " must be " + kFovRange);
   }
   if (spec.near && !(*spec.near > 0))
-    fail(spec, "camera.near", number(*spec.near) + " must be > 0");
-  if (spec.far && !(*spec.far > 0)) fail(spec, "camera.far", number(*spec.far) + " must be > 0");
+    fail(spec, "camera.near", number(*spec.near) + " must be " + kNearRange);
+  if (spec.far && !(*spec.far > 0))
+    fail(spec, "camera.far", number(*spec.far) + " must be " + kFarRange);
   if (spec.near && spec.far && !(*spec.near < *spec.far)) {
     fail(spec, "camera.near",
          number(*spec.near) + " must be less than camera.far = " + number(*spec.far));
   }
   if (spec.fn && !(*spec.fn > 1)) {
-    fail(spec, "camera.fn", number(*spec.fn) + " (the far/near ratio) must be > 1");
+    fail(spec, "camera.fn", number(*spec.fn) + " must be " + kFnRange);
   }
   using Size = std::pair<const char*, const std::optional<int>*>;
   for (const auto& [key, value] :
@@ -310,7 +324,7 @@ void validate(const ViewLightSpec& spec) {
     fail(spec, "light.azimuth", "needs light.gamma (the angle from the view direction)");
   }
   if (spec.light_gamma_deg && !(*spec.light_gamma_deg >= 0 && *spec.light_gamma_deg <= 180)) {
-    fail(spec, "light.gamma", number(*spec.light_gamma_deg) + " must be in [0, 180] degrees");
+    fail(spec, "light.gamma", number(*spec.light_gamma_deg) + " must be " + kGammaRange);
   }
 }
 

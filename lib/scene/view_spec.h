@@ -32,6 +32,7 @@
 #include "scene/scene.h"
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -41,6 +42,9 @@ namespace logpsm {
 struct ViewLightSpec {
   // Where the spec came from ("views/town.json", "command line"), for error messages.
   std::string origin;
+  // Names used in validate()'s messages in place of a key and the origin, for a spec built from
+  // command-line flags: "camera.fov" -> "--fov" gives "--fov (camera.fov): ...".
+  std::map<std::string, std::string> key_names;
 
   std::optional<Vec3> camera_position;
   std::optional<Vec3> camera_target;     // at most one of target and direction
@@ -66,8 +70,9 @@ ViewLightSpec parse_view_light_json(const std::filesystem::path& file);
 ViewLightSpec parse_view_light_json_text(std::string_view text, const std::string& origin);
 
 // Checks what a spec can check alone (finite numbers, non-zero vectors, ranges, at most one of
-// each exclusive group), naming fields by their JSON keys ("camera.fov"). parse_view_light_json
-// calls it; the CLI calls it on the spec built from flags.
+// each exclusive group), naming fields by their JSON keys ("camera.fov", or the key_names given)
+// with the valid range and unit. parse_view_light_json calls it; the CLI calls it on the spec
+// built from flags before it loads a scene.
 void validate(const ViewLightSpec& spec);
 
 // `overrides` on top of `base` (flags over a file): each field set in overrides wins, and setting
