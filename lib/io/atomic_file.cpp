@@ -3,8 +3,10 @@
 #include "core/error.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -100,6 +102,77 @@ void write_text_atomically(const std::filesystem::path& path, std::string_view t
     if (!stream) throw file_error(path.string(), "cannot write (disk full or not writable?)");
   }
   output.commit();
+}
+
+namespace {
+
+bool all_digits(std::string_view s) {
+  if (s.empty()) return false;
+  for (const char c : s)
+    if (!std::isdigit(static_cast<unsigned char>(c))) return false;
+  return true;
+}
+
+// The writer of a temporary is gone: no such process (EPERM means one exists, not ours).
+bool writer_gone(long pid) {
+  if (pid <= 0 || pid == long(::getpid())) return false;
+  return ::kill(pid_t(pid), 0) != 0 && errno == ESRCH;
+}
+
+bool remove_if_stale(const std::filesystem::path& file) {
+  long pid = 0;
+  if (!parse_temporary_name(file.filename().string(), nullptr, &pid) || !writer_gone(pid))
+    return false;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(std::filesystem::symlink_status(file, ec)) || ec)
+    return false;
+  return std::filesystem::remove(file, ec) && !ec;
+}
+
+}  // namespace
+
+bool parse_temporary_name(std::string_view filename, std::string* name, long* pid) {
+  if (filename.size() < 2 || filename.front() != '.') return false;
+  const size_t dash = filename.rfind('-');
+  if (dash == std::string_view::npos || !all_digits(filename.substr(dash + 1))) return false;
+  const std::string_view head = filename.substr(0, dash);  // ".<name>.tmp-<pid>"
+  const size_t tmp = head.rfind(".tmp-");
+  if (tmp == std::string_view::npos || tmp < 2) return false;
+  const std::string_view pid_text = head.substr(tmp + 5);
+  if (!all_digits(pid_text) || pid_text.size() > 9) return false;
+  if (name) *name = std::string(head.substr(1, tmp - 1));
+  if (pid) *pid = std::stol(std::string(pid_text));
+  return true;
+}
+
+size_t remove_stale_temporaries(const std::vector<std::filesystem::path>& files) {
+  size_t removed = 0;
+  for (const std::filesystem::path& file : files) {
+    const std::filesystem::path folder =
+        file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+    const std::string final_name = file.filename().string();
+    std::error_code ec;
+    for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end;
+         it.increment(ec)) {
+      std::string name;
+      if (!parse_temporary_name(it->path().filename().string(), &name) || name != final_name)
+        continue;
+      removed += remove_if_stale(it->path());
+    }
+  }
+  return removed;
+}
+
+size_t remove_stale_temporaries_under(const std::filesystem::path& folder) {
+  size_t removed = 0;
+  std::error_code ec;
+  std::vector<std::filesystem::path> stale;
+  for (std::filesystem::recursive_directory_iterator it(folder, ec), end; !ec && it != end;
+       it.increment(ec)) {
+    if (parse_temporary_name(it->path().filename().string())) stale.push_back(it->path());
+  }
+  for (const std::filesystem::path& file : stale) removed += remove_if_stale(file);
+  return removed;
 }
 
 }  // namespace logpsm

@@ -4,7 +4,9 @@
 // so a reader never sees a half-written EXR, PNG or report, and a failed run leaves nothing behind
 // (DESIGN.md section 9, "nothing half-written").
 #include <filesystem>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace logpsm {
 
@@ -42,5 +44,20 @@ class AtomicOutput {
 
 // Writes `text` to `path` through an AtomicOutput. Throws InputError naming the path on failure.
 void write_text_atomically(const std::filesystem::path& path, std::string_view text);
+
+// Stale temporaries: what a killed writer leaves. A file is one when its name is exactly
+// ".<name>.tmp-<pid>-<number>" (the pattern above: <name> not empty, <pid> and <number> decimal)
+// and no process <pid> exists any more (kill(pid, 0) fails with ESRCH); a live process's,
+// this process's own and every other file are never touched.
+//
+// Removes the stale temporaries of these final files (".report.json.tmp-..." next to
+// report.json); returns how many were removed. Errors are ignored (a leftover stays).
+size_t remove_stale_temporaries(const std::vector<std::filesystem::path>& files);
+// Removes every stale temporary in `folder` and its subfolders, whatever its <name> (for a
+// folder the tool owns, such as a sweep's --out); returns how many were removed.
+size_t remove_stale_temporaries_under(const std::filesystem::path& folder);
+// True when `filename` has the temporary pattern; *name and *pid receive its parts.
+bool parse_temporary_name(std::string_view filename, std::string* name = nullptr,
+                          long* pid = nullptr);
 
 }  // namespace logpsm
