@@ -65,4 +65,11 @@ struct Scene {
   void compute_bounds();
 };
 
+// Loader warnings, one line per kind: "mesh 0 primitive 1: mode LINES ignored" and its like on
+// other primitives become "mode LINES ignored: 3 times (mesh 0 primitive 1, mesh 2 primitive 0,
+// mesh 4 primitive 0)". A warning is "LOCATION: TEXT" when it starts with a mesh, node, camera,
+// light or accessor number; its kind is TEXT with every number replaced, in order of first
+// appearance. Others are kept as they are (repeats counted).
+std::vector<std::string> summarize_warnings(const std::vector<std::string>& warnings);
+
 }  // namespace logpsm
