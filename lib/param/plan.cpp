@@ -430,7 +430,9 @@ void allocate_resolution(ShadowPlan& plan, uint64_t texels_total, double alpha) 
     const double ratio = (p.R_s > 0 && p.R_t > 0) ? p.R_s / p.R_t : 1.0;
     // Eq. 81: r_s = sqrt((1-a)/a * R_s/R_t * sigma T), r_t = sqrt(a/(1-a) * R_t/R_s * sigma T)
     const double rs = std::sqrt((1 - alpha) / alpha * ratio * budget);
+    p.res_s_capped = std::lround(rs) > long(kMaxSide);
     p.res_s = int(std::clamp(std::lround(rs), 1L, long(kMaxSide)));
+    p.res_t_capped = std::lround(budget / p.res_s) > long(kMaxSide);
     p.res_t = int(std::clamp(std::lround(budget / p.res_s), 1L, long(kMaxSide)));
   }
   plan.texels_total = texels_total;

@@ -74,6 +74,7 @@ struct Partition {
   // Eqs. 66-68 evaluated on this body (see critical_resolution_factors in plan.cpp).
   double R_s = 0, R_t = 0, S = 0;
   int res_s = 0, res_t = 0;      // Eq. 81
+  bool res_s_capped = false, res_t_capped = false;  // Eq. 81's side cut to the 16384 cap
   int atlas_x = 0, atlas_y = 0;  // the map's corner in the plan's texel atlas (Sec. 6.2)
 
   MapPoint map(const Vec3& world) const;
