@@ -106,6 +106,28 @@ void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const Algo
   write_png_rgb(dir / "mismatch.png", w, h, mis);
 }
 
+uint64_t allocated_texels(const ShadowPlan& plan) {
+  uint64_t texels = 0;
+  for (const Partition& p : plan.partitions) texels += uint64_t(p.res_s) * uint64_t(p.res_t);
+  return texels;
+}
+
+std::vector<std::string> plan_warnings(const std::string& algorithm, const ShadowPlan& plan) {
+  std::vector<std::string> lines;
+  for (const Partition& p : plan.partitions) {
+    if (!p.res_s_capped && !p.res_t_capped) continue;
+    const char* sides = p.res_s_capped && p.res_t_capped ? "r_s and r_t"
+                        : p.res_s_capped                 ? "r_s"
+                                                         : "r_t";
+    lines.push_back(algorithm + ": partition " + p.label + " (" + std::to_string(p.res_s) + "x" +
+                    std::to_string(p.res_t) + "): Eq. 81's " + sides +
+                    " cut to the 16384-texels-per-side cap; " +
+                    std::to_string(allocated_texels(plan)) + " of the " +
+                    std::to_string(plan.texels_total) + "-texel budget allocated");
+  }
+  return lines;
+}
+
 std::string report_json(const RunDescription& run, const EyeFrame& eye,
                         const std::vector<std::string>& algorithms,
                         const std::vector<AlgorithmFrame>& frames) {
@@ -130,7 +152,7 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
        {{"kind", eye.light.kind == LightKind::directional ? "directional" : "point"},
         {"direction", vec_json(eye.light.direction)},
         {"position", vec_json(eye.light.position)}}},
-      {"texels_total", run.settings.texels},
+      {"texel_budget", run.settings.texels},
       {"alpha", run.settings.alpha},
       {"clip_to_scene", run.settings.clip_to_scene},
       {"pseudo_near", run.settings.pseudo_near},
@@ -170,6 +192,7 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
             {"eta", finite(p.eta)}}},
           {"rasterized_logarithmically", f.raster_logarithmic[i] != 0},
           {"resolution", {p.res_s, p.res_t}},
+          {"resolution_capped", {p.res_s_capped, p.res_t_capped}},
           {"atlas_offset", {p.atlas_x, p.atlas_y}},
           {"R_s", finite(p.R_s)},
           {"R_t", finite(p.R_t)},
@@ -182,9 +205,15 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
       });
     }
     const MismatchStats& m = f.mismatch;
+    const uint64_t allocated = allocated_texels(plan);
+    json capped = json::array();
+    for (const Partition& p : plan.partitions)
+      if (p.res_s_capped || p.res_t_capped) capped.push_back(p.label);
     algos.push_back({
         {"algorithm", algorithms[a]},
-        {"texels_total", plan.texels_total},
+        {"texels_total", allocated},
+        {"texel_budget", plan.texels_total},
+        {"texel_cap", {{"side", 16384}, {"cut", !capped.empty()}, {"partitions", capped}}},
         {"storage_factor", finite(plan.storage_factor)},
         {"storage_factor_includes_cos_theta", plan.includes_cos_theta},
         {"gamma_deg", finite(plan.gamma * deg)},
@@ -201,7 +230,7 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
           {"storage_bytes",
            plan.atlas_texels() * uint64_t((run.settings.raster.depth_bits + 7) / 8)},
           {"utilization",
-           plan.atlas_texels() ? double(plan.texels_total) / double(plan.atlas_texels()) : 0.0}}},
+           plan.atlas_texels() ? double(allocated) / double(plan.atlas_texels()) : 0.0}}},
         {"partitions", parts},
         {"mismatch",
          {{"fraction", finite(m.fraction())},
@@ -232,6 +261,7 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
     });
   }
   j["algorithms"] = algos;
+  j["warnings"] = run.warnings;
   return j.dump(2) + "\n";
 }
 

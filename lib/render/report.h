@@ -14,7 +14,18 @@ struct RunDescription {
   uint64_t seed = 0;
   size_t triangles = 0;
   ShadowSettings settings;
+  // Lines for report.json's "warnings": the loader's (summarize_warnings) and the plans'
+  // (plan_warnings), as the CLI prints them.
+  std::vector<std::string> warnings;
 };
+
+// Texels the plan allocated: the sum of r_s * r_t over its partitions (the budget minus what
+// rounding and the 16384-per-side cap took).
+uint64_t allocated_texels(const ShadowPlan& plan);
+// One line per partition whose Eq. 81 resolution the 16384-texel side cap cut ("logp: partition
+// frustum: r_t cut to 16384 by the 16384-texels-per-side cap; 1.6e+08 of the 2.7e+08-texel
+// budget allocated"); none when no side was cut.
+std::vector<std::string> plan_warnings(const std::string& algorithm, const ShadowPlan& plan);
 
 // Writes <dir>/<algorithm>/frame.exr, md.png, shadow.png, mismatch.png, truth.png.
 // Pixels within edge_radius of a true edge get the lighter mismatch tint.

@@ -102,7 +102,7 @@ std::string render_section(const fs::path& dir, const fs::path& from, size_t& im
   if (report.contains("inputs")) {
     const json& in = report["inputs"];
     h += "<p>scene " + xml_escape(in.value("scene", std::string("?")));
-    if (in.contains("texels_total")) h += ", texel budget " + in["texels_total"].dump();
+    if (in.contains("texel_budget")) h += ", texel budget " + in["texel_budget"].dump();
     if (report.contains("eye") && report["eye"].contains("visible_pixels"))
       h += ", " + report["eye"]["visible_pixels"].dump() + " visible pixels";
     h += "</p>\n";

@@ -158,7 +158,11 @@ std::set<std::string> algorithms_with_images(const fs::path& dir, uint64_t texel
   if (!f) return names;
   try {
     const Json j = Json::parse(f);
-    if (j.at("inputs").at("texels_total").get<uint64_t>() != texels) return names;
+    // "texel_budget"; written as "texels_total" by earlier versions.
+    const Json& in = j.at("inputs");
+    const Json& budget =
+        in.contains("texel_budget") ? in.at("texel_budget") : in.at("texels_total");
+    if (budget.get<uint64_t>() != texels) return names;
     for (const Json& a : j.at("algorithms")) names.insert(a.at("algorithm").get<std::string>());
   } catch (const std::exception&) {
     names.clear();  // a foreign or damaged file: the images are made again
@@ -569,6 +573,11 @@ SweepSummary run_sweep(const SweepConfig& c,
       run.triangles = sc.scene->triangle_count();
       run.settings = c.settings;
       run.settings.texels = max_texels;
+      for (const std::string& w : summarize_warnings(sc.scene->warnings))
+        run.warnings.push_back("scene " + sc.scene_label + ": " + w);
+      for (size_t i = 0; i < frames_for_images.size(); ++i)
+        for (std::string& w : plan_warnings(algos_for_images[i], frames_for_images[i].plan))
+          run.warnings.push_back(std::move(w));
       fs::create_directories(dir);
       write_text_atomically(dir / "report.json",
                             report_json(run, eye, algos_for_images, frames_for_images));
