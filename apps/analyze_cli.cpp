@@ -1,6 +1,7 @@
 // `logpsm analyze table4 | curve | face`: flags; the runners are in analyze_command.cpp.
 #include "analyze_command.h"
 #include "cli_common.h"
+#include "input_check.h"
 
 #include <CLI/CLI.hpp>
 
@@ -72,9 +73,32 @@ CommandHandle add_analyze_command(CLI::App& cli) {
   fc->add_option("--steps", f->face.steps, "points along the face")->capture_default_str();
   fc->add_option("--out", f->face.out, "CSV file")->required();
 
-  return {sub, [f, t4, cv, fc, g]() {
-            if (t4->parsed()) return run_analyze_table4(f->table4);
-            if (cv->parsed()) return run_analyze_curve(f->curve);
+  // Every value before any computation; the library checks them again.
+  const auto common = [](const AnalyzeCommon& c) {
+    check_number("--fn", c.fn, NumberRange{1, 1e12, true, false, "(the far/near ratio)"});
+    check_number("--fov", c.fov, NumberRange{0, 180, true, true, "degrees"});
+  };
+  return {sub, [f, t4, cv, fc, g, common]() {
+            if (t4->parsed()) {
+              common(f->table4.common);
+              check_integer("--samples", f->table4.samples, 3, 100001, "gamma values");
+              if (!f->table4.out.empty()) check_output_file(f->table4.out, "--out");
+              return run_analyze_table4(f->table4);
+            }
+            if (cv->parsed()) {
+              common(f->curve.common);
+              check_integer("--steps", f->curve.steps, 1, 100000, "gamma steps");
+              check_number("--azimuth", f->curve.azimuth, NumberRange{.unit = "degrees"});
+              check_output_file(f->curve.out, "--out");
+              if (!f->curve.plot.empty()) check_output_file(f->curve.plot, "--plot");
+              return run_analyze_curve(f->curve);
+            }
+            common(f->face.common);
+            check_integer("--steps", f->face.steps, 1, 100000, "points");
+            check_number("--azimuth", f->face.azimuth, NumberRange{.unit = "degrees"});
+            if (g->count() > 0)
+              check_number("--gamma", f->face_gamma, NumberRange{0, 180, false, false, "degrees"});
+            check_output_file(f->face.out, "--out");
             FaceOptions o = f->face;
             o.has_gamma = g->count() > 0;
             o.gamma = f->face_gamma;

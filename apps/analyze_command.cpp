@@ -36,6 +36,10 @@ std::vector<std::string> algorithms(const std::string& list, const char* flag) {
                        "' (use bound, standard, po, p, logp, zpK, zpK+p, zpK+logp, fp+p, fpc+p, "
                        "fpcs+p, fp+logp, fpc+logp, fpcs+logp)");
   if (names.empty()) throw InputError(std::string(flag) + " names no algorithm");
+  for (size_t i = 0; i < names.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (names[i] == names[j])
+        throw InputError(std::string(flag) + " names " + names[i] + " twice (each algorithm once)");
   return names;
 }
 

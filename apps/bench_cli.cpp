@@ -3,6 +3,8 @@
 #include "cli_common.h"
 
 #include "core/error.h"
+#include "input_check.h"
+#include "scene/view_spec.h"
 
 #include <CLI/CLI.hpp>
 
@@ -38,9 +40,28 @@ CommandHandle add_bench_command(CLI::App& cli) {
                   "rasterizer workloads: the traversal kernel's widest instruction set: auto (the "
                   "widest this machine runs), avx2 or baseline; the map does not depend on it")
       ->capture_default_str();
-  cmd->add_option("--min-reps", o->min_reps, "minimum repetitions (default 5, quick 2)");
-  cmd->add_option("--min-time", o->min_time_s, "minimum seconds per measurement (default 0.5)");
-  return {cmd, [o]() { return run_bench(*o); }};
+  auto* reps = cmd->add_option("--min-reps", o->min_reps,
+                               "minimum repetitions, 1..100000 (default 5, quick 2)");
+  auto* time = cmd->add_option("--min-time", o->min_time_s,
+                               "minimum seconds per measurement, [0, 3600] (default 0.5)");
+  return {cmd, [o, reps, time]() {
+            // Every value before any workload runs.
+            if (reps->count() > 0)
+              check_integer("--min-reps", o->min_reps, 1, 100000, "repetitions");
+            if (time->count() > 0)
+              check_number("--min-time", o->min_time_s, NumberRange{0, 3600, false, false, "s"});
+            for (const int r : o->res) check_integer("--res", r, 16, 16384, "texels per side");
+            for (const int t : o->threads) check_integer("--threads", t, 1, 256, "threads");
+            for (const int l : o->legs) check_integer("--leg", l, 1, 1400, "texels");
+            if (!o->light_dir.empty()) {
+              const Vec3 d = parse_vec3(o->light_dir, "--light-dir");
+              if (!(glm::length(d) > 0))
+                throw InputError("--light-dir " + o->light_dir +
+                                 ": a zero vector has no direction (three finite numbers, not "
+                                 "all 0)");
+            }
+            return run_bench(*o);
+          }};
 }
 
 }  // namespace logpsm::app

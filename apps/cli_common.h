@@ -26,15 +26,19 @@ struct CommandHandle {
 struct SceneFlags {
   std::string scene = "town";
   uint64_t seed = 1;
+  std::string seed_text;  // --seed as given (parsed by to_scene_options); empty: `seed`
   std::string view_file, light_dir, point_light, camera_pos, camera_target, camera_dir, up, image;
   std::optional<double> gamma, azimuth, fn, fov, near, far;
 };
 void add_scene_flags(CLI::App* cmd, SceneFlags& flags);
+// Parses and checks every value (validate(ViewLightSpec) with the flags' names), before any
+// scene is loaded. InputError naming the flag.
 SceneOptions to_scene_options(const SceneFlags& flags);
 
 // "512x384" -> (512, 384); "1024" -> (1024, 1024) when square_ok. InputError otherwise.
+// `range` (e.g. "width and height in 1..16384 pixels") is added to the messages.
 std::pair<long long, long long> parse_size(const std::string& text, const std::string& what,
-                                           bool square_ok);
+                                           bool square_ok, const std::string& range = "");
 // A texel budget given as N or WxH.
 uint64_t parse_texel_budget(const std::string& text);
 std::vector<std::string> split_commas(const std::string& s);

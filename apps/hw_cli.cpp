@@ -1,10 +1,13 @@
 // `logpsm hw` and `logpsm hw sweep`: flags (hw_command.h has the runners).
 #include "cli_common.h"
 #include "hw_command.h"
+#include "input_check.h"
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <memory>
+#include <optional>
 
 namespace logpsm::app {
 
@@ -18,21 +21,31 @@ struct HwFlags {
   double alpha = 0.5;
 };
 
+// Every value is checked here, before the scene is loaded.
 HwOptions to_options(const HwFlags& f) {
   HwOptions o;
   o.scene = to_scene_options(f.scene);
+  check_algorithm_names({f.algo}, "--algo");
   o.algorithm = f.algo;
   o.texels = parse_texel_budget(f.texels);
+  check_number("--alpha", f.alpha,
+               NumberRange{0, 1, true, true, "(Eq. 81 resolution bias, no unit)"});
   o.alpha = f.alpha;
   if (!f.hw_config.empty()) o.config = hw::load_hw_config(f.hw_config);
   for (const std::string& s : f.sets) hw::apply_hw_override(o.config, s);
   hw::validate(o.config);
   o.json = f.json;
   o.lookup = !f.no_lookup;
-  if (!f.dump_coverage.empty()) o.dump_coverage = f.dump_coverage;
-  if (!f.dump_overdraw.empty()) o.dump_overdraw = f.dump_overdraw;
-  if (!f.dump_tile_visits.empty()) o.dump_tile_visits = f.dump_tile_visits;
-  if (!f.out.empty()) o.out = f.out;
+  const auto file = [](const std::string& path, const char* flag,
+                       std::optional<std::filesystem::path>& into) {
+    if (path.empty()) return;
+    check_output_file(path, flag);
+    into = path;
+  };
+  file(f.dump_coverage, "--dump-coverage", o.dump_coverage);
+  file(f.dump_overdraw, "--dump-overdraw", o.dump_overdraw);
+  file(f.dump_tile_visits, "--dump-tile-visits", o.dump_tile_visits);
+  file(f.out, "--out", o.out);
   return o;
 }
 
@@ -40,8 +53,9 @@ void add_common(CLI::App* cmd, HwFlags& f) {
   add_scene_flags(cmd, f.scene);
   cmd->add_option("--algo", f.algo, "one algorithm (its maps; linear = warp disabled)")
       ->capture_default_str();
-  cmd->add_option("--texels", f.texels, "texel budget: N or WxH")->capture_default_str();
-  cmd->add_option("--alpha", f.alpha, "Eq. 81 resolution bias")->capture_default_str();
+  cmd->add_option("--texels", f.texels, "texel budget: N or WxH, 1..2^28 texels")
+      ->capture_default_str();
+  cmd->add_option("--alpha", f.alpha, "Eq. 81 resolution bias, in (0, 1)")->capture_default_str();
   cmd->add_option("--hw-config", f.hw_config, "HwConfig JSON file (nested or dotted keys)");
   cmd->add_option("--set", f.sets, "HwConfig override key=value (repeatable), after --hw-config");
 }
@@ -78,7 +92,10 @@ CommandHandle add_hw_command(CLI::App& cli) {
               o.base = to_options(*sf);
               o.base.lookup = false;
               for (const std::string& p : sf->params) o.params.push_back(parse_sweep_param(p));
-              if (!sf->csv.empty()) o.csv = sf->csv;
+              if (!sf->csv.empty()) {
+                check_output_file(sf->csv, "--csv");
+                o.csv = sf->csv;
+              }
               return run_hw_sweep(o);
             }
             return run_hw(to_options(*f));

@@ -15,6 +15,7 @@
 #include "io/exr.h"
 #include "param/plan.h"
 #include "render/frame.h"
+#include "render/report.h"
 #include "truth/ray_caster.h"
 
 #include <nlohmann/json.hpp>
@@ -362,6 +363,14 @@ int run_hw(const HwOptions& o) {
   doc["atlas"] = {{"width", plan.atlas_width},
                   {"height", plan.atlas_height},
                   {"bytes", plan.atlas_texels() * 4}};
+  doc["texels_total"] = allocated_texels(plan);
+  doc["texel_budget"] = plan.texels_total;
+  std::vector<std::string> warnings;
+  for (const std::string& w : summarize_warnings(pr.rs.scene.warnings))
+    warnings.push_back("scene " + pr.rs.label + ": " + w);
+  for (std::string& w : plan_warnings(o.algorithm, plan)) warnings.push_back(std::move(w));
+  doc["warnings"] = warnings;
+  for (const std::string& w : warnings) std::fprintf(stderr, "logpsm: warning: %s\n", w.c_str());
   if (o.out) write_text_atomically(*o.out, doc.dump(2) + "\n");
   if (o.json) {
     std::printf("%s\n", doc.dump(2).c_str());
@@ -432,6 +441,10 @@ int run_hw_sweep(const HwSweepOptions& o) {
     configs.push_back(c);
   }
   const PlanRun pr = prepare(o.base);
+  for (const std::string& w : summarize_warnings(pr.rs.scene.warnings))
+    std::fprintf(stderr, "logpsm: warning: scene %s: %s\n", pr.rs.label.c_str(), w.c_str());
+  for (const std::string& w : plan_warnings(o.base.algorithm, pr.plan))
+    std::fprintf(stderr, "logpsm: warning: %s\n", w.c_str());
   std::ostringstream csv;
   for (const SweepParam& p : o.params) csv << p.key << ",";
   csv << "coverage_mismatches,covered_texels,mismatch_fraction,max_p_error_rows,"

@@ -1,4 +1,5 @@
 #include "commands.h"
+#include "input_check.h"
 #include "memory_limit.h"
 
 #include "core/error.h"
@@ -19,6 +20,9 @@ namespace logpsm::app {
 namespace fs = std::filesystem;
 
 ResolvedScene resolve_scene(const SceneOptions& o) {
+  // The view file before the scene: its values are checked before any heavy work.
+  ViewLightSpec spec;
+  if (o.view_file) spec = parse_view_light_json(*o.view_file);
   ResolvedScene r;
   View fallback_view;
   const std::string advice = "use a smaller scene, or raise the limit";
@@ -52,8 +56,6 @@ ResolvedScene resolve_scene(const SceneOptions& o) {
     r.label = file.filename().string();
     fallback_view = r.scene.camera ? *r.scene.camera : fit_view_to_bounds(r.scene.bounds);
   }
-  ViewLightSpec spec;
-  if (o.view_file) spec = parse_view_light_json(*o.view_file);
   spec = merge(spec, o.flags);
   validate(spec);
   r.view = resolve_view(spec, fallback_view);
@@ -105,17 +107,15 @@ void print_summary(const std::vector<std::string>& algorithms,
 
 int run_render(const RenderOptions& o) {
   if (o.out.empty()) throw InputError("render: --out DIR is required");
-  if (o.algorithms.empty()) throw InputError("render: --algo names no algorithm");
-  // Refuse unknown algorithm names before any work is done.
-  const std::vector<std::string> known = implemented_algorithms();
-  for (const std::string& a : o.algorithms)
-    if (!is_algorithm_name(a)) {
-      std::string names;
-      for (const auto& k : known) names += (names.empty() ? "" : ", ") + k;
-      throw InputError("unknown algorithm '" + a + "' (implemented: " + names + ")");
-    }
+  // Every value before any work is done: names, settings, the output folder.
+  check_algorithm_names(o.algorithms, "--algo");
+  check_shadow_settings(o.settings);
+  check_output_folder(o.out, "--out");
   const ResolvedScene rs = resolve_scene(o.scene);
   check_memory(rs, o);
+  std::vector<std::string> warnings;
+  for (const std::string& w : summarize_warnings(rs.scene.warnings))
+    warnings.push_back("scene " + rs.label + ": " + w);
 
   const RayCaster caster(rs.scene, o.settings.raster.threads);
   const EyeFrame eye = trace_eye_frame(caster, rs.view, rs.light);
@@ -131,7 +131,10 @@ int run_render(const RenderOptions& o) {
     // kept until every algorithm is written they would cost 4 bytes per texel per algorithm.
     frames.back().maps = {};
   }
-  fs::create_directories(o.out);
+  for (size_t i = 0; i < frames.size(); ++i)
+    for (std::string& w : plan_warnings(o.algorithms[i], frames[i].plan))
+      warnings.push_back(std::move(w));
+  create_output_folder(o.out, "--out");
   for (size_t i = 0; i < frames.size(); ++i)
     write_algorithm_images(o.out / o.algorithms[i], eye, frames[i], o.settings.edge_radius);
   RunDescription run;
@@ -139,8 +142,18 @@ int run_render(const RenderOptions& o) {
   run.seed = o.scene.seed;
   run.triangles = rs.scene.triangle_count();
   run.settings = o.settings;
+  run.warnings = warnings;
   write_text_atomically(o.out / "report.json", report_json(run, eye, o.algorithms, frames));
-  if (!o.quiet) print_summary(o.algorithms, frames, eye);
+  // Every file is in place: a killed run's leftovers of these same files can go.
+  std::vector<fs::path> written{o.out / "report.json"};
+  for (const std::string& algo : o.algorithms)
+    for (const char* name : {"frame.exr", "md.png", "shadow.png", "truth.png", "mismatch.png"})
+      written.push_back(o.out / algo / name);
+  remove_stale_temporaries(written);
+  if (!o.quiet) {
+    print_summary(o.algorithms, frames, eye);
+    for (const std::string& w : warnings) std::fprintf(stderr, "logpsm: warning: %s\n", w.c_str());
+  }
   return 0;
 }
 

@@ -2,6 +2,8 @@
 
 #include "cli_common.h"
 #include "core/error.h"
+#include "input_check.h"
+#include "io/atomic_file.h"
 #include "memory_limit.h"
 #include "sweep/csv.h"
 #include "sweep/html_report.h"
@@ -61,6 +63,11 @@ void print_table(const fs::path& dir) {
 int run_sweep_command(const SweepOptions& o) {
   if (o.scenes.empty()) throw InputError("--scene names no scene");
   sweep::SweepConfig config = o.config;
+  // Every setting, the view files and the output folder before a scene is loaded.
+  sweep::validate_sweep_settings(config);
+  check_shadow_settings(config.settings);
+  for (const std::string& view : o.views) parse_view_light_json(view);
+  check_output_folder(config.out, "--out");
   // Each (scene, view) pair is resolved like `logpsm render` would (scene file camera, view
   // file, --image); the scene itself is loaded once per name.
   std::vector<ResolvedScene> resolved;
@@ -77,7 +84,12 @@ int run_sweep_command(const SweepOptions& o) {
       flags.view_file = view;
       flags.image = o.image;
       ResolvedScene rs = resolve_scene(to_scene_options(flags));
-      if (!shared) shared = std::make_unique<Scene>(std::move(rs.scene));
+      if (!shared) {
+        if (!o.quiet)
+          for (const std::string& w : summarize_warnings(rs.scene.warnings))
+            std::fprintf(stderr, "logpsm: warning: scene %s: %s\n", rs.label.c_str(), w.c_str());
+        shared = std::make_unique<Scene>(std::move(rs.scene));
+      }
       sweep::SweepCase c;
       c.scene_label = rs.label;
       c.view_label = view.empty() ? "default" : fs::path(view).stem().string();
@@ -111,6 +123,8 @@ int run_sweep_command(const SweepOptions& o) {
       sweep::run_sweep(config, tty ? std::function<void(const sweep::SweepProgress&)>(draw_progress)
                                    : std::function<void(const sweep::SweepProgress&)>());
   if (tty) std::printf("\n");
+  // The sweep finished: what killed runs left in its folder can go (the folder is the sweep's).
+  remove_stale_temporaries_under(config.out);
   if (!o.quiet) {
     std::printf(
         "sweep: %zu runs in all, %zu of them failed; %zu run now (%zu failed), %zu already in "
@@ -127,6 +141,9 @@ int run_sweep_command(const SweepOptions& o) {
 int run_report_command(const ReportOptions& o) {
   if (o.from.empty()) throw InputError("report: --from DIR is required");
   if (o.out.empty()) throw InputError("report: --out DIR is required");
+  if (!fs::is_directory(o.from))
+    throw InputError("--from " + o.from.string() + ": not a folder (a sweep's or render's --out)");
+  check_output_folder(o.out, "--out");
   const sweep::ReportSummary s = sweep::write_html_report(o.from, o.out);
   std::printf("report: %zu sweep runs, %zu plots, %zu render outputs -> %s\n", s.sweep_rows,
               s.plots, s.render_outputs, (o.out.filename().string() + "/index.html").c_str());

@@ -227,9 +227,10 @@ void check_manifest(const SweepConfig& c) {
   write_text_atomically(file, now.dump(2) + "\n");
 }
 
-void validate_config(const SweepConfig& c) {
+}  // namespace
+
+void validate_sweep_settings(const SweepConfig& c) {
   if (c.out.empty()) throw InputError("sweep: --out DIR is required");
-  if (c.cases.empty()) throw InputError("sweep: --scene names no scene");
   if (c.algorithms.empty()) throw InputError("sweep: --algo names no algorithm");
   for (const std::string& a : c.algorithms)
     if (!is_algorithm_name(a)) {
@@ -239,16 +240,29 @@ void validate_config(const SweepConfig& c) {
     }
   if (c.texels.empty()) throw InputError("sweep: --texels names no budget");
   for (uint64_t t : c.texels)
-    if (t < 64) throw InputError("--texels: a budget of " + std::to_string(t) + " is below 64");
+    if (t < 64 || t > (uint64_t{1} << 28))
+      throw InputError("--texels: a budget of " + std::to_string(t) +
+                       " texels is outside 64..2^28 texels");
   const bool random = c.lights > 0, gammas = !c.gammas_deg.empty();
-  if (c.lights < 0) throw InputError("--lights must be positive, got " + std::to_string(c.lights));
+  if (c.lights < 0 || c.lights > 100000)
+    throw InputError("--lights = " + std::to_string(c.lights) +
+                     ": must be in [1, 100000] light directions");
   if (random == gammas)
-    throw InputError("sweep: give exactly one of --lights K (random directions) and --gamma list");
-  if (c.lights > 100000) throw InputError("--lights: at most 100000");
+    throw InputError(
+        "sweep: give exactly one of --lights K (K in 1..100000 random directions) and --gamma "
+        "list (degrees in [0, 180])");
   for (double g : c.gammas_deg)
-    if (!(g >= 0 && g <= 180)) throw InputError("--gamma: " + num(g) + " is not in [0, 180]");
-  if (!std::isfinite(c.azimuth_deg)) throw InputError("--azimuth must be finite");
-  if (c.jobs < 1 || c.jobs > 256) throw InputError("--jobs must be in 1..256");
+    if (!(g >= 0 && g <= 180)) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.9g", g);
+      throw InputError(std::string("--gamma = ") + text + ": must be in [0, 180] degrees");
+    }
+  if (!std::isfinite(c.azimuth_deg))
+    throw InputError("--azimuth: must be a finite angle in degrees");
+  if (c.jobs < 1 || c.jobs > 256)
+    throw InputError("--jobs = " + std::to_string(c.jobs) + ": must be in [1, 256] lights at once");
+  if (!(c.settings.alpha > 0 && c.settings.alpha < 1))
+    throw InputError("--alpha: must be in (0, 1) (Eq. 81 resolution bias)");
   // A name or budget given twice would make two rows with the same key.
   for (size_t i = 0; i < c.algorithms.size(); ++i)
     for (size_t j = 0; j < i; ++j)
@@ -258,6 +272,13 @@ void validate_config(const SweepConfig& c) {
     for (size_t j = 0; j < i; ++j)
       if (c.texels[i] == c.texels[j])
         throw InputError("--texels: the budget " + std::to_string(c.texels[i]) + " is given twice");
+}
+
+namespace {
+
+void validate_config(const SweepConfig& c) {
+  validate_sweep_settings(c);
+  if (c.cases.empty()) throw InputError("sweep: --scene names no scene");
   std::set<std::string> names;
   for (const SweepCase& sc : c.cases) {
     if (!names.insert(sc.scene_label + "|" + sc.view_label).second)

@@ -57,6 +57,10 @@ struct SweepSummary {
 std::vector<std::string> run_columns();
 std::vector<std::string> histogram_columns();
 
+// The checks of every setting but the cases (run_sweep repeats them with the cases): the CLI
+// calls it before it loads a scene. InputError naming the flag.
+void validate_sweep_settings(const SweepConfig& config);
+
 // Runs what runs.csv does not already hold, appending rows as they finish; then writes
 // cdf.csv, curve.csv and plots/*.svg from everything in the folder. InputError for a bad
 // configuration, or a folder holding a sweep with other light settings.

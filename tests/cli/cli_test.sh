@@ -207,5 +207,166 @@ for t in two:
     assert t["measured"].endswith("(the map's traffic alone: " + alone + ")"), (t, alone)
 PY
 then pass; else fail "bench map-traffic rows and the two-thread targets' note"; fi
+
+# --- The input contract (docs/robustness.md, "The input contract") ---
+# refuse NAME TEXT -- command...: exit status 2, one line on stderr containing TEXT (the flag or
+# key, its range), no output; and before any heavy work: under a memory limit the town does not
+# fit in, a check made after the scene was generated would give the memory message instead.
+refuse() {
+  local name="$1" want="$2"
+  shift 3
+  check "$name" 2 no -- env LOGPSM_MEMORY_LIMIT_GB=0.02 "$@"
+  if grep -qF -- "$want" "$work/$name.stderr"; then pass; else fail "$name: want '$want' in: $(head -c 300 "$work/$name.stderr")"; fi
+}
+r0=("$bin" render --scene town --image 32x24)
+r=("${r0[@]}" --texels 64x64 --algo logp)
+refuse in_exp_entries_0 "--exp-entries (sets exp.entries) = 0 entries: must be in [1, 2^20]" -- "${r[@]}" --exp-entries 0
+refuse in_exp_entries_neg "--exp-entries (sets exp.entries) = -1" -- "${r[@]}" --exp-entries -1
+refuse in_exp_entries_big "--exp-entries (sets exp.entries) = 1048577" -- "${r[@]}" --exp-entries 1048577
+refuse in_exp_bits_0 "--exp-bits (sets exp.bits) = 0 bits: must be in [4, 52]" -- "${r[@]}" --exp-bits 0
+refuse in_exp_bits_53 "--exp-bits (sets exp.bits) = 53" -- "${r[@]}" --exp-bits 53
+refuse in_subtexel_neg "--subtexel-bits (sets setup.subtexel_bits) = -1 bits: must be in [1, 16]" -- "${r[@]}" --subtexel-bits -1
+refuse in_subtexel_0 "--subtexel-bits (sets setup.subtexel_bits) = 0" -- "${r[@]}" --subtexel-bits 0
+refuse in_subtexel_17 "--subtexel-bits (sets setup.subtexel_bits) = 17" -- "${r[@]}" --subtexel-bits 17
+refuse in_tile_0 "--tile (sets raster.bin_size) = 0 texels: must be a power of two in [8, 128]" -- "${r[@]}" --tile 0
+refuse in_tile_3 "--tile (sets raster.bin_size) = 3" -- "${r[@]}" --tile 3
+refuse in_tile_256 "--tile (sets raster.bin_size) = 256" -- "${r[@]}" --tile 256
+refuse in_exp_entries_text "--exp-entries (sets exp.entries) = \"1e3\": not an integer" -- "${r[@]}" --exp-entries 1e3
+refuse in_exp_mode "--exp-mode (sets exp.mode)" -- "${r[@]}" --exp-mode cubic
+refuse in_depth_bits "--depth-bits (sets depth.bits) = 16 bits: must be 24 or 32" -- "${r[@]}" --depth-bits 16
+refuse in_threads_neg "--threads (sets raster.threads) = -1 threads: must be in [0, 1024]" -- "${r[@]}" --threads -1
+refuse in_bias_constant_nan "--bias-constant = nan: not a finite number; must be in [0, 1048576] depth LSBs" -- "${r[@]}" --bias-constant nan
+refuse in_bias_slope_nan "--bias-slope = nan: not a finite number; must be in [0, 64]" -- "${r[@]}" --bias-slope nan
+refuse in_bias_slope_neg "--bias-slope = -0.1: must be in [0, 64]" -- "${r[@]}" --bias-slope -0.1
+refuse in_alpha_nan "--alpha = nan: not a finite number; must be in (0, 1)" -- "${r[@]}" --alpha nan
+refuse in_alpha_1 "--alpha = 1: must be in (0, 1)" -- "${r[@]}" --alpha 1
+refuse in_gamma_nan "--gamma (light.gamma): nan is not finite; must be in [0, 180] degrees" -- "${r[@]}" --gamma nan
+refuse in_gamma_200 "--gamma (light.gamma): 200 must be in [0, 180] degrees" -- "${r[@]}" --gamma 200
+refuse in_azimuth_inf "--azimuth (light.azimuth): inf is not finite" -- "${r[@]}" --gamma 30 --azimuth inf
+refuse in_fov_nan "--fov (camera.fov): nan is not finite; must be in (0, 180) degrees" -- "${r[@]}" --fov nan
+refuse in_fov_180 "--fov (camera.fov): 180 must be in (0, 180) degrees" -- "${r[@]}" --fov 180
+refuse in_near_neg "--near (camera.near): -1 must be > 0" -- "${r[@]}" --near -1
+refuse in_far_nan "--far (camera.far): nan is not finite; must be > 0" -- "${r[@]}" --far nan
+refuse in_fn_1 "--fn (camera.fn): 1 must be > 1" -- "${r[@]}" --fn 1
+refuse in_camera_pos_nan "--camera-pos: \"nan,0,0\" is not three finite numbers" -- "${r[@]}" --camera-pos nan,0,0
+refuse in_camera_dir_zero "--camera-dir (camera.direction): [0, 0, 0] is a zero vector" -- "${r[@]}" --camera-dir 0,0,0
+refuse in_light_dir_zero "--light-dir (light.direction): [0, 0, 0] is a zero vector" -- "${r[@]}" --light-dir 0,0,0
+refuse in_texels_0 "--texels = '0': not a positive whole number or WxH (N or WxH texels, 1..2^28" -- "${r0[@]}" --texels 0 --algo logp
+refuse in_seed_neg "--seed = -1: must be a whole number in [0, 18446744073709551615]" -- "${r[@]}" --seed -1
+refuse in_image_0 "--image = '0x24': not a positive whole number WxH (width and height in 1..16384 pixels)" -- "$bin" render --scene town --image 0x24 --texels 64x64 --algo logp
+refuse in_algo_twice "--algo names standard twice" -- "${r0[@]}" --texels 64x64 --algo standard,standard
+refuse in_algo_zp0 "--algo: 'zp0': K = 0 z-partitions, must be in 1..64" -- "${r0[@]}" --texels 64x64 --algo zp0
+refuse in_algo_zp65 "--algo: 'zp65+logp': K = 65 z-partitions, must be in 1..64" -- "${r0[@]}" --texels 64x64 --algo zp65+logp
+# A view file's values, checked before the scene is loaded, named by their keys.
+echo '{"camera": {"fov": 0}}' >"$work/fov0.json"
+echo '{"light": {"gamma": 1e999}}' >"$work/gamma_inf.json"
+refuse in_view_fov "fov0.json: camera.fov: 0 must be in (0, 180) degrees" -- "${r[@]}" --view "$work/fov0.json"
+refuse in_view_inf "gamma_inf.json: light.gamma: a number is out of the range of a double" -- "${r[@]}" --view "$work/gamma_inf.json"
+# hw: --set and --hw-config through the same checks, their own flags too.
+h0=("$bin" hw --scene town --image 32x24 --texels 64x64)
+h=("${h0[@]}" --algo logp)
+echo '{"exp": {"bits": 53}}' >"$work/bits53.json"
+refuse in_hw_set "hw config: exp.entries = 0 entries: must be in [1, 2^20]" -- "${h[@]}" --set exp.entries=0
+refuse in_hw_config "bits53.json: hw config: exp.bits = 53 bits: must be in [4, 52]" -- "${h[@]}" --hw-config "$work/bits53.json"
+refuse in_hw_alpha "--alpha = nan: not a finite number; must be in (0, 1)" -- "${h[@]}" --alpha nan
+refuse in_hw_algo "--algo: 'zp0': K = 0 z-partitions, must be in 1..64" -- "${h0[@]}" --algo zp0
+env LOGPSM_MEMORY_LIMIT_GB=0.02 "$bin" hw sweep --scene town --image 32x24 --texels 64x64 --param exp.entries=0,16 --csv "$work/hw_sweep.csv" >/dev/null 2>"$work/hw_sweep.err"
+status=$?
+if [ $status = 2 ] && [ "$(wc -l <"$work/hw_sweep.err")" = 1 ] && grep -qF "hw config: exp.entries = 0 entries: must be in [1, 2^20]" "$work/hw_sweep.err" && [ ! -e "$work/hw_sweep.csv" ]; then pass; else fail "hw sweep --param exp.entries=0 (status $status)"; fi
+# sweep
+sw0=("$bin" sweep --scene town --image 32x24 --texels 64x64)
+sw=("${sw0[@]}" --algo logp)
+refuse in_sweep_gamma_nan "--gamma = nan: not a finite number; must be in [0, 180] degrees" -- "${sw[@]}" --gamma 30,nan
+refuse in_sweep_lights_0 "--lights = 0: must be in [1, 100000] light directions" -- "${sw[@]}" --lights 0
+refuse in_sweep_alpha "--alpha = nan: not a finite number" -- "${sw[@]}" --lights 1 --alpha nan
+refuse in_sweep_threads "--threads (sets raster.threads) = -1 threads: must be in [0, 1024]" -- "${sw[@]}" --lights 1 --threads -1
+refuse in_sweep_jobs "--jobs = 0: must be in [1, 256]" -- "${sw[@]}" --lights 1 --jobs 0
+refuse in_sweep_azimuth "--azimuth = nan: not a finite number" -- "${sw[@]}" --gamma 30 --azimuth nan
+refuse in_sweep_algo "--algo names logp twice" -- "${sw0[@]}" --algo logp,logp --lights 1
+# analyze and bench (bench has no --out: run by hand).
+refuse in_analyze_fn "--fn = nan: not a finite number; must be in (1, 1e+12]" -- "$bin" analyze table4 --fn nan
+refuse in_analyze_gamma "--gamma = nan: not a finite number; must be in [0, 180] degrees" -- "$bin" analyze face --gamma nan
+"$bin" bench --workload exp-unit --quick --min-time nan >/dev/null 2>"$work/bench_min_time.err"
+status=$?
+if [ $status = 2 ] && [ "$(wc -l <"$work/bench_min_time.err")" = 1 ] && grep -qF -- "--min-time = nan: not a finite number; must be in [0, 3600] s" "$work/bench_min_time.err"; then pass; else fail "bench --min-time nan (status $status)"; fi
+# An output folder that cannot be created is refused before any work, naming --out.
+touch "$work/a_file"
+for target in /proc/logpsm_x "$work/a_file/sub" "$work/a_file"; do
+  env LOGPSM_MEMORY_LIMIT_GB=0.02 "${r[@]}" --out "$target" >/dev/null 2>"$work/out.err"
+  status=$?
+  if [ $status = 2 ] && [ "$(wc -l <"$work/out.err")" = 1 ] && grep -qF -- "--out $target" "$work/out.err"; then pass; else fail "--out $target (status $status): $(cat "$work/out.err")"; fi
+done
+[ -f "$work/a_file" ] && pass || fail "--out below a file changed the file"
+# A finished run removes the stale temporaries of the files it wrote (".NAME.tmp-PID-N" whose
+# process is gone), and nothing else.
+sh -c 'exit 0' &
+dead=$!
+wait $dead
+stale="$work/stale"
+mkdir -p "$stale/standard"
+touch "$stale/.report.json.tmp-$dead-123" "$stale/standard/.md.png.tmp-$dead-7" \
+  "$stale/.report.json.tmp-$$-5" "$stale/.notes.txt.tmp-$dead-1" "$stale/.report.json.tmp-x" "$stale/keep.txt"
+"$bin" render --scene plane-poles --image 32x24 --texels 64x64 --algo standard --quiet --out "$stale" >/dev/null 2>&1
+left="$(cd "$stale" && find . -name '.*' -type f | sort | tr '\n' ' ')"
+if [ "$left" = "./.notes.txt.tmp-$dead-1 ./.report.json.tmp-$$-5 ./.report.json.tmp-x " ] && [ -e "$stale/keep.txt" ]; then pass; else fail "render stale temporaries: left '$left'"; fi
+swst="$work/sweep_stale"
+mkdir -p "$swst/plots"
+touch "$swst/.runs.csv.tmp-$dead-1" "$swst/plots/.pareto.svg.tmp-$dead-2" "$swst/plots/.pareto.svg.tmp-1-3" "$swst/other.tmp-$dead-4"
+"$bin" sweep --scene plane-poles --image 32x24 --texels 64x64 --algo standard --lights 1 --quiet --out "$swst" >/dev/null 2>&1
+left="$(cd "$swst" && find . -name '*.tmp-*' -type f | sort | tr '\n' ' ')"
+if [ "$left" = "./other.tmp-$dead-4 ./plots/.pareto.svg.tmp-1-3 " ]; then pass; else fail "sweep stale temporaries: left '$left'"; fi
+# Loader warnings: one line per kind on stderr (a count, not one per triangle), and in
+# report.json. A scene with LINES and POINTS primitives, a skin and morph targets next to a
+# triangle; and the engine's 11154 zero-area triangles (good_gltf_no_camera above).
+python3 - "$work/scenes/warn.gltf" <<'EOF_PY'
+import base64, json, struct, sys
+pos = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+ibm = struct.pack("<16f", 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1)
+uri = "data:application/octet-stream;base64," + base64.b64encode(pos + ibm).decode()
+tri = {"attributes": {"POSITION": 0}}
+doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1, 2]}],
+       "nodes": [{"mesh": 0}, {"mesh": 1, "skin": 0}, {"mesh": 2}],
+       "skins": [{"joints": [0], "inverseBindMatrices": 1}],
+       "meshes": [{"primitives": [tri, {"attributes": {"POSITION": 0}, "mode": 1},
+                                  {"attributes": {"POSITION": 0}, "mode": 0}]},
+                  {"primitives": [{"attributes": {"POSITION": 0}, "mode": 1}]},
+                  {"primitives": [{"attributes": {"POSITION": 0}, "targets": [{"POSITION": 0}]}]}],
+       "buffers": [{"byteLength": len(pos) + len(ibm), "uri": uri}],
+       "bufferViews": [{"buffer": 0, "byteLength": len(pos)},
+                       {"buffer": 0, "byteOffset": len(pos), "byteLength": len(ibm)}],
+       "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                      "min": [0, 0, 0], "max": [1, 1, 0]},
+                     {"bufferView": 1, "componentType": 5126, "count": 1, "type": "MAT4"}]}
+json.dump(doc, open(sys.argv[1], "w"))
+EOF_PY
+"$bin" render --scene "$work/scenes/warn.gltf" --image 32x24 --texels 64x64 --algo standard --out "$work/warn" >/dev/null 2>"$work/warn.err"
+status=$?
+if [ $status = 0 ] && grep -qF "warning: scene warn.gltf: mode LINES ignored: 2 times (mesh 0 primitive 1, mesh 1 primitive 0)" "$work/warn.err" &&
+   grep -qF "mesh 0 primitive 2: mode POINTS ignored" "$work/warn.err" && grep -qF "skin not applied" "$work/warn.err" &&
+   grep -qF "morph targets not applied" "$work/warn.err" && [ "$(grep -c warning "$work/warn.err")" = 4 ]; then pass; else fail "loader warnings on stderr (status $status): $(cat "$work/warn.err")"; fi
+if python3 -c 'import json,sys; w=json.load(open(sys.argv[1]))["warnings"]; sys.exit(0 if len(w) == 4 and any("mode LINES ignored: 2 times" in x for x in w) else 1)' "$work/warn/report.json" 2>/dev/null; then pass; else fail "loader warnings in report.json"; fi
+"$bin" render --scene "$work/scenes/warn.gltf" --image 32x24 --texels 64x64 --algo standard --quiet --out "$work/warn_quiet" >/dev/null 2>"$work/warn_quiet.err"
+[ ! -s "$work/warn_quiet.err" ] && pass || fail "--quiet printed warnings"
+if python3 -c 'import json,sys; w=json.load(open(sys.argv[1]))["warnings"]; sys.exit(0 if w == ["scene 2CylinderEngine.glb: dropped 11154 zero-area triangles (repeated vertex indices)"] else 1)' "$work/good_gltf_no_camera/report.json" 2>/dev/null; then pass; else fail "engine warning in report.json"; fi
+"$bin" hw --scene "$work/scenes/warn.gltf" --image 32x24 --texels 64x64 --algo standard --json >"$work/warn_hw.json" 2>/dev/null
+if python3 -c 'import json,sys; sys.exit(0 if len(json.load(open(sys.argv[1]))["warnings"]) == 4 else 1)' "$work/warn_hw.json" 2>/dev/null; then pass; else fail "hw warnings in its JSON"; fi
+# report.json: texels_total is what the plan allocated (sum of r_s r_t), the budget its own field,
+# and a budget the 16384-texels-per-side cap cut says so (alpha 0.999 asks for r_t = 32768).
+"$bin" render --scene plane-poles --image 32x24 --texels 1024x1024 --alpha 0.999 --algo standard,logp --out "$work/cap" >/dev/null 2>"$work/cap.err"
+status=$?
+if [ $status = 0 ] && python3 - "$work/cap/report.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["inputs"]["texel_budget"] == 1048576, d["inputs"]
+for a in d["algorithms"]:
+    total = sum(p["resolution"][0] * p["resolution"][1] for p in a["partitions"])
+    assert a["texels_total"] == total and a["texel_budget"] == 1048576, a["texels_total"]
+    assert a["texels_total"] < 1048576 and a["texel_cap"]["cut"] and a["texel_cap"]["partitions"] == ["frustum"], a["texel_cap"]
+    assert a["partitions"][0]["resolution_capped"] == [False, True]
+assert len(d["warnings"]) == 2 and all("16384" in w for w in d["warnings"]), d["warnings"]
+PY
+then pass; else fail "texel cap in report.json (status $status)"; fi
+[ "$(grep -c "16384-texels-per-side cap" "$work/cap.err")" = 2 ] && pass || fail "texel cap warning on stderr: $(cat "$work/cap.err")"
+if python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); a=d["algorithms"][0]; sys.exit(0 if not a["texel_cap"]["cut"] and a["texels_total"] == sum(p["resolution"][0]*p["resolution"][1] for p in a["partitions"]) and d["warnings"] == [] else 1)' "$work/good_plane_poles/report.json"; then pass; else fail "texels_total without the cap"; fi
 echo "cli: $passed passed, $failed failed"
 [ "$failed" = 0 ]
