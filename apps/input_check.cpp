@@ -66,7 +66,9 @@ void check_number(std::string_view flag, double value, const NumberRange& range)
   if (range.contains(value)) return;
   std::string message = std::string(flag) + " = " + number_text(value) + ": ";
   if (!std::isfinite(value)) message += "not a finite number; ";
-  message += with_unit("must be " + range.text(), range.unit);
+  const bool any = !std::isfinite(range.lo) && !std::isfinite(range.hi);
+  message += any ? std::string("must be a finite number") + (*range.unit ? " of " : "") + range.unit
+                 : with_unit("must be " + range.text(), range.unit);
   throw InputError(message);
 }
 

@@ -164,6 +164,8 @@ for delay in 0.01 0.1 0.3 0.5 0.8 1.2; do
   if [ $bad = 0 ]; then pass; else fail "killed render left a partial file"; fi
 done
 if "$bin" render "${big[@]}" --quiet --out "$killed/out1" >/dev/null 2>&1 && cmp -s "$killed/out1/standard/frame.exr" "$ref/standard/frame.exr"; then pass; else fail "rerun after kill"; fi
+# The rerun removed what the killed run left (its writer is gone).
+if find "$killed/out1" -name '.*.tmp-*' | grep -q .; then fail "rerun after kill left temporaries"; else pass; fi
 rm -rf "$killed"
 # analyze curve --plot: the plot pair (NAME.svg, NAME.png) next to the CSV; a name that does not
 # end in .svg is refused before anything is written.
