@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <stb/stb_image.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -117,6 +118,46 @@ TEST_F(IoTest, WriteTextAtomically) {
   EXPECT_EQ(read_all(target), "a,b\n1,2\n");
   EXPECT_EQ(files_in_dir().size(), 1u);
   EXPECT_THROW(write_text_atomically(dir_ / "missing" / "x.csv", "x"), InputError);
+}
+
+TEST(StaleTemporaries, NamesOfThePatternOnly) {
+  std::string name;
+  long pid = 0;
+  EXPECT_TRUE(parse_temporary_name(".report.json.tmp-1234-987654", &name, &pid));
+  EXPECT_EQ(name, "report.json");
+  EXPECT_EQ(pid, 1234);
+  EXPECT_TRUE(parse_temporary_name(".a.tmp-b.tmp-5-6", &name, &pid));
+  EXPECT_EQ(name, "a.tmp-b");
+  for (const char* other : {"report.json", ".report.json", "report.json.tmp-1-2", ".tmp-1-2",
+                            ".x.tmp-1-", ".x.tmp--2", ".x.tmp-a-2", ".x.tmp-1-2b", ".x.tmp-1"})
+    EXPECT_FALSE(parse_temporary_name(other)) << other;
+}
+
+// Removes the temporaries of the named files whose writer is gone; a live writer's (this
+// process's, pid 1's), other names and other files stay.
+TEST_F(IoTest, StaleTemporariesOfTheFilesWrittenAreRemoved) {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  const std::string dead = std::to_string(child), self = std::to_string(::getpid());
+  fs::create_directories(dir_ / "sub");
+  const std::vector<std::string> removed = {".report.json.tmp-" + dead + "-1",
+                                            "sub/.md.png.tmp-" + dead + "-2"};
+  const std::vector<std::string> kept = {".report.json.tmp-" + self + "-3", ".report.json.tmp-1-4",
+                                         ".other.txt.tmp-" + dead + "-5", "report.json",
+                                         ".report.json.tmp-x"};
+  for (const auto& n : removed) std::ofstream(dir_ / n) << "x";
+  for (const auto& n : kept) std::ofstream(dir_ / n) << "x";
+  EXPECT_EQ(remove_stale_temporaries({dir_ / "report.json", dir_ / "sub" / "md.png"}), 2u);
+  for (const auto& n : removed) EXPECT_FALSE(fs::exists(dir_ / n)) << n;
+  for (const auto& n : kept) EXPECT_TRUE(fs::exists(dir_ / n)) << n;
+  // Under a folder: any name, the same rule.
+  EXPECT_EQ(remove_stale_temporaries_under(dir_), 1u);
+  EXPECT_FALSE(fs::exists(dir_ / (".other.txt.tmp-" + dead + "-5")));
+  EXPECT_TRUE(fs::exists(dir_ / (".report.json.tmp-" + self + "-3")));
+  EXPECT_TRUE(fs::exists(dir_ / ".report.json.tmp-1-4"));
 }
 
 TEST_F(IoTest, ExrRoundTripIsBitExact) {

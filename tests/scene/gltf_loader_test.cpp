@@ -879,5 +879,29 @@ TEST(GltfLoader, PointAndSpotLightsAndCameraWithoutZfar) {
   expect_refused(b.write(dir.path(), "zfar.gltf"), {"camera 0", "zfar"});
 }
 
+// One line per kind: the location dropped from the kind, numbers in the text ignored for it,
+// the first three locations named; a warning without a location counted as it is.
+TEST(LoaderWarnings, SummarizedOneLinePerKind) {
+  const std::vector<std::string> lines = summarize_warnings(
+      {"mesh 0 primitive 1: mode LINES ignored", "mesh 2 primitive 0: mode LINES ignored",
+       "mesh 3 primitive 0: mode POINTS ignored", "mesh 4 primitive 2: mode LINES ignored",
+       "mesh 5 primitive 0: mode LINES ignored", "node 3: skin not applied",
+       "mesh 1 primitive 0: 2 vertices left over after the last triangle, ignored",
+       "mesh 6 primitive 0: 1 vertices left over after the last triangle, ignored",
+       "dropped 11154 zero-area triangles (repeated vertex indices)", "tinygltf: a note",
+       "tinygltf: a note"});
+  const std::vector<std::string> want = {
+      "mode LINES ignored: 4 times (mesh 0 primitive 1, mesh 2 primitive 0, mesh 4 primitive 2, "
+      "...)",
+      "mesh 3 primitive 0: mode POINTS ignored",
+      "node 3: skin not applied",
+      "2 vertices left over after the last triangle, ignored: 2 times (mesh 1 primitive 0, mesh 6 "
+      "primitive 0)",
+      "dropped 11154 zero-area triangles (repeated vertex indices)",
+      "tinygltf: a note: 2 times"};
+  EXPECT_EQ(lines, want);
+  EXPECT_TRUE(summarize_warnings({}).empty());
+}
+
 }  // namespace
 }  // namespace logpsm
