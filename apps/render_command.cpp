@@ -113,6 +113,14 @@ int run_render(const RenderOptions& o) {
   check_output_folder(o.out, "--out");
   const ResolvedScene rs = resolve_scene(o.scene);
   check_memory(rs, o);
+  {
+    // The plan's precision limits, before the BVH and the eye pass.
+    PlanInputs limits;
+    limits.view = rs.view;
+    limits.scene_bounds = rs.scene.bounds;
+    limits.clip_to_scene = o.settings.clip_to_scene;
+    check_plan_precision(limits);
+  }
   std::vector<std::string> warnings;
   for (const std::string& w : summarize_warnings(rs.scene.warnings))
     warnings.push_back("scene " + rs.label + ": " + w);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -511,6 +512,35 @@ double plan_near(const PlanInputs& in) {
   return std::max(n, v.near);
 }
 
+void check_plan_precision(const PlanInputs& in) {
+  const double fov_deg = in.view.fov_y * 180.0 / std::numbers::pi;
+  // The narrower of the two angles: the horizontal one is narrower when the image is taller.
+  const double narrow_deg = in.view.aspect() >= 1.0
+                                ? fov_deg
+                                : 2.0 * std::atan(std::tan(in.view.fov_y / 2) * in.view.aspect()) *
+                                      180.0 / std::numbers::pi;
+  if (!(narrow_deg >= kMinPlanFovDeg)) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the view's field of view (%.3g degrees across its narrower side) is below the "
+                  "plan's precision limit of %g degrees",
+                  narrow_deg, kMinPlanFovDeg);
+    throw InputError(text);
+  }
+  if (in.clip_to_scene && !in.scene_bounds.empty()) {
+    const Vec3 centre = 0.5 * (in.scene_bounds.lo + in.scene_bounds.hi);
+    const double extent = in.scene_bounds.diagonal() + glm::length(in.view.eye - centre);
+    if (extent > 0 && !(in.view.far <= kMaxFarOverSceneExtent * extent)) {
+      char text[240];
+      std::snprintf(text, sizeof text,
+                    "the view's far plane (%.3g) is %.3g times the scene's extent (%.3g); the "
+                    "plan's precision limit is %g times (lower the far plane)",
+                    in.view.far, in.view.far / extent, extent, kMaxFarOverSceneExtent);
+      throw InputError(text);
+    }
+  }
+}
+
 ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs) {
   const auto& table = algorithm_table();
   const auto found = std::find_if(table.begin(), table.end(),
@@ -529,6 +559,7 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs) {
                      "(fp+p, fp+logp)");
   inputs.view.validate();
   inputs.light.validate();
+  check_plan_precision(inputs);
   if (!(inputs.max_far_over_near >= 2) || !std::isfinite(inputs.max_far_over_near))
     throw InputError("plan: max_far_over_near = " + std::to_string(inputs.max_far_over_near) +
                      " must be finite and >= 2");

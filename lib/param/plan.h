@@ -73,7 +73,7 @@ struct Partition {
   double select_far = 0;
   // Eqs. 66-68 evaluated on this body (see critical_resolution_factors in plan.cpp).
   double R_s = 0, R_t = 0, S = 0;
-  int res_s = 0, res_t = 0;      // Eq. 81
+  int res_s = 0, res_t = 0;                         // Eq. 81
   bool res_s_capped = false, res_t_capped = false;  // Eq. 81's side cut to the 16384 cap
   int atlas_x = 0, atlas_y = 0;  // the map's corner in the plan's texel atlas (Sec. 6.2)
 
@@ -104,6 +104,15 @@ struct PlanInputs {
 // The near plane build_plan fits a plan to without a pseudo-near plane (see PlanInputs): the
 // view's near, or the one max_far_over_near implies.
 double plan_near(const PlanInputs& inputs);
+
+// The precision limits of the plan's geometry in double precision (docs/parameterizations.md,
+// "Extreme depth ranges"): the field of view is at least kMinPlanFovDeg degrees, and the far
+// plane at most kMaxFarOverSceneExtent times the scene's extent (its bounds' diagonal plus the
+// eye's distance from their centre). Beyond them the frustum's clipping against the scene
+// loses the scene in rounding. InputError naming the limit; build_plan checks it first.
+inline constexpr double kMinPlanFovDeg = 1e-3;
+inline constexpr double kMaxFarOverSceneExtent = 1e9;
+void check_plan_precision(const PlanInputs& inputs);
 
 // Per-pixel partition selection for face partitioning, as a small cube-map lookup would do it
 // (Sec. 6.4): follow the light ray through the point to where it leaves the view frustum

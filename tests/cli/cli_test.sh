@@ -54,7 +54,15 @@ fail() { failed=$((failed + 1)); echo "FAILED: $1"; }
 # The hard cases in CLI form: a finished render, and no non-finite number in the report.
 check hard_fn_gamma0 0 yes -- "$bin" render --scene plane-poles "${small[@]}" --fn 100000 --gamma 0 --algo standard,logp,zp5+logp,fpcs+logp
 check hard_gamma180 0 yes -- "$bin" render --scene plane-poles "${small[@]}" --fn 10 --gamma 180 --algo p,fp+logp,bound
-for name in hard_fn_gamma0 hard_gamma180; do
+# Extreme depth ranges: planned from the near plane far / 1e5 (docs/parameterizations.md); the
+# precision limits of the plan's geometry are refused with a message naming the limit.
+check hard_fn_1e16 0 yes -- "$bin" render --scene plane-poles "${small[@]}" --fn 1e16 --algo standard,p,logp,fp+logp
+check bad_fov_precision 2 no -- "$bin" render --scene plane-poles "${small[@]}" --fov 1e-9
+check bad_far_precision 2 no -- "$bin" render --scene plane-poles "${small[@]}" --far 1e300
+for name in bad_fov_precision bad_far_precision; do
+  if grep -q "precision limit" "$work/$name.stderr"; then pass; else fail "$name: message does not name the limit"; fi
+done
+for name in hard_fn_gamma0 hard_gamma180 hard_fn_1e16; do
   # Non-finite numbers (NaN, Infinity) or the report's stand-in for them (+-1e300).
   if python3 -c '
 import json, math, sys

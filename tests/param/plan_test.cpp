@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <string>
 
 namespace logpsm {
 namespace {
@@ -202,6 +204,62 @@ namespace {
 //   ZPk:      S = k a (a - 1) / (2 tan theta)       (Table IV: ZP5 51.4, ZP7 27.4)
 //   ZPk+P:    S = k (a - 1) / (2 tan theta)         (ZP5+P 12.9, ZP7+P 10.2)
 //   ZPk+LogP: S = k log(a) / (2 tan theta) = log(f/n) / (2 tan theta), independent of k (5.98)
+// Extreme depth ranges (plan.h, max_far_over_near = 1e5): below the limit the plan is the view's
+// own; above it every f/n gives the limit's plan (near = far / 1e5), so k is continuous across
+// the limit and finite where c1 = -k/(1+k) would otherwise round to -1 (f/n = 1e16). A known
+// visible depth nearer than far / 1e5 lowers the plan's near plane to it.
+TEST(ShadowPlan, ExtremeDepthRangesArePlannedFromTheLimit) {
+  auto logp_k = [](double fn, std::optional<double> visible = std::nullopt) {
+    PlanInputs in = analytic_inputs(60 * kDeg);
+    in.view.near = 1000.0 / fn;
+    in.view.far = 1000.0;
+    in.visible_depth_min = visible;
+    return build_plan("logp", in).partitions[0].k;
+  };
+  const double at_limit = logp_k(1e5);
+  EXPECT_NEAR(at_limit, 1e5 - 1, 1e5 * 1e-6);  // eta = 1 at gamma 60: k = f/n - 1 (Eq. 117)
+  EXPECT_NEAR(logp_k(0.999e5), 0.999e5 - 1, 1e5 * 1e-6);
+  for (double fn : {1.001e5, 1e8, 1e12, 1e16, 1e30})
+    EXPECT_NEAR(logp_k(fn), at_limit, 1e-6 * at_limit) << fn;
+  // Visible geometry at depth 1e-4 (f/n 1e7 from it): planned from there.
+  EXPECT_NEAR(logp_k(1e12, 1e-4), 1e7 - 1, 1e7 * 1e-6);
+  // A visible depth beyond far / 1e5 does not raise the near plane further.
+  EXPECT_NEAR(logp_k(1e12, 1.0), at_limit, 1e-6 * at_limit);
+}
+
+// The plan's precision limits are input errors naming the limit, not "contains none of the
+// scene" (which a field of view of 1e-9 degrees or a far plane of 1e300 used to produce).
+TEST(ShadowPlan, PrecisionLimitsAreNamed) {
+  PlanInputs in = analytic_inputs(60 * kDeg);
+  in.clip_to_scene = true;
+  in.scene_bounds.lo = Vec3(-10, -10, -100);
+  in.scene_bounds.hi = Vec3(10, 10, 0);
+  for (double fov_deg : {1e-9, 1e-4}) {
+    PlanInputs narrow = in;
+    narrow.view.fov_y = fov_deg * kDeg;
+    try {
+      build_plan("logp", narrow);
+      FAIL() << "fov " << fov_deg << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("precision limit"), std::string::npos) << e.what();
+    }
+  }
+  PlanInputs fov_ok = in;
+  fov_ok.view.fov_y = 2 * kMinPlanFovDeg * kDeg;
+  EXPECT_NO_THROW(build_plan("logp", fov_ok));
+  PlanInputs far = in;
+  far.view.far = 1e300;
+  try {
+    build_plan("logp", far);
+    FAIL() << "far 1e300 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("precision limit"), std::string::npos) << e.what();
+  }
+  PlanInputs far_ok = in;
+  far_ok.view.far = 1e6;  // 1e4 times the extent (about 100)
+  EXPECT_NO_THROW(build_plan("logp", far_ok));
+}
+
 TEST(ZPartitioning, OverheadStorageFactorsMatchClosedForms) {
   const double fn = 1000.0, two_tan = 2 * std::tan(30 * kDeg);
   const PlanInputs in = analytic_inputs(90 * kDeg, fn);
