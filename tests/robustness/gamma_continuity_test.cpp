@@ -160,6 +160,35 @@ TEST_P(GammaContinuity, ContinuousAndErrorNeutral) {
   }
 }
 
+// The thresholds at full resolution: town's default view (f/n = 1000, theta = 30, so
+// gamma_a = 15 and 180 - gamma_a = 165) with 1024 x 1024 texels, where the row table has
+// enough rows for a row error of 2^-F / |c1| (the textbook exp unit) to show: there the default
+// unit gave 5.07% mismatch at gamma = 15.00001 against the exact unit's 1.13%. LogP and
+// z-partitioned LogP, default against exact, within the error-neutrality bound above.
+TEST(GammaThresholds, DefaultExpUnitIsErrorNeutralOnTown) {
+  const Scene scene = make_procedural("town", 1);
+  View view = default_view("town");
+  view.width = 128;
+  view.height = 128;
+  const RayCaster caster(scene);
+  ShadowSettings table_lerp;  // 1024 x 1024 texels by default
+  ShadowSettings exact = table_lerp;
+  exact.raster.exp.mode = hw::ExpMode::exact;
+  for (double g : {15.0 + 1e-5, 15.0 + 1e-3, 15.1, 120.0, 165.0 - 1e-5, 165.0 - 1e-3}) {
+    Light light;
+    light.direction = -to_light_from_angles(view, g * kDeg, 0.0);
+    const EyeFrame eye = trace_eye_frame(caster, view, light);
+    for (const char* algorithm : {"logp", "zp4+logp"}) {
+      const double reference = double(mismatching(render_algorithm(algorithm, scene, eye, exact)));
+      const double got = double(mismatching(render_algorithm(algorithm, scene, eye, table_lerp)));
+      const double allowed =
+          std::max(0.05 * reference, 1e-4 * double(eye.visible_pixels)) + kKnifeEdgePixels;
+      EXPECT_LE(std::abs(got - reference), allowed)
+          << algorithm << " gamma " << g << ": default " << got << ", exact " << reference;
+    }
+  }
+}
+
 std::string algorithm_name(const ::testing::TestParamInfo<std::string>& info) {
   std::string name = info.param;
   for (char& c : name)
