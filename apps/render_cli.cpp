@@ -24,7 +24,7 @@ struct RenderFlags {
   RenderOptions options;
 };
 
-// "--exp-entries": "exp table entries N" + " (exp.entries, entries, default 64)".
+// "--exp-entries": "exp table entries N" + " (exp.entries, entries, default 256)".
 std::string key_help(const char* what, const char* key) {
   std::string unit;
   for (const hw::HwConfigKey& k : hw::hw_config_keys())

@@ -150,7 +150,7 @@ const std::vector<Field>& fields() {
                         }
                       },
                       [](const HwConfig& c) { return std::string(to_string(c.raster.exp.mode)); }});
-    f.push_back(Field{"exp.entries", "entries", "N, table entries of 2^frac(x), [1, 2^20]",
+    f.push_back(Field{"exp.entries", "entries", "N, table entries of g(f) = (2^f - 1) / f, [1, 2^20]",
                       [](HwConfig& c, const std::string& v) {
                         const int64_t x = parse_int("exp.entries", v);
                         check_exp_entries(x);

@@ -44,7 +44,7 @@ enum class ExpMode { exact, table, table_lerp };
 
 struct ExpUnitConfig {
   ExpMode mode = ExpMode::table_lerp;
-  int entries = 64;      // N: table entries for 2^frac(x)
+  int entries = 256;     // N: table entries of g(f) (exp_unit.h); 256: docs/hardware-model.md
   int output_bits = 24;  // F: fraction bits of the table output
 };
 

@@ -25,13 +25,15 @@ std::string error_of(F&& f) {
 TEST(HwConfig, DefaultsAreTheIssuesAndValid) {
   const HwConfig c;
   EXPECT_NO_THROW(validate(c));
-  // Issue 4: 64x64 bins, 16x16 and 4x4 blocks, 8 sub-texel bits, depth 24, table_lerp N = 64.
+  // 64x64 bins, 16x16 and 4x4 blocks, 8 sub-texel bits, depth 24, table_lerp N = 256 (the table
+  // size the error-neutrality measurement needs: docs/hardware-model.md, "Exp unit").
   EXPECT_EQ(c.raster.tile_size, 64);
   EXPECT_EQ(c.raster.block_size, 16);
   EXPECT_EQ(c.raster.sub_block_size, 4);
   EXPECT_EQ(c.raster.subtexel_bits, 8);
   EXPECT_EQ(c.raster.depth_bits, 24);
   EXPECT_EQ(get_hw_config(c, "exp.mode"), "table_lerp");
+  EXPECT_EQ(c.raster.exp.entries, 256);
   EXPECT_EQ(get_hw_config(c, "depth.compressor"), "warp_aware");
   // Every key round-trips its default through set/get.
   for (const HwConfigKey& key : hw_config_keys()) {
