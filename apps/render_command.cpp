@@ -86,17 +86,21 @@ void check_memory(const ResolvedScene& rs, const RenderOptions& o) {
                  "lower --image, --texels or the number of algorithms, or raise the limit");
 }
 
+// The headline is the shading-weighted mismatch (docs/outputs.md), the raw count beside it;
+// m_d's p95 over pixels where it is defined, and its perspective part.
 void print_summary(const std::vector<std::string>& algorithms,
                    const std::vector<AlgorithmFrame>& frames, const EyeFrame& eye) {
-  std::printf("%-10s %11s %10s %10s %9s %9s %8s %8s %8s\n", "algorithm", "texels", "S", "mismatch%",
-              "max m_d", "mean m_d", "plan s", "raster s", "lookup s");
+  std::printf("%-10s %11s %10s %10s %10s %9s %9s %9s %8s %8s %8s\n", "algorithm", "texels", "S",
+              "weighted%", "mismatch%", "max m_d", "p95 m_d", "p95 persp", "plan s", "raster s",
+              "lookup s");
   for (size_t i = 0; i < frames.size(); ++i) {
     const AlgorithmFrame& f = frames[i];
     uint64_t texels = 0;
     for (const Partition& p : f.plan.partitions) texels += uint64_t(p.res_s) * uint64_t(p.res_t);
-    std::printf("%-10s %11llu %10.4g %10.3f %9.3g %9.3g %8.3f %8.3f %8.3f\n", algorithms[i].c_str(),
-                static_cast<unsigned long long>(texels), f.plan.storage_factor,
-                100.0 * f.mismatch.fraction(), f.m_d_stats.max, f.m_d_stats.mean, f.seconds.plan,
+    std::printf("%-10s %11llu %10.4g %10.3f %10.3f %9.3g %9.3g %9.3g %8.3f %8.3f %8.3f\n",
+                algorithms[i].c_str(), static_cast<unsigned long long>(texels),
+                f.plan.storage_factor, 100.0 * f.weighted.fraction, 100.0 * f.mismatch.fraction(),
+                f.m_d_stats.max, f.m_d_stats.p95, f.persp_d_stats.p95, f.seconds.plan,
                 f.seconds.transform + f.seconds.raster, f.seconds.lookup + f.seconds.metrics);
   }
   std::printf("eye pass %.3f s, truth %.3f s, %llu visible pixels\n", eye.seconds.eye,

@@ -49,13 +49,14 @@ void draw_progress(const sweep::SweepProgress& p) {
 void print_table(const fs::path& dir) {
   const std::vector<sweep::RunAggregate> agg =
       sweep::aggregate_runs(sweep::read_csv(dir / "runs.csv"));
-  std::printf("%-12s %-12s %-11s %10s %6s %10s %9s %10s %11s %10s\n", "scene", "view", "algorithm",
-              "texels", "lights", "mismatch%", "max m_d", "r+l s", "atlas MB", "DRAM MB");
+  std::printf("%-12s %-12s %-11s %10s %6s %10s %10s %9s %10s %11s %10s\n", "scene", "view",
+              "algorithm", "texels", "lights", "weighted%", "mismatch%", "max m_d", "r+l s",
+              "atlas MB", "DRAM MB");
   for (const sweep::RunAggregate& g : agg)
-    std::printf("%-12s %-12s %-11s %10llu %6zu %10.3f %9.3g %10.4f %11.2f %10.2f\n",
+    std::printf("%-12s %-12s %-11s %10llu %6zu %10.3f %10.3f %9.3g %10.4f %11.2f %10.2f\n",
                 g.scene.c_str(), g.view.c_str(), g.algorithm.c_str(), (unsigned long long)g.texels,
-                g.lights, g.mismatch_percent_mean, g.m_d_max_median, g.raster_lookup_s_median,
-                g.atlas_bytes_mean / 1e6, g.dram_bytes_mean / 1e6);
+                g.lights, g.weighted_percent_mean, g.mismatch_percent_mean, g.m_d_max_median,
+                g.raster_lookup_s_median, g.atlas_bytes_mean / 1e6, g.dram_bytes_mean / 1e6);
 }
 
 }  // namespace

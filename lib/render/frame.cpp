@@ -27,11 +27,12 @@ class Stopwatch {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
-ErrorStats error_stats(const std::vector<float>& values, const std::vector<uint8_t>& lit) {
+// Statistics over the pixels whose metrics are defined: no sentinel enters them.
+ErrorStats error_stats(const std::vector<float>& values, const std::vector<PixelClass>& classes) {
   std::vector<float> v;
   v.reserve(values.size());
   for (size_t i = 0; i < values.size(); ++i)
-    if (lit[i] != kNoHit) v.push_back(values[i]);
+    if (classes[i] == PixelClass::defined) v.push_back(values[i]);
   ErrorStats s;
   if (v.empty()) return s;
   double sum = 0;
@@ -304,7 +305,11 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   out.m_d.assign(n, 0.f);
   out.persp_s.assign(n, 0.f);
   out.persp_t.assign(n, 0.f);
+  out.persp_d.assign(n, 0.f);
   out.projection.assign(n, 0.f);
+  out.light_cosine.assign(n, 0.f);
+  out.shading_weight.assign(n, 0.f);
+  out.pixel_class.assign(n, PixelClass::no_hit);
   out.partition.assign(n, -1.f);
   std::vector<uint8_t> degenerate(n, 0), outside(n, 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const auto& r) {
@@ -321,10 +326,22 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
       out.m_d[i] = float(tm.m_d);
       out.persp_s[i] = float(tm.persp_s);
       out.persp_t[i] = float(tm.persp_t);
+      out.persp_d[i] = float(tm.persp_d);
       out.projection[i] = float(tm.projection);
       out.partition[i] = float(pi);
       degenerate[i] = tm.degenerate;
+      const double cosine = glm::dot(nrm, to_light);
+      out.light_cosine[i] = float(cosine);
+      double falloff = 1.0;
+      if (eye.light.kind == LightKind::point) {
+        const Vec3 d = eye.light.position - x;
+        falloff = 1.0 / std::max(glm::dot(d, d), 1e-300);
+      }
+      out.shading_weight[i] = float(std::max(0.0, cosine) * falloff);
+      out.pixel_class[i] = tm.degenerate ? PixelClass::undefined : PixelClass::defined;
       if (!faces_light(nrm, to_light)) {
+        out.pixel_class[i] =
+            cosine < -kFacingTolerance ? PixelClass::facing_away : PixelClass::edge_on;
         out.lit[i] = kShadowed;  // faces away from the light: unlit whatever the map says
         continue;
       }
@@ -337,6 +354,7 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
       const long tj = mp.t > 1 + kEdgeSlack ? map.height : long(std::floor(t * map.height));
       if (!mp.in_front || ti < 0 || tj < 0 || ti >= map.width || tj >= map.height) {
         outside[i] = 1;
+        out.pixel_class[i] = PixelClass::outside_map;
         out.lit[i] = kLit;  // no map covers it: nothing can shadow it in this model
         continue;
       }
@@ -368,8 +386,18 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   refine_mismatches(eye, settings, out);
   out.mismatch = classify_mismatch(eye.truth, out.lit, out.edge_distance, settings.edge_radius,
                                    out.within_texel, &out.mismatch_class);
-  out.m_a_stats = error_stats(out.m_a, out.lit);
-  out.m_d_stats = error_stats(out.m_d, out.lit);
+  out.weighted =
+      shading_weighted_mismatch(eye.truth, out.lit, out.shading_weight, out.light_cosine);
+  for (PixelClass c : out.pixel_class) {
+    out.excluded.edge_on += c == PixelClass::edge_on;
+    out.excluded.facing_away += c == PixelClass::facing_away;
+    out.excluded.outside_map += c == PixelClass::outside_map;
+    out.excluded.undefined += c == PixelClass::undefined;
+  }
+  out.m_a_stats = error_stats(out.m_a, out.pixel_class);
+  out.m_d_stats = error_stats(out.m_d, out.pixel_class);
+  out.persp_d_stats = error_stats(out.persp_d, out.pixel_class);
+  out.projection_stats = error_stats(out.projection, out.pixel_class);
   out.seconds.metrics = clock.lap();
   return out;
 }

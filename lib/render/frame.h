@@ -67,6 +67,21 @@ struct ErrorStats {
   double max = 0, mean = 0, p95 = 0;
 };
 
+// What a visible pixel's error metrics mean (docs/outputs.md, "Which pixels the statistics
+// cover"). Only `defined` pixels enter the m_a, m_d, persp_d and projection statistics, the
+// sweep's histograms and the md.png colours; the others are counted by cause, in this order.
+enum class PixelClass : uint8_t {
+  no_hit,       // sees no geometry
+  defined,      // faces the light, inside a map, metrics finite
+  edge_on,      // |n . l| <= kFacingTolerance: the light in the surface's plane
+  facing_away,  // n . l < -kFacingTolerance: unlit whatever the map says
+  outside_map,  // looked up outside every map
+  undefined,    // metric capped for another reason (edge-on to the eye, say)
+};
+struct ExcludedPixels {
+  uint64_t edge_on = 0, facing_away = 0, outside_map = 0, undefined = 0;
+};
+
 struct AlgorithmFrame {
   ShadowPlan plan;
   std::vector<hw::DepthMap> maps;          // one per partition
@@ -77,7 +92,10 @@ struct AlgorithmFrame {
   std::vector<uint8_t> raster_logarithmic;  // per partition: the unit rasterized in log mode
   // Per pixel (row-major, row 0 at the top).
   std::vector<uint8_t> lit;  // shadow-map answer: kLit / kShadowed / kNoHit
-  std::vector<float> m_a, m_d, persp_s, persp_t, projection, partition;
+  std::vector<float> m_a, m_d, persp_s, persp_t, persp_d, projection, partition;
+  std::vector<float> light_cosine;    // n . l (signed)
+  std::vector<float> shading_weight;  // max(0, n . l), times 1/d^2 for a point light
+  std::vector<PixelClass> pixel_class;
   std::vector<MismatchClass> mismatch_class;
   // The eye frame's edge distance, refined by supersampling the truth around mismatching
   // pixels (a shadow thinner than a pixel can fall between pixel centres).
@@ -88,7 +106,10 @@ struct AlgorithmFrame {
   uint64_t refined_pixels = 0, refinement_rays = 0;
   bool refinement_complete = true;  // false if the ray budget ran out
   MismatchStats mismatch;
-  ErrorStats m_a_stats, m_d_stats;
+  WeightedMismatch weighted;  // the headline error: mismatch weighted by n . l
+  // Over `defined` pixels only (PixelClass).
+  ErrorStats m_a_stats, m_d_stats, persp_d_stats, projection_stats;
+  ExcludedPixels excluded;
   uint64_t degenerate_pixels = 0;   // metric capped (surface edge-on to the light)
   uint64_t outside_map_pixels = 0;  // looked up outside every map (should stay 0)
   Timings seconds;

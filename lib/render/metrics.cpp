@@ -158,8 +158,11 @@ TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& 
     const TexelSteps ps = texel_steps(mj, ij, h1, h2, part.res_s, part.res_t);
     out.persp_s = ps.ok ? capped(glm::length(ps.ds)) : kMaxTexelMetric;
     out.persp_t = ps.ok ? capped(glm::length(ps.dt)) : kMaxTexelMetric;
+    out.persp_d = ps.ok ? capped(std::max(glm::length(ps.ds + ps.dt), glm::length(ps.ds - ps.dt)))
+                        : kMaxTexelMetric;
   } else {
-    out.persp_s = out.persp_t = kMaxTexelMetric;  // eye looking straight into the light
+    // The eye looking straight into the light.
+    out.persp_s = out.persp_t = out.persp_d = kMaxTexelMetric;
   }
 
   const double cos_e = std::abs(glm::dot(normal, to_eye));

@@ -16,10 +16,13 @@ struct ImageJacobian {
 ImageJacobian image_jacobian(const View& view, const Vec3& world);
 
 struct TexelMetrics {
-  double m_a = 0;         // Eq. 83: area of a projected texel in pixels
-  double m_d = 0;         // Eq. 85: longer diagonal of a projected texel in pixels
-  double persp_s = 0;     // Eq. 29 per direction: |ds|, |dt| on the surface whose normal is the
-  double persp_t = 0;     //   half-vector of eye and light directions (projection factor 1)
+  double m_a = 0;      // Eq. 83: area of a projected texel in pixels
+  double m_d = 0;      // Eq. 85: longer diagonal of a projected texel in pixels
+  double persp_s = 0;  // Eq. 29 per direction: |ds|, |dt| on the surface whose normal is the
+  double persp_t = 0;  //   half-vector of eye and light directions (projection factor 1)
+  // m_d's perspective part: the longer diagonal of the texel on that surface, in pixels. m_d is
+  // about persp_d times the projection factor; algorithms differ in persp_d.
+  double persp_d = 0;
   double projection = 0;  // cos(psi_e) / cos(psi_l)
   // Light depth change across one texel on this surface: |dz/ds| / r_s + |dz/dt| / r_t.
   double depth_slope = 0;

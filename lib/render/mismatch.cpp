@@ -121,4 +121,25 @@ MismatchStats classify_mismatch(std::span<const uint8_t> truth, std::span<const 
   return s;
 }
 
+WeightedMismatch shading_weighted_mismatch(std::span<const uint8_t> truth,
+                                           std::span<const uint8_t> shadow_map,
+                                           std::span<const float> weight,
+                                           std::span<const float> cosine) {
+  WeightedMismatch out;
+  double total = 0, mismatching = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (truth[i] == kVisNoHit) continue;
+    const bool mismatch = shadow_map[i] != kVisNoHit && shadow_map[i] != truth[i];
+    const double w = std::max(0.0, double(weight[i]));
+    total += w;
+    if (mismatch) mismatching += w;
+    if (cosine[i] > 0 && cosine[i] < kTerminatorBand) {
+      ++out.terminator_pixels;
+      out.terminator_mismatches += mismatch ? 1 : 0;
+    }
+  }
+  out.fraction = total > 0 ? mismatching / total : 0.0;
+  return out;
+}
+
 }  // namespace logpsm

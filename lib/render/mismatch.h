@@ -47,4 +47,23 @@ MismatchStats classify_mismatch(std::span<const uint8_t> truth, std::span<const 
                                 std::span<const uint8_t> within_texel,
                                 std::vector<MismatchClass>* per_pixel);
 
+// The shadow error weighted by what a viewer sees (docs/outputs.md, "Shading-weighted
+// mismatch"): each mismatching pixel counts with its weight (its n . l clamped at 0, times a
+// point light's 1/d^2 falloff), normalised by the same weight summed over every pixel that sees
+// geometry. A mismatch on a wall lit at grazing incidence, whose radiance is a tiny fraction of
+// a lit floor's, counts as that fraction of a pixel. Pixels with 0 < n . l < kTerminatorBand
+// (the light within 2.9 degrees of the surface's plane) are the terminator band, counted apart.
+inline constexpr double kTerminatorBand = 0.05;
+struct WeightedMismatch {
+  double fraction = 0;                 // sum of mismatching weights / sum of all weights
+  uint64_t terminator_pixels = 0;      // visible pixels in the terminator band
+  uint64_t terminator_mismatches = 0;  // of them, mismatching
+};
+// weight[i] >= 0 per pixel; cosine[i] the pixel's n . l (for the terminator band). Pixels whose
+// truth is kNoHit are left out.
+WeightedMismatch shading_weighted_mismatch(std::span<const uint8_t> truth,
+                                           std::span<const uint8_t> shadow_map,
+                                           std::span<const float> weight,
+                                           std::span<const float> cosine);
+
 }  // namespace logpsm

@@ -54,7 +54,8 @@ float visibility_value(uint8_t v) {
 std::vector<std::string> exr_channel_names() {
   return {"lit.sm",    "lit.truth", "mismatch",      "m_a",
           "m_d",       "persp.s",   "persp.t",       "projection",
-          "partition", "depth.eye", "edge.distance", "mismatch.beyond_texel"};
+          "partition", "depth.eye", "edge.distance", "mismatch.beyond_texel",
+          "persp.d",   "n.l",       "pixel.class"};
 }
 
 void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const AlgorithmFrame& f,
@@ -88,6 +89,11 @@ void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const Algo
   for (size_t i = 0; i < n; ++i)
     beyond[i] = (f.mismatch_class[i] != MismatchClass::none && !f.within_texel[i]) ? 1.f : 0.f;
   add("mismatch.beyond_texel", beyond);
+  add("persp.d", f.persp_d);
+  add("n.l", f.light_cosine);
+  std::vector<float> classes(n);
+  for (size_t i = 0; i < n; ++i) classes[i] = float(int(f.pixel_class[i]));
+  add("pixel.class", classes);
   write_exr(dir / "frame.exr", w, h, ch);
 
   std::vector<uint8_t> md(n * 3), shadow(n * 3), mis(n * 3), truth(n * 3);
@@ -95,7 +101,12 @@ void write_algorithm_images(const fs::path& dir, const EyeFrame& eye, const Algo
     img[3 * i] = c.r, img[3 * i + 1] = c.g, img[3 * i + 2] = c.b;
   };
   for (size_t i = 0; i < n; ++i) {
-    put(md, i, f.lit[i] == kNoHit ? mask_colour(kMaskNoHit) : error_colour(f.m_d[i]));
+    // Only pixels whose m_d is defined get an error colour; the others the mask's shadowed
+    // grey (facing away, edge-on, outside every map, undefined), never the sentinel's colour.
+    put(md, i,
+        f.lit[i] == kNoHit                        ? mask_colour(kMaskNoHit)
+        : f.pixel_class[i] != PixelClass::defined ? mask_colour(kMaskShadowed)
+                                                  : error_colour(f.m_d[i]));
     put(shadow, i, mask_colour(f.lit[i]));
     put(truth, i, mask_colour(eye.truth[i]));
     put(mis, i, mismatch_colour(eye.truth[i], f.lit[i], f.edge_distance[i] <= float(eye_radius)));
@@ -246,9 +257,21 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
            {{"pixels", f.refined_pixels},
             {"rays", f.refinement_rays},
             {"complete", f.refinement_complete}}}}},
+        {"weighted_mismatch",
+         {{"fraction", finite(f.weighted.fraction)},
+          {"terminator_band_cosine", kTerminatorBand},
+          {"terminator_pixels", f.weighted.terminator_pixels},
+          {"terminator_mismatches", f.weighted.terminator_mismatches}}},
         {"error",
          {{"m_a", stats_json(f.m_a_stats)},
           {"m_d", stats_json(f.m_d_stats)},
+          {"m_d_perspective", stats_json(f.persp_d_stats)},
+          {"projection", stats_json(f.projection_stats)},
+          {"excluded_pixels",
+           {{"edge_on", f.excluded.edge_on},
+            {"facing_away", f.excluded.facing_away},
+            {"outside_map", f.excluded.outside_map},
+            {"undefined", f.excluded.undefined}}},
           {"degenerate_pixels", f.degenerate_pixels},
           {"outside_map_pixels", f.outside_map_pixels}}},
         {"timings_s",

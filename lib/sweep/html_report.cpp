@@ -108,17 +108,20 @@ std::string render_section(const fs::path& dir, const fs::path& from, size_t& im
     h += "</p>\n";
   }
   h += "<table><tr><th class=l>algorithm</th><th>texels</th><th>S</th><th>partitions</th>"
-       "<th>mismatch %</th><th>near edge</th><th>away</th><th>beyond 1 texel</th>"
+       "<th>weighted mismatch %</th><th>mismatch %</th><th>near edge</th><th>away</th>"
+       "<th>beyond 1 texel</th>"
        "<th>max m_d</th><th>mean m_d</th><th>p95 m_d</th><th>max m_a</th>"
        "<th>raster s</th><th>lookup s</th></tr>\n";
   for (const json& a : report["algorithms"]) {
     const json mis = a.value("mismatch", json::object());
+    const json wmis = a.value("weighted_mismatch", json::object());
     const json err = a.value("error", json::object());
     const json md = err.value("m_d", json::object()), ma = err.value("m_a", json::object());
     const json t = a.value("timings_s", json::object());
     h += "<tr><td class=l>" + xml_escape(a.value("algorithm", std::string("?"))) + "</td><td>" +
          fmt(num(a, "texels_total"), "%.0f") + "</td><td>" + fmt(num(a, "storage_factor")) +
          "</td><td>" + std::to_string(a.value("partitions", json::array()).size()) + "</td><td>" +
+         fmt(100 * num(wmis, "fraction"), "%.3f") + "</td><td>" +
          fmt(100 * num(mis, "fraction"), "%.3f") + "</td><td>" +
          fmt(num(mis, "near_edge"), "%.0f") + "</td><td>" +
          fmt(num(mis, "away_from_edge"), "%.0f") + "</td><td>" +
@@ -152,17 +155,18 @@ std::string render_section(const fs::path& dir, const fs::path& from, size_t& im
 std::string sweep_table(const std::vector<RunAggregate>& agg) {
   std::string h =
       "<table><tr><th class=l>scene</th><th class=l>view</th><th class=l>algorithm</th>"
-      "<th>texels</th><th>lights</th><th>failed</th><th>mismatch % (mean)</th>"
+      "<th>texels</th><th>lights</th><th>failed</th><th>weighted mismatch % (mean)</th>"
+      "<th>mismatch % (mean)</th>"
       "<th>beyond 1 texel % (mean)</th><th>max m_d (median)</th><th>mean m_d</th>"
       "<th>mean m_a</th><th>raster+lookup s (median)</th><th>atlas MB</th><th>DRAM MB</th></tr>\n";
   for (const RunAggregate& g : agg)
     h += "<tr><td class=l>" + xml_escape(g.scene) + "</td><td class=l>" + xml_escape(g.view) +
          "</td><td class=l>" + xml_escape(g.algorithm) + "</td><td>" + std::to_string(g.texels) +
          "</td><td>" + std::to_string(g.lights) + "</td><td>" + std::to_string(g.failed) +
-         "</td><td>" + fmt(g.mismatch_percent_mean, "%.3f") + "</td><td>" +
-         fmt(g.beyond_one_texel_mean, "%.4f") + "</td><td>" + fmt(g.m_d_max_median) + "</td><td>" +
-         fmt(g.m_d_mean_mean) + "</td><td>" + fmt(g.m_a_mean_mean) + "</td><td>" +
-         fmt(g.raster_lookup_s_median, "%.4f") + "</td><td>" +
+         "</td><td>" + fmt(g.weighted_percent_mean, "%.3f") + "</td><td>" +
+         fmt(g.mismatch_percent_mean, "%.3f") + "</td><td>" + fmt(g.beyond_one_texel_mean, "%.4f") +
+         "</td><td>" + fmt(g.m_d_max_median) + "</td><td>" + fmt(g.m_d_mean_mean) + "</td><td>" +
+         fmt(g.m_a_mean_mean) + "</td><td>" + fmt(g.raster_lookup_s_median, "%.4f") + "</td><td>" +
          fmt(g.atlas_bytes_mean / 1e6, "%.2f") + "</td><td>" +
          fmt(g.dram_bytes_mean / 1e6, "%.2f") + "</td></tr>\n";
   return h + "</table>\n";

@@ -70,13 +70,14 @@ std::string safe_name(std::string s) {
 std::vector<RunAggregate> aggregate_runs(const CsvTable& runs) {
   const std::string o = "runs.csv";
   const size_t st = runs.require("status", o), mis = runs.require("mismatch_fraction", o),
-               mdx = runs.require("m_d_max", o), mdm = runs.require("m_d_mean", o),
-               mam = runs.require("m_a_mean", o), rl = runs.require("raster_lookup_s", o),
-               ab = runs.require("atlas_bytes", o), db = runs.require("dram_bytes", o),
-               bt = runs.require("beyond_one_texel", o), vp = runs.require("visible_pixels", o);
+               wm = runs.require("weighted_mismatch", o), mdx = runs.require("m_d_max", o),
+               mdm = runs.require("m_d_mean", o), mam = runs.require("m_a_mean", o),
+               rl = runs.require("raster_lookup_s", o), ab = runs.require("atlas_bytes", o),
+               db = runs.require("dram_bytes", o), bt = runs.require("beyond_one_texel", o),
+               vp = runs.require("visible_pixels", o);
   struct Acc {
     size_t failed = 0;
-    std::vector<double> mis, mdx, mdm, mam, rl, ab, db, bt;
+    std::vector<double> mis, wm, mdx, mdm, mam, rl, ab, db, bt;
   };
   std::map<std::tuple<std::string, std::string, std::string, uint64_t>, Acc> groups;
   for (const auto& r : runs.rows) {
@@ -86,6 +87,7 @@ std::vector<RunAggregate> aggregate_runs(const CsvTable& runs) {
       continue;
     }
     a.mis.push_back(100 * to_double(r[mis]));
+    a.wm.push_back(100 * to_double(r[wm]));
     a.mdx.push_back(to_double(r[mdx]));
     a.mdm.push_back(to_double(r[mdm]));
     a.mam.push_back(to_double(r[mam]));
@@ -102,6 +104,7 @@ std::vector<RunAggregate> aggregate_runs(const CsvTable& runs) {
     g.lights = a.mis.size();
     g.failed = a.failed;
     g.mismatch_percent_mean = mean(a.mis);
+    g.weighted_percent_mean = mean(a.wm);
     g.m_d_max_median = median(a.mdx);
     g.m_d_mean_mean = mean(a.mdm);
     g.m_a_mean_mean = mean(a.mam);
@@ -150,7 +153,7 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
         return out;
       };
       const auto secs = [](const RunAggregate& g) { return g.raster_lookup_s_median; };
-      const auto mis = [](const RunAggregate& g) { return g.mismatch_percent_mean; };
+      const auto mis = [](const RunAggregate& g) { return g.weighted_percent_mean; };
       const auto mdx = [](const RunAggregate& g) { return g.m_d_max_median; };
       const std::string base = safe_name(scene + "-" + view);
       XYPlot p;
@@ -158,10 +161,11 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
       p.log_y = true;
       p.title = "Speed against error: " + sv;
       p.x_label = "raster + lookup seconds (median over lights)";
-      p.y_label = "mismatch % (mean over lights)";
+      p.y_label = "shading-weighted mismatch % (mean over lights)";
       emit("pareto_mismatch_" + base + ".svg", p.title + " (mismatch)",
-           "Mismatch against ray-traced truth, against the time of shadow-map generation and "
-           "lookup; one line per algorithm, one point per texel budget (labels).",
+           "Shading-weighted mismatch against ray-traced truth (each mismatching pixel weighted "
+           "by its n.l), against the time of shadow-map generation and lookup; one line per "
+           "algorithm, one point per texel budget (labels).",
            plot::xy_plot(p, series(secs, mis)));
       p.y_label = "max m_d, pixels (median over lights)";
       emit("pareto_md_" + base + ".svg", p.title + " (max m_d)",
@@ -170,15 +174,16 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
            plot::xy_plot(p, series(secs, mdx)));
       p.title = "Error against storage: " + sv;
       p.x_label = "atlas bytes (4 per texel)";
-      p.y_label = "mismatch % (mean over lights)";
+      p.y_label = "shading-weighted mismatch % (mean over lights)";
       emit("storage_" + base + ".svg", p.title,
-           "Mismatch against the bytes of the texel atlas holding every partition's map.",
+           "Shading-weighted mismatch against the bytes of the texel atlas holding every "
+           "partition's map.",
            plot::xy_plot(p, series([](const RunAggregate& g) { return g.atlas_bytes_mean; }, mis)));
       p.title = "Error against DRAM traffic: " + sv;
       p.x_label = "DRAM bytes: depth generation + lookup fetches (hardware model)";
       emit("dram_" + base + ".svg", p.title,
-           "Mismatch against the memory model's DRAM bytes (depth tile cache with compression, "
-           "lookup texture cache), mean over the lights.",
+           "Shading-weighted mismatch against the memory model's DRAM bytes (depth tile cache "
+           "with compression, lookup texture cache), mean over the lights.",
            plot::xy_plot(p, series([](const RunAggregate& g) { return g.dram_bytes_mean; }, mis)));
     }
   }

@@ -15,8 +15,11 @@ struct RunAggregate {
   std::string scene, view, algorithm;
   uint64_t texels = 0;
   size_t lights = 0, failed = 0;
-  double mismatch_percent_mean = 0;  // mean over lights of the frame's mismatch percentage
-  double m_d_max_median = 0;         // median over lights of the frame's max m_d
+  // Mean over lights of the frame's shading-weighted mismatch percentage (the headline,
+  // docs/outputs.md) and of the raw mismatch percentage.
+  double weighted_percent_mean = 0;
+  double mismatch_percent_mean = 0;
+  double m_d_max_median = 0;  // median over lights of the frame's max m_d
   double m_d_mean_mean = 0, m_a_mean_mean = 0;
   double raster_lookup_s_median = 0;  // transform + raster + lookup seconds
   double atlas_bytes_mean = 0;

@@ -288,11 +288,13 @@ void validate_config(const SweepConfig& c) {
   }
 }
 
+// Over the pixels whose metrics are defined (PixelClass): no sentinel enters a histogram.
 std::vector<std::string> histogram_line(const std::vector<std::string>& key, const char* metric,
-                                        const std::vector<float>& values, const EyeHits& hits) {
+                                        const std::vector<float>& values,
+                                        const std::vector<PixelClass>& classes) {
   std::vector<uint64_t> counts(kHistogramBins, 0);
   for (size_t i = 0; i < values.size(); ++i)
-    if (hits.hit[i]) ++counts[size_t(histogram_bin(values[i]))];
+    if (classes[i] == PixelClass::defined) ++counts[size_t(histogram_bin(values[i]))];
   std::string text;
   for (size_t b = 0; b < counts.size(); ++b) {
     if (b) text += ' ';
@@ -351,14 +353,26 @@ std::vector<std::string> run_columns() {
           "near_edge",
           "away_from_edge",
           "beyond_one_texel",
+          "weighted_mismatch",
+          "terminator_pixels",
+          "terminator_mismatches",
           "m_a_max",
           "m_a_mean",
           "m_a_p95",
           "m_d_max",
           "m_d_mean",
           "m_d_p95",
+          "m_d_persp_max",
+          "m_d_persp_mean",
+          "m_d_persp_p95",
+          "projection_max",
+          "projection_mean",
+          "projection_p95",
           "degenerate_pixels",
           "outside_map_pixels",
+          "excluded_edge_on",
+          "excluded_facing_away",
+          "excluded_undefined",
           "message"};
 }
 
@@ -565,18 +579,25 @@ SweepSummary run_sweep(const SweepConfig& c,
       add(num(m.near_edge));
       add(num(m.away_from_edge));
       add(num(m.beyond_one_texel));
-      for (const ErrorStats* s : {&f.m_a_stats, &f.m_d_stats}) {
+      add(num(f.weighted.fraction));
+      add(num(f.weighted.terminator_pixels));
+      add(num(f.weighted.terminator_mismatches));
+      for (const ErrorStats* s :
+           {&f.m_a_stats, &f.m_d_stats, &f.persp_d_stats, &f.projection_stats}) {
         add(num(s->max));
         add(num(s->mean));
         add(num(s->p95));
       }
       add(num(f.degenerate_pixels));
       add(num(f.outside_map_pixels));
+      add(num(f.excluded.edge_on));
+      add(num(f.excluded.facing_away));
+      add(num(f.excluded.undefined));
       add(f.refinement_complete ? "" : "edge refinement incomplete (ray budget)");
       // Histograms first: a row in runs.csv is what marks the run finished, so a histogram
       // without its row (a kill in between) is simply written again on resume.
-      hists.append(histogram_line(key, "m_a", f.m_a, eye.hits));
-      hists.append(histogram_line(key, "m_d", f.m_d, eye.hits));
+      hists.append(histogram_line(key, "m_a", f.m_a, f.pixel_class));
+      hists.append(histogram_line(key, "m_d", f.m_d, f.pixel_class));
       runs.append(row);
       if (images) {
         algos_for_images.push_back(algo);

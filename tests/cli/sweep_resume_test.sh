@@ -115,10 +115,11 @@ def summary(path):
     first = re.search(r"(\d+) runs in all", text[0])
     failed = re.search(r"(\d+) of them failed", text[0])
     body = [l.split() for l in text[1:] if l and not l.startswith("wrote")]
-    # Data rows: scene view algorithm texels lights mismatch% max_m_d "r+l s" atlas DRAM.
-    if any(len(r) != 10 for r in body[1:]): problems.append("unexpected table layout")
+    # Data rows: scene view algorithm texels lights weighted% mismatch% max_m_d "r+l s" atlas
+    # DRAM.
+    if any(len(r) != 11 for r in body[1:]): problems.append("unexpected table layout")
     return (first and first.group(1), failed and failed.group(1),
-            [body[0]] + [r[:7] + r[8:] for r in body[1:]])
+            [body[0]] + [r[:8] + r[9:] for r in body[1:]])
 ref_summary = summary(ref_stdout)
 if None in ref_summary[:2] or len(ref_summary[2]) < 2:
     problems.append("the reference summary lacks its totals")

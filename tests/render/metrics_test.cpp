@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 namespace logpsm {
 namespace {
@@ -185,6 +186,30 @@ TEST(Mismatch, EdgeDistanceIsExactEuclidean) {
           if (is_edge(u, v)) best = std::min(best, std::hypot(double(u - x), double(v - y)));
       EXPECT_NEAR(d[y * w + x], best, 1e-4) << x << "," << y;
     }
+}
+
+}  // namespace
+}  // namespace logpsm
+
+namespace logpsm {
+namespace {
+
+// The shading-weighted mismatch by hand: four visible pixels with weights 1, 0.5, 0.02, 0 (n . l
+// clamped at 0) and one without geometry; the second and third mismatch. Weighted: (0.5 +
+// 0.02) / (1 + 0.5 + 0.02 + 0) = 0.3421...; raw 2 of 4. The third (n . l = 0.02) is in the
+// terminator band (n . l < 0.05), and mismatching; the fourth (n . l = -0.3) is not in it.
+TEST(ShadingWeightedMismatch, WeightsEachPixelByItsCosine) {
+  const std::vector<uint8_t> truth = {kVisLit, kVisLit, kVisLit, kVisShadowed, kVisNoHit};
+  const std::vector<uint8_t> map = {kVisLit, kVisShadowed, kVisShadowed, kVisShadowed, kVisLit};
+  const std::vector<float> weight = {1.0f, 0.5f, 0.02f, 0.0f, 1.0f};
+  const std::vector<float> cosine = {1.0f, 0.5f, 0.02f, -0.3f, 1.0f};
+  const WeightedMismatch w = shading_weighted_mismatch(truth, map, weight, cosine);
+  EXPECT_NEAR(w.fraction, (0.5 + 0.02) / 1.52, 1e-6);
+  EXPECT_EQ(w.terminator_pixels, 1u);
+  EXPECT_EQ(w.terminator_mismatches, 1u);
+  // Nothing lit: no weight, no error.
+  const std::vector<float> zero(5, 0.0f);
+  EXPECT_EQ(shading_weighted_mismatch(truth, map, zero, cosine).fraction, 0.0);
 }
 
 }  // namespace
