@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -182,6 +183,122 @@ void append_street_furniture(Scene& scene, Rng& rng, const Vec3& lo, const Vec3&
   }
 }
 
+// --- street ------------------------------------------------------------------------------------
+
+// The street runs along -z: the road between x = -kStreetRoadHalf and +kStreetRoadHalf, a raised
+// sidewalk of kStreetSidewalk on each side, the building line at |x| = kStreetBuildingLine, from
+// z = kStreetStart (20 m behind the default eye) to z = kStreetEnd, where a cross building closes
+// the canyon.
+constexpr double kStreetRoadHalf = 7.0;  // 14 m road, kerb to kerb
+constexpr double kStreetSidewalk = 4.0;
+constexpr double kStreetBuildingLine = kStreetRoadHalf + kStreetSidewalk;  // 11 m
+constexpr double kStreetStart = 20.0;
+constexpr double kStreetEnd = -1980.0;
+constexpr double kStreetEndDepth = 15.0;    // the closing building, z in [end - 15, end]
+constexpr double kStreetGroundHalf = 40.0;  // the ground, |x| <= 40 m, beyond every building
+constexpr double kStreetSegment = 40.0;     // ground quads and sidewalk slabs, along z
+constexpr double kStreetPoleX = kStreetRoadHalf + 0.6;  // pole centres, 0.6 m behind the kerb
+constexpr double kStreetPoleFirst = -8.0;               // the first pole pair, 8 m ahead
+constexpr double kStreetPolePitch = 32.0;
+constexpr double kStreetAlongWireY = 4.75;  // wires along the street, below the lowest pole top
+constexpr double kStreetWire = 0.05;        // wire cross-section, 0.05 m x 0.05 m
+
+// An arcade: columns along the kerb side of a sidewalk under a roof slab that reaches into the
+// buildings' fronts (which the generator keeps on the building line along its length).
+struct Arcade {
+  double side;    // -1: left (x < 0), +1: right
+  double z_near;  // the end nearer the eye (larger z)
+  double z_far;
+};
+constexpr std::array<Arcade, 2> kStreetArcades{{{1.0, -24.0, -224.0}, {-1.0, -700.0, -900.0}}};
+constexpr double kArcadePitch = 4.0, kArcadeColumnHalf = 0.2,
+                 kArcadeColumnX = kStreetRoadHalf + 0.6;
+constexpr double kArcadeRoofLow = 4.5, kArcadeRoofHigh = 4.8, kArcadeBay = 20.0;
+
+// Whether the stretch [z_lo, z_hi] of side `side` lies within an arcade (with `margin`).
+bool in_arcade(double side, double z_lo, double z_hi, double margin) {
+  return std::any_of(kStreetArcades.begin(), kStreetArcades.end(), [&](const Arcade& a) {
+    return a.side == side && z_lo < a.z_near + margin && z_hi > a.z_far - margin;
+  });
+}
+
+// A box from two corners in any order.
+void append_box_between(Scene& scene, const Vec3& a, const Vec3& b) {
+  append_box(scene, glm::min(a, b), glm::max(a, b));
+}
+
+// One building on the street: its lot along z, its front's distance from the centre line and the
+// front's height.
+struct StreetLot {
+  double z_lo, z_hi, front, height;
+};
+
+// The buildings of one side (side = -1 left, +1 right), lot after lot from the start of the
+// street to the closing building: lots 8-30 m long with a 1-4 m alley after about a third of
+// them, 10-20 m deep, 6-40 m high (mostly low), a few set back 1-3 m from the building line
+// (never along an arcade), some with a setback tower or a roof box.
+std::vector<StreetLot> append_street_buildings(Scene& scene, Rng& rng, double side) {
+  std::vector<StreetLot> lots;
+  double z = kStreetStart;
+  while (z > kStreetEnd + 8.0) {
+    const double length = std::min(rng.uniform(8.0, 30.0), z - kStreetEnd);
+    const double gap = rng.chance(0.35) ? rng.uniform(1.0, 4.0) : 0.0;
+    const double depth = rng.uniform(10.0, 20.0);
+    const double u = rng.uniform();
+    const double height = 6.0 + 34.0 * u * u;
+    const bool set_back = rng.chance(0.2);
+    const double setback = rng.uniform(1.0, 3.0);  // drawn always: the stream stays aligned
+    const double tower = rng.uniform(), podium = rng.uniform(0.45, 0.75),
+                 inset = rng.uniform(1.5, 4.0);
+    const double roof_box = rng.uniform(), roof_w = rng.uniform(2.0, 4.0), roof_u = rng.uniform(),
+                 roof_v = rng.uniform(), roof_h = rng.uniform(1.5, 3.0);
+
+    const double z_hi = z, z_lo = z - length;
+    z = z_lo - gap;
+    const double front =
+        kStreetBuildingLine + (set_back && !in_arcade(side, z_lo, z_hi, 1.0) ? setback : 0.0);
+    const double x_front = side * front, x_back = side * (front + depth);
+    const Vec3 lo(std::min(x_front, x_back), 0.0, z_lo), hi(std::max(x_front, x_back), 0.0, z_hi);
+    if (height > 16.0 && tower < 0.35 && hi.x - lo.x > 2 * inset + 3.0 &&
+        hi.z - lo.z > 2 * inset + 3.0) {
+      // A setback tower on a podium: the front stands as high as the podium.
+      const double podium_height = height * podium;
+      append_box(scene, lo, Vec3(hi.x, podium_height, hi.z));
+      append_box(scene, Vec3(lo.x + inset, podium_height, lo.z + inset),
+                 Vec3(hi.x - inset, height, hi.z - inset));
+      lots.push_back({z_lo, z_hi, front, podium_height});
+      continue;
+    }
+    append_box(scene, lo, Vec3(hi.x, height, hi.z));
+    lots.push_back({z_lo, z_hi, front, height});
+    if (roof_box < 0.3) {
+      // A stair or machine housing on the roof.
+      const double w = std::min(roof_w, 0.5 * std::min(hi.x - lo.x, hi.z - lo.z));
+      const double px = lo.x + roof_u * (hi.x - lo.x - w), pz = lo.z + roof_v * (hi.z - lo.z - w);
+      append_box(scene, Vec3(px, height, pz), Vec3(px + w, height + roof_h, pz + w));
+    }
+  }
+  return lots;
+}
+
+// A street light: a 0.15 m pole of `height` and a 1.5 m arm over the road (outward: unit,
+// axis-aligned), 0.1 m thick, 0.2 m below the top.
+void append_street_pole(Scene& scene, const Vec3& base, double height, const Vec3& outward) {
+  constexpr double kHalfWidth = 0.075, kArm = 1.5, kArmHalf = 0.05;
+  append_box(scene, base + Vec3(-kHalfWidth, 0, -kHalfWidth),
+             base + Vec3(kHalfWidth, height, kHalfWidth));
+  const Vec3 a = base + Vec3(0, height - 0.2, 0);
+  append_box_between(scene, a - Vec3(kArmHalf), a + kArm * outward + Vec3(kArmHalf));
+}
+
+// The lot of `lots` whose length contains [z - margin, z + margin], if any.
+const StreetLot* lot_at(const std::vector<StreetLot>& lots, double z, double margin) {
+  for (const StreetLot& lot : lots) {
+    if (lot.z_lo <= z - margin && lot.z_hi >= z + margin) return &lot;
+  }
+  return nullptr;
+}
+
 // --- plane-poles -------------------------------------------------------------------------------
 
 // Whether the view sees p within the half-angle whose tangent is tan_half_fov (vertically; times
@@ -216,8 +333,8 @@ struct ProceduralEntry {
   const char* name;
   Scene (*make)(uint64_t seed);
 };
-constexpr std::array<ProceduralEntry, 2> kProcedural{
-    {{"town", &make_town}, {"plane-poles", &make_plane_poles}}};
+constexpr std::array<ProceduralEntry, 3> kProcedural{
+    {{"town", &make_town}, {"plane-poles", &make_plane_poles}, {"street", &make_street}}};
 
 std::string valid_names() {
   std::string names;
@@ -322,6 +439,102 @@ Scene make_town(uint64_t seed) {
   return scene;
 }
 
+Scene make_street(uint64_t seed) {
+  Scene scene;
+  scene.name = "street";
+  // Ground: one 80 m x 40 m quad per segment, from 20 m behind the street's start to beyond the
+  // closing building.
+  for (double z1 = kStreetStart + kStreetSegment; z1 > kStreetEnd - kStreetEndDepth;
+       z1 -= kStreetSegment) {
+    const double z0 = z1 - kStreetSegment, x0 = -kStreetGroundHalf, x1 = kStreetGroundHalf;
+    append_quad(scene, Vec3(x0, 0, z0), Vec3(x0, 0, z1), Vec3(x1, 0, z1), Vec3(x1, 0, z0));
+  }
+  // Sidewalk slabs, kerb to building line, one per segment: their road-side edges are the kerbs.
+  for (double side : {-1.0, 1.0}) {
+    for (double z1 = kStreetStart; z1 > kStreetEnd; z1 -= kStreetSegment) {
+      const double z0 = std::max(z1 - kStreetSegment, kStreetEnd);
+      append_box_between(scene, Vec3(side * kStreetRoadHalf, 0, z0),
+                         Vec3(side * kStreetBuildingLine, kKerbHeight, z1));
+    }
+  }
+  // The buildings, each side from its own stream.
+  Rng left_rng(block_seed(seed, 1, -1)), right_rng(block_seed(seed, 1, 1));
+  const std::vector<StreetLot> left = append_street_buildings(scene, left_rng, -1.0);
+  const std::vector<StreetLot> right = append_street_buildings(scene, right_rng, 1.0);
+  // The closing building across the street's far end.
+  Rng end_rng(block_seed(seed, 2, 0));
+  append_box(scene, Vec3(-kStreetGroundHalf, 0, kStreetEnd - kStreetEndDepth),
+             Vec3(kStreetGroundHalf, end_rng.uniform(20.0, 35.0), kStreetEnd));
+
+  // Street lights in pairs every 32 m (none where an arcade's columns stand), 5-8 m tall, arms
+  // over the road; a wire across the street between the two poles of a pair, and wires along
+  // each side from pole to pole.
+  Rng pole_rng(block_seed(seed, 3, 0));
+  std::array<std::optional<double>, 2> previous_z;  // the last pole on each side
+  for (double z = kStreetPoleFirst; z > kStreetEnd + 10.0; z -= kStreetPolePitch) {
+    std::array<double, 2> heights{};
+    std::array<bool, 2> standing{};
+    for (int s = 0; s < 2; ++s) {
+      const double side = s == 0 ? -1.0 : 1.0;
+      heights[size_t(s)] = pole_rng.uniform(5.0, 8.0);
+      standing[size_t(s)] = !in_arcade(side, z, z, 1.0);
+      if (!standing[size_t(s)]) {
+        previous_z[size_t(s)].reset();
+        continue;
+      }
+      append_street_pole(scene, Vec3(side * kStreetPoleX, 0, z), heights[size_t(s)],
+                         Vec3(-side, 0, 0));
+      if (previous_z[size_t(s)]) {
+        // Along the street at kStreetAlongWireY, through both poles.
+        append_box(scene, Vec3(side * kStreetPoleX - 0.5 * kStreetWire, kStreetAlongWireY, z),
+                   Vec3(side * kStreetPoleX + 0.5 * kStreetWire, kStreetAlongWireY + kStreetWire,
+                        *previous_z[size_t(s)]));
+      }
+      previous_z[size_t(s)] = z;
+    }
+    if (standing[0] && standing[1]) {
+      // Across the street, 0.4 m below the lower pole's top, from pole centre to pole centre.
+      const double y = std::min(heights[0], heights[1]) - 0.4;
+      append_box(scene, Vec3(-kStreetPoleX, y, z - 0.5 * kStreetWire),
+                 Vec3(kStreetPoleX, y + kStreetWire, z + 0.5 * kStreetWire));
+    }
+  }
+
+  // Wires between the buildings' fronts every 48 m where both fronts stand at least 1 m above
+  // them, 8-12 m high, 0.2 m into each front.
+  Rng wire_rng(block_seed(seed, 4, 0));
+  for (double z = -30.0; z > kStreetEnd + 10.0; z -= 48.0) {
+    const double y = wire_rng.uniform(8.0, 12.0);
+    const StreetLot* l = lot_at(left, z, 0.5 * kStreetWire);
+    const StreetLot* r = lot_at(right, z, 0.5 * kStreetWire);
+    if (!l || !r || l->height < y + 1.0 || r->height < y + 1.0) continue;
+    append_box(scene, Vec3(-l->front - 0.2, y, z - 0.5 * kStreetWire),
+               Vec3(r->front + 0.2, y + kStreetWire, z + 0.5 * kStreetWire));
+  }
+
+  // The arcades: 0.4 m columns every 4 m on the kerb side of the sidewalk, a 0.3 m roof slab
+  // from 0.1 m outside the columns 0.2 m into the fronts, in 20 m bays.
+  for (const Arcade& a : kStreetArcades) {
+    for (double z = a.z_near; z >= a.z_far; z -= kArcadePitch) {
+      append_box_between(
+          scene, Vec3(a.side * (kArcadeColumnX - kArcadeColumnHalf), 0, z - kArcadeColumnHalf),
+          Vec3(a.side * (kArcadeColumnX + kArcadeColumnHalf), kArcadeRoofLow + 0.1,
+               z + kArcadeColumnHalf));
+    }
+    // 0.5 m beyond the end columns, in bays of about 20 m.
+    const double z_top = a.z_near + 0.5, length = a.z_near - a.z_far + 1.0;
+    const int bays = std::max(1, int(length / kArcadeBay));
+    for (int b = 0; b < bays; ++b) {
+      const double z1 = z_top - length * b / bays, z0 = z_top - length * (b + 1) / bays;
+      append_box_between(
+          scene, Vec3(a.side * (kArcadeColumnX - kArcadeColumnHalf - 0.1), kArcadeRoofLow, z0),
+          Vec3(a.side * (kStreetBuildingLine + 0.2), kArcadeRoofHigh, z1));
+    }
+  }
+  scene.compute_bounds();
+  return scene;
+}
+
 Scene make_plane_poles(uint64_t seed) {
   Scene scene;
   scene.name = "plane-poles";
@@ -379,6 +592,7 @@ Scene make_procedural(const std::string& name, uint64_t seed) {
 
 View default_view(const std::string& scene_name) {
   if (scene_name == "town") return make_view(Vec3(3.2, 1.7, 0.0), Vec3(0, -0.1, -1), 0.5, 500.0);
+  if (scene_name == "street") return make_view(Vec3(4.5, 1.7, 0.0), Vec3(0, 0, -1), 0.05, 2000.0);
   if (scene_name == "plane-poles") {
     const Vec3 eye(-40, 2, 40);
     return make_view(eye, Vec3(0, 0.5, 0) - eye, 0.15, 150.0);

@@ -33,20 +33,45 @@ Scene make_town(uint64_t seed);
 // sees each of them whole, at least 12 m from its eye.
 Scene make_plane_poles(uint64_t seed);
 
-// Creates a procedural scene by name ("town", "plane-poles"); throws InputError listing the valid
-// names for any other name.
+// A deep street canyon for shadows on architecture: grazing light, walls edge-on to the light,
+// thin casters far from and close to the eye. Everything is an axis-aligned box (every face
+// perpendicular to x, y or z) but the ground (upward 80 m x 40 m quads at y = 0, |x| <= 40 m).
+// A straight 14 m road (|x| <= 7 m) runs 2 km along -z, from z = 20 m to z = -1980 m, between
+// 0.15 m sidewalk slabs 4 m wide (their road-side edges are the kerbs) and two rows of box
+// buildings fronting the building line |x| = 11 m (a fifth of them set back 1-3 m): lots 8-30 m
+// long, 10-20 m deep, 6-40 m high (mostly low), a 1-4 m alley after about a third of them, some
+// setback towers and roof boxes. A 20-35 m building across the street closes it at
+// z = -1980 m (1980 m ahead of the default eye, inside its 2000 m far plane). Street lights in
+// pairs every 32 m from z = -8 m (0.15 m poles 5-8 m tall, 0.6 m behind the kerb, a 1.5 m arm
+// over the road), 0.05 m wires across the street between the poles of a pair, along each side
+// from pole to pole (4.75 m high) and between the buildings' fronts every 48 m (8-12 m high,
+// where both fronts stand higher). Two arcades: 0.4 m columns every 4 m on the kerb side of the
+// sidewalk under a 0.3 m roof slab at 4.5 m that reaches into the fronts, on the right for
+// z in [-224, -24] m (just ahead of the default eye) and on the left for z in [-900, -700] m;
+// no street lights stand there. About 10k triangles (procedural_test.cpp checks 5k-20k);
+// generating takes a few milliseconds.
+Scene make_street(uint64_t seed);
+
+// Creates a procedural scene by name ("town", "plane-poles", "street"); throws InputError listing
+// the valid names for any other name.
 Scene make_procedural(const std::string& name, uint64_t seed);
 bool is_procedural_name(const std::string& name);
 std::vector<std::string> procedural_names();
 
-// The default camera of a procedural scene (throws InputError for other names). Both have a
-// 60 degree vertical field of view, f/n = 1000 and a 512 x 512 image, as in the paper's Fig. 12.
+// The default camera of a procedural scene (throws InputError for other names). All have a
+// 60 degree vertical field of view and a 512 x 512 image; town and plane-poles f/n = 1000, as in
+// the paper's Fig. 12, street f/n = 40000.
 //   town:        eye (3.2, 1.7, 0) on the road 1.3 m left of the kerb, looking down the street
 //                along direction (0, -0.1, -1) (normalised; 5.7 degrees below the horizon),
 //                up (0, 1, 0) made orthogonal to it, near 0.5 m, far 500 m.
 //   plane-poles: eye (-40, 2, 40) near a corner of the plane, looking at (0, 0.5, 0),
 //                up (0, 1, 0) made orthogonal, near 0.15 m, far 150 m.
-// data/views/town-default.json and plane-poles-*.json hold the same cameras.
+//   street:      eye (4.5, 1.7, 0) on the road 2.5 m left of the right kerb, 20 m from the street's
+//                start (the first street light stands 8 m ahead, 3.1 m to the right), looking down
+//                the street along exactly (0, 0, -1) with up (0, 1, 0): level, so the building
+//                fronts (planes x = const) are parallel to the view's vertical plane; near 0.05 m,
+//                far 2000 m.
+// data/views/town-default.json, plane-poles-*.json and street-*.json hold the same cameras.
 View default_view(const std::string& scene_name);
 
 // The default view of a model without a camera (a glTF file): the whole model in view, seen from

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -105,14 +106,14 @@ void expect_well_formed(const Scene& s) {
   EXPECT_GT(ground, 0u);
 }
 
-void expect_non_degenerate(const Scene& s) {
+// min_area: the town's thinnest faces are 0.1 m x 0.1 m (lamp arms): 0.005 m^2 per triangle.
+void expect_non_degenerate(const Scene& s, double min_area = 1e-3) {
   ASSERT_FALSE(s.triangles.empty());
   for (size_t t = 0; t < s.triangles.size(); ++t) {
     const glm::uvec3 tri = s.triangles[t];
     for (int k = 0; k < 3; ++k) ASSERT_LT(tri[k], s.positions.size());
     const Vec3 a = vertex(s, tri[0]), b = vertex(s, tri[1]), c = vertex(s, tri[2]);
-    // The thinnest faces are 0.1 m x 0.1 m (lamp arms): area 0.005 m^2.
-    ASSERT_GT(0.5 * glm::length(glm::cross(b - a, c - a)), 1e-3) << "triangle " << t;
+    ASSERT_GT(0.5 * glm::length(glm::cross(b - a, c - a)), min_area) << "triangle " << t;
   }
 }
 
@@ -204,6 +205,174 @@ TEST(ProceduralTown, DefaultViewSeesGroundBeyondEightTenthsOfFar) {
   EXPECT_GT(far_ground, 0);
 }
 
+// ---- street ------------------------------------------------------------------------------------
+
+// The axis-aligned bounds of each closed shape (for the street's boxes, the box itself).
+std::vector<Bounds3> closed_shape_bounds(const Scene& s) {
+  std::vector<Bounds3> out;
+  for (const std::vector<size_t>& part : components(s)) {
+    if (!closed_and_consistent(s, part)) continue;
+    Bounds3 b;
+    for (size_t t : part) {
+      for (int k = 0; k < 3; ++k) b.extend(vertex(s, s.triangles[t][k]));
+    }
+    out.push_back(b);
+  }
+  return out;
+}
+
+TEST(ProceduralStreet, SameSeedGivesIdenticalTriangles) {
+  EXPECT_TRUE(same_geometry(make_street(7), make_street(7)));
+  EXPECT_TRUE(same_geometry(make_street(1), make_procedural("street", 1)));
+}
+
+TEST(ProceduralStreet, DifferentSeedGivesDifferentStreet) {
+  // Lots, heights and pole heights are drawn from the seed: two seeds that gave the same street
+  // would mean the seed is not used.
+  EXPECT_FALSE(same_geometry(make_street(1), make_street(2)));
+  EXPECT_NE(make_street(1).positions, make_street(3).positions);
+}
+
+TEST(ProceduralStreet, TriangleCountInTargetRange) {
+  // The brief's target: 5k-20k triangles (about 220 buildings, 120 street lights, 300 wires, 100
+  // arcade columns, 12 triangles each). Outside the range a change of the generator has
+  // changed the scene's character (e.g. lots far shorter or poles far denser).
+  for (uint64_t seed : {0u, 1u, 2u, 12345u}) {
+    const Scene street = make_street(seed);
+    std::printf("street seed %llu: %zu triangles, %zu vertices\n", (unsigned long long)seed,
+                street.triangle_count(), street.positions.size());
+    EXPECT_GE(street.triangle_count(), 5000u);
+    EXPECT_LE(street.triangle_count(), 20000u);
+  }
+}
+
+TEST(ProceduralStreet, TrianglesAreNonDegenerateAndShapesClosed) {
+  for (uint64_t seed : {1u, 2u}) {
+    const Scene street = make_street(seed);
+    // The thinnest faces are the wires' 0.05 m x 0.05 m ends: 0.00125 m^2 per triangle, so a
+    // triangle below 1e-3 m^2 is a collapsed box (a lot or bay of zero length, say).
+    expect_non_degenerate(street, 1e-3);
+    expect_well_formed(street);
+  }
+}
+
+TEST(ProceduralStreet, EveryNormalIsAxisAligned) {
+  // Every face is a box face or a ground quad, so every normal is +-x, +-y or +-z; a wall off
+  // the axes would not be edge-on to a light in the view's vertical plane.
+  const Scene street = make_street(1);
+  for (size_t t = 0; t < street.triangle_count(); ++t) {
+    const glm::uvec3 tri = street.triangles[t];
+    const Vec3 a = vertex(street, tri[0]), b = vertex(street, tri[1]), c = vertex(street, tri[2]);
+    const Vec3 n = glm::normalize(glm::cross(b - a, c - a));
+    int axis = -1;
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(std::abs(n[k]) - 1.0) <= 1e-12) axis = k;
+    }
+    ASSERT_GE(axis, 0) << "triangle " << t << " normal " << n.x << " " << n.y << " " << n.z;
+    for (int k = 0; k < 3; ++k) {
+      if (k != axis) {
+        ASSERT_LE(std::abs(n[k]), 1e-12) << "triangle " << t;
+      }
+    }
+  }
+}
+
+TEST(ProceduralStreet, DefaultEyeStandsOnTheRoadOutsideEveryShape) {
+  const View view = default_view("street");
+  for (uint64_t seed : {0u, 1u, 2u}) {
+    const Scene street = make_street(seed);
+    // On the 14 m road (|x| < 7 m), above the ground.
+    EXPECT_LT(std::abs(view.eye.x), 7.0);
+    EXPECT_GT(view.eye.y, 0.15);
+    const std::vector<Bounds3> shapes = closed_shape_bounds(street);
+    EXPECT_GT(shapes.size(), 300u);
+    for (const Bounds3& b : shapes) {
+      // Inside a box (with the near plane's margin) the eye would see its inside faces only.
+      bool inside = true;
+      for (int k = 0; k < 3; ++k) {
+        inside = inside && view.eye[k] > b.lo[k] - view.near && view.eye[k] < b.hi[k] + view.near;
+      }
+      EXPECT_FALSE(inside) << "seed " << seed << ": eye inside the box from " << b.lo.x << " "
+                           << b.lo.y << " " << b.lo.z << " to " << b.hi.x << " " << b.hi.y << " "
+                           << b.hi.z;
+    }
+  }
+}
+
+TEST(ProceduralStreet, DefaultViewSeesDownTheStreetBeyond1000m) {
+  const View view = default_view("street");
+  for (uint64_t seed : {0u, 1u, 2u}) {
+    const Scene street = make_street(seed);
+    // The line of sight straight ahead (x = eye.x, y = eye.y along -z) passes no shape before the
+    // building that closes the street: nothing stands on the road, no wire or arm hangs as low
+    // as the eye. That first shape must be more than 1000 m away and inside the far plane.
+    double first = INFINITY;
+    for (const Bounds3& b : closed_shape_bounds(street)) {
+      if (b.lo.x <= view.eye.x && b.hi.x >= view.eye.x && b.lo.y <= view.eye.y &&
+          b.hi.y >= view.eye.y && b.lo.z < view.eye.z) {
+        first = std::min(first, view.eye.z - b.hi.z);
+      }
+    }
+    EXPECT_GT(first, 1000.0) << "seed " << seed;
+    EXPECT_LT(first, view.far) << "seed " << seed;
+    // And the view sees geometry there: vertices in the frustum deeper than 1000 m.
+    int deep = 0;
+    for (const glm::vec3& p : street.positions) {
+      if (depth_of(view, Vec3(p)) > 1000.0 && inside_frustum(view, Vec3(p))) ++deep;
+    }
+    EXPECT_GT(deep, 100) << "seed " << seed;
+  }
+}
+
+TEST(ProceduralStreet, DefaultViewSeesThinCastersNearTheEye) {
+  // The street light 8 m ahead (its arm over the road) and the first arcade columns from 24 m
+  // on: vertices above the kerb in view within 30 m.
+  const Scene street = make_street(1);
+  const View view = default_view("street");
+  int near_casters = 0;
+  for (const glm::vec3& p : street.positions) {
+    const double depth = depth_of(view, Vec3(p));
+    if (p.y > 0.2f && depth <= 30.0 && inside_frustum(view, Vec3(p))) ++near_casters;
+  }
+  EXPECT_GE(near_casters, 8) << "no pole or column near the eye";
+}
+
+TEST(ProceduralStreet, BoundsAsDocumented) {
+  for (uint64_t seed : {0u, 1u, 2u}) {
+    const Scene street = make_street(seed);
+    EXPECT_EQ(street.name, "street");
+    EXPECT_EQ(street.bounds.lo.y, 0.0);  // the ground
+    // The ground's 80 m width, 40 m behind the start (z = 20 m) to beyond the closing building
+    // (z = -1995 m).
+    EXPECT_EQ(street.bounds.lo.x, -40.0);
+    EXPECT_EQ(street.bounds.hi.x, 40.0);
+    EXPECT_EQ(street.bounds.hi.z, 60.0);
+    EXPECT_LE(street.bounds.lo.z, -1995.0);
+    EXPECT_GE(street.bounds.lo.z, -2040.0);
+    // Buildings of up to 40 m plus roof boxes of up to 3 m; of about 220 buildings some are
+    // above 30 m (each with probability 0.16).
+    EXPECT_GT(street.bounds.hi.y, 30.0);
+    EXPECT_LE(street.bounds.hi.y, 43.0);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LT(street.bounds.lo[k], default_view("street").eye[k]);
+      EXPECT_GT(street.bounds.hi[k], default_view("street").eye[k]);
+    }
+  }
+}
+
+TEST(ProceduralStreet, GeneratesFast) {
+  // The budget is 50 ms in a release build (generating must stay negligible next to the BVH and
+  // the eye pass); the bound here is ten times that so that debug and sanitizer builds pass, and
+  // still catches an accidental quadratic search over the lots or shapes.
+  const auto start = std::chrono::steady_clock::now();
+  const Scene street = make_street(1);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::printf("street seed 1: generated in %.2f ms\n", ms);
+  EXPECT_GT(street.triangle_count(), 0u);
+  EXPECT_LT(ms, 500.0);
+}
+
 TEST(ProceduralPlanePoles, SameSeedSameSceneDifferentSeedDifferent) {
   EXPECT_TRUE(same_geometry(make_plane_poles(3), make_plane_poles(3)));
   EXPECT_FALSE(same_geometry(make_plane_poles(3), make_plane_poles(4)));
@@ -249,8 +418,10 @@ TEST(ProceduralRegistry, NamesAndUnknownName) {
   EXPECT_TRUE(is_procedural_name("town"));
   EXPECT_TRUE(is_procedural_name("plane-poles"));
   EXPECT_FALSE(is_procedural_name("Town"));
-  EXPECT_EQ(procedural_names(), (std::vector<std::string>{"town", "plane-poles"}));
+  EXPECT_TRUE(is_procedural_name("street"));
+  EXPECT_EQ(procedural_names(), (std::vector<std::string>{"town", "plane-poles", "street"}));
   EXPECT_EQ(make_procedural("plane-poles", 5).name, "plane-poles");
+  EXPECT_EQ(make_procedural("street", 5).name, "street");
   try {
     make_procedural("city", 0);
     FAIL() << "no InputError";
@@ -259,6 +430,7 @@ TEST(ProceduralRegistry, NamesAndUnknownName) {
     EXPECT_NE(message.find("\"city\""), std::string::npos) << message;
     EXPECT_NE(message.find("\"town\""), std::string::npos) << message;
     EXPECT_NE(message.find("\"plane-poles\""), std::string::npos) << message;
+    EXPECT_NE(message.find("\"street\""), std::string::npos) << message;
   }
   EXPECT_THROW(default_view("city"), InputError);
 }
@@ -267,7 +439,9 @@ TEST(ProceduralDefaultViews, AreValidAndAsDocumented) {
   for (const std::string& name : procedural_names()) {
     const View view = default_view(name);
     EXPECT_NO_THROW(view.validate()) << name;
-    EXPECT_NEAR(view.far / view.near, 1000.0, 1e-9) << name;       // f/n of the paper's Fig. 12
+    // f/n of the paper's Fig. 12; the street's 2 km canyon seen from 0.05 m: 40000.
+    const double fn = name == "street" ? 40000.0 : 1000.0;
+    EXPECT_NEAR(view.far / view.near, fn, 1e-9 * fn) << name;
     EXPECT_NEAR(view.fov_y, std::numbers::pi / 3, 1e-15) << name;  // theta = 30 degrees
     EXPECT_NEAR(glm::dot(view.forward, view.up), 0.0, 1e-15) << name;
     EXPECT_EQ(view.width, 512);
@@ -278,6 +452,14 @@ TEST(ProceduralDefaultViews, AreValidAndAsDocumented) {
   EXPECT_NEAR(glm::length(town.forward - glm::normalize(Vec3(0, -0.1, -1))), 0.0, 1e-15);
   EXPECT_EQ(town.near, 0.5);
   EXPECT_EQ(town.far, 500.0);
+  // The street's view is exactly level and along -z: the building fronts (x = const) are exactly
+  // parallel to its vertical plane, which a light at azimuth 0 then keeps them edge-on to.
+  const View street = default_view("street");
+  EXPECT_EQ(street.eye, Vec3(4.5, 1.7, 0.0));
+  EXPECT_EQ(street.forward, Vec3(0, 0, -1));
+  EXPECT_EQ(street.up, Vec3(0, 1, 0));
+  EXPECT_EQ(street.near, 0.05);
+  EXPECT_EQ(street.far, 2000.0);
 }
 
 TEST(ProceduralBuilders, BoxAndOctahedronAreClosedOutwardAndExact) {
