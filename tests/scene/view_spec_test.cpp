@@ -204,7 +204,9 @@ TEST(SpecPresets, AgreeWithTheDefaultViews) {
                              {"town-overhead.json", "town"},
                              {"town-dueling.json", "town"},
                              {"plane-poles-overhead.json", "plane-poles"},
-                             {"plane-poles-low.json", "plane-poles"}}) {
+                             {"plane-poles-low.json", "plane-poles"},
+                             {"street-along.json", "street"},
+                             {"street-default.json", "street"}}) {
     SCOPED_TRACE(file);
     // Resolved against a fallback that shares nothing with the default view.
     expect_same_view(resolve_view(parse_view_light_json(kViews / file), tilted_view()),
@@ -217,7 +219,9 @@ TEST(SpecPresets, LightAnglesAreTheDocumentedOnes) {
                                       {"town-overhead.json", 90.0, 0.0},
                                       {"town-dueling.json", 20.0, 0.0},
                                       {"plane-poles-overhead.json", 90.0, 0.0},
-                                      {"plane-poles-low.json", 80.0, 75.0}}) {
+                                      {"plane-poles-low.json", 80.0, 75.0},
+                                      {"street-along.json", 120.0, 0.0},
+                                      {"street-default.json", 100.0, 60.0}}) {
     const ViewLightSpec spec = parse_view_light_json(kViews / file);
     EXPECT_EQ(spec.light_gamma_deg, gamma) << file;
     EXPECT_EQ(spec.light_azimuth_deg, azimuth) << file;
