@@ -25,8 +25,8 @@ CommandHandle add_bench_command(CLI::App& cli) {
       "run one workload: fill-rate, map-traffic, scene-map, log-ratio, lookup, truth, exp-unit, "
       "render");
   cmd->add_option("--scene", o->scene,
-                  "scene-map, log-ratio, lookup, truth: town, plane-poles "
-                  "or FILE.glb");
+                  "scene-map, log-ratio, lookup, truth: town, plane-poles, "
+                  "street or FILE.glb");
   cmd->add_option("--light-dir", o->light_dir, "scene-map: the direction the light travels X,Y,Z");
   cmd->add_option("--res", o->res, "scene-map, log-ratio: map sizes (e.g. 2048 4096)");
   cmd->add_option("--threads", o->threads, "thread counts (e.g. 1 2)");

@@ -48,7 +48,7 @@ std::vector<std::string> split_commas(const std::string& s) {
 }
 
 void add_scene_flags(CLI::App* cmd, SceneFlags& f) {
-  cmd->add_option("--scene", f.scene, "town | plane-poles | a .gltf/.glb file")
+  cmd->add_option("--scene", f.scene, "town | plane-poles | street | a .gltf/.glb file")
       ->capture_default_str();
   cmd->add_option("--seed", f.seed_text, "seed of the procedural scene, 0..2^64-1")
       ->default_str("1");

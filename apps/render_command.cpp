@@ -37,8 +37,12 @@ ResolvedScene resolve_scene(const SceneOptions& o) {
         advice);
   } else {
     const fs::path file(o.scene);
-    if (!fs::exists(file))
-      throw InputError(o.scene + ": no such scene file (procedural scenes: town, plane-poles)");
+    if (!fs::exists(file)) {
+      std::string names;
+      for (const std::string& name : procedural_names())
+        names += (names.empty() ? "" : ", ") + name;
+      throw InputError(o.scene + ": no such scene file (procedural scenes: " + names + ")");
+    }
     // Refused from the file's size before it is read, and from its accessor counts before any
     // triangle is decoded.
     const std::string name = file.filename().string();

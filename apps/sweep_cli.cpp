@@ -32,7 +32,8 @@ CommandHandle add_sweep_command(CLI::App& cli) {
       "sweep",
       "speed against error: scenes x views x lights x algorithms x texel budgets "
       "against ray-traced truth, one resumable CSV row per run");
-  cmd->add_option("--scene", f->scenes, "scenes, comma separated: town, plane-poles, FILE.glb")
+  cmd->add_option("--scene", f->scenes,
+                  "scenes, comma separated: town, plane-poles, street, FILE.glb")
       ->capture_default_str();
   cmd->add_option("--scene-seed", f->scene_seed, "seed of the procedural scenes, 0..2^64-1")
       ->capture_default_str();
