@@ -27,12 +27,13 @@ class Stopwatch {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
-// Statistics over the pixels whose metrics are defined: no sentinel enters them.
-ErrorStats error_stats(const std::vector<float>& values, const std::vector<PixelClass>& classes) {
+// Statistics over the pixels `take` selects: no sentinel enters them.
+template <class Take>
+ErrorStats error_stats(const std::vector<float>& values, Take take) {
   std::vector<float> v;
   v.reserve(values.size());
   for (size_t i = 0; i < values.size(); ++i)
-    if (classes[i] == PixelClass::defined) v.push_back(values[i]);
+    if (take(i)) v.push_back(values[i]);
   ErrorStats s;
   if (v.empty()) return s;
   double sum = 0;
@@ -394,10 +395,20 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
     out.excluded.outside_map += c == PixelClass::outside_map;
     out.excluded.undefined += c == PixelClass::undefined;
   }
-  out.m_a_stats = error_stats(out.m_a, out.pixel_class);
-  out.m_d_stats = error_stats(out.m_d, out.pixel_class);
-  out.persp_d_stats = error_stats(out.persp_d, out.pixel_class);
-  out.projection_stats = error_stats(out.projection, out.pixel_class);
+  const auto defined = [&](size_t i) { return out.pixel_class[i] == PixelClass::defined; };
+  // The perspective part does not depend on the surface's orientation (it is measured on the
+  // half-vector's plane), so it is defined at every visible pixel inside a map, edge-on and
+  // facing away included: its statistics do not change population as a wall turns through the
+  // light's plane.
+  const auto in_map = [&](size_t i) {
+    const PixelClass c = out.pixel_class[i];
+    return c != PixelClass::no_hit && c != PixelClass::outside_map &&
+           out.persp_d[i] < float(kMaxTexelMetric);
+  };
+  out.m_a_stats = error_stats(out.m_a, defined);
+  out.m_d_stats = error_stats(out.m_d, defined);
+  out.persp_d_stats = error_stats(out.persp_d, in_map);
+  out.projection_stats = error_stats(out.projection, defined);
   out.seconds.metrics = clock.lap();
   return out;
 }

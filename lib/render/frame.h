@@ -107,7 +107,7 @@ struct AlgorithmFrame {
   bool refinement_complete = true;  // false if the ray budget ran out
   MismatchStats mismatch;
   WeightedMismatch weighted;  // the headline error: mismatch weighted by n . l
-  // Over `defined` pixels only (PixelClass).
+  // Over `defined` pixels (PixelClass); persp_d over every visible pixel inside a map.
   ErrorStats m_a_stats, m_d_stats, persp_d_stats, projection_stats;
   ExcludedPixels excluded;
   uint64_t degenerate_pixels = 0;   // metric capped (surface edge-on to the light)

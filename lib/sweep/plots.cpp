@@ -206,7 +206,7 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
       for (const std::string& a : order)
         if (by_algo.count(a)) {
           XYSeries s = by_algo[a];
-          if (metric != "mismatch_percent") {
+          if (metric != "weighted_mismatch_percent") {
             // Drop the flat tails so the axis covers where the distribution changes.
             size_t first = 0, last = s.y.size();
             while (first + 1 < s.y.size() && s.y[first + 1] <= 0) ++first;
@@ -217,22 +217,24 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
           series.push_back(std::move(s));
         }
       XYPlot p;
-      p.markers = metric == "mismatch_percent";
-      p.log_x = metric != "mismatch_percent";
+      p.markers = metric == "weighted_mismatch_percent";
+      p.log_x = metric != "weighted_mismatch_percent";
       const std::string sv = scene + " / " + view + ", " + texel_label(texels) + " texels";
-      p.title = (metric == "mismatch_percent" ? std::string("Mismatch % over lights: ")
-                                              : "Per-pixel " + metric + " CDF: ") +
-                sv;
-      p.x_label = metric == "mismatch_percent"
-                      ? "mismatch % of the frame"
+      p.title =
+          (metric == "weighted_mismatch_percent" ? std::string("Weighted mismatch % over lights: ")
+                                                 : "Per-pixel " + metric + " CDF: ") +
+          sv;
+      p.x_label = metric == "weighted_mismatch_percent"
+                      ? "shading-weighted mismatch % of the frame"
                       : metric + " (pixels; Eq. " + (metric == "m_a" ? "83" : "85") + ")";
-      p.y_label = metric == "mismatch_percent" ? "fraction of lights" : "fraction of pixels";
+      p.y_label =
+          metric == "weighted_mismatch_percent" ? "fraction of lights" : "fraction of pixels";
       emit("cdf_" + metric + "_" + safe_name(scene + "-" + view) + "_" + std::to_string(texels) +
                ".svg",
            p.title,
-           metric == "mismatch_percent"
-               ? "Distribution over the sweep's light directions of the frame's mismatch "
-                 "percentage (Fig. 18 in spirit)."
+           metric == "weighted_mismatch_percent"
+               ? "Distribution over the sweep's light directions of the frame's "
+                 "shading-weighted mismatch percentage (Fig. 18 in spirit)."
                : "Cumulative distribution of per-pixel " + metric +
                      " pooled over every visible pixel of every light direction (Fig. 18 in "
                      "spirit).",

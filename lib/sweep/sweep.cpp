@@ -661,7 +661,8 @@ void write_cdf_csv(const fs::path& dir) {
   const CsvTable hists = read_csv(dir / "histograms.csv");
   const std::string origin = "runs.csv";
   const size_t c_status = runs.require("status", origin);
-  const size_t c_mis = runs.require("mismatch_fraction", origin);
+  // The distribution over lights of the headline error (docs/outputs.md).
+  const size_t c_mis = runs.require("weighted_mismatch", origin);
   using Group =
       std::tuple<std::string, std::string, std::string, uint64_t>;  // scene view algo texels
   std::set<std::string> ok_keys;
@@ -712,7 +713,7 @@ void write_cdf_csv(const fs::path& dir) {
   for (auto& [g, values] : mismatch) {
     std::sort(values.begin(), values.end());
     for (size_t i = 0; i < values.size(); ++i)
-      out += prefix(g) + "mismatch_percent," + num(values[i]) + "," +
+      out += prefix(g) + "weighted_mismatch_percent," + num(values[i]) + "," +
              num(double(i + 1) / double(values.size())) + "\n";
   }
   write_text_atomically(dir / "cdf.csv", out);

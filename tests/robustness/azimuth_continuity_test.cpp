@@ -1,10 +1,11 @@
-// Continuity of the headline error as the light turns through the plane of a wall: town's
-// default view at gamma 45 has the street's side walls exactly edge-on to the light at azimuth 0
-// (axis-aligned box buildings, a view down the street), lit at n . l = 1.7e-5 at azimuth 0.001,
-// 1.7e-3 at 0.1 and 0.017 at 1 degree. The raw mismatch jumps there (0.13% to 1.09% for logp
-// at 256 x 256: the truth calls the grazing walls lit, the map shadowed); the shading-weighted
-// mismatch (render/mismatch.h) must not, for every algorithm. The statistics must hold no
-// sentinel, and m_d's perspective part must not see the walls at all.
+// Continuity of the headline error as the light turns through the plane of a wall, on the two
+// procedural scenes of axis-aligned box buildings seen down a street: town's default view at
+// gamma 45 and the street canyon's (f/n = 4e4) at gamma 120, the light running along the street
+// (data/views/street-along.json). At azimuth 0 the side walls are exactly edge-on to the light;
+// at 0.001, 0.1 and 1 degree they are lit at n . l of about 1e-5, 1e-3 and 1e-2. The raw mismatch
+// jumps there (0.13% to 1.09% for logp at 256 x 256: the truth calls the grazing walls lit, the map
+// shadowed); the shading-weighted mismatch (render/mismatch.h) must not, for every algorithm. The
+// statistics must hold no sentinel, and m_d's perspective part must not see the walls at all.
 #include "render/frame.h"
 #include "render/metrics.h"
 #include "render/mismatch.h"
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace logpsm {
@@ -25,12 +27,27 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 const double kAzimuths[] = {0.0, 0.001, 0.1, 1.0};
 
-class AzimuthContinuity : public ::testing::TestWithParam<std::string> {};
+struct World {
+  Scene scene;
+  RayCaster caster;
+  double gamma_deg;
+  explicit World(const std::string& name, double gamma)
+      : scene(make_procedural(name, 1)), caster(scene), gamma_deg(gamma) {}
+};
+const World& world(const std::string& name) {
+  static const World town("town", 45), street("street", 120);
+  return name == "town" ? town : street;
+}
+
+using Case = std::tuple<std::string, std::string>;  // scene, algorithm
+class AzimuthContinuity : public ::testing::TestWithParam<Case> {};
 
 TEST_P(AzimuthContinuity, WeightedMismatchIsContinuousThroughAnEdgeOnWall) {
-  static const Scene scene = make_procedural("town", 1);
-  static const RayCaster caster(scene);
-  View view = default_view("town");
+  const auto& [scene_name, algorithm] = GetParam();
+  const World& w = world(scene_name);
+  const Scene& scene = w.scene;
+  const RayCaster& caster = w.caster;
+  View view = default_view(scene_name);
   view.width = 128;
   view.height = 128;
   ShadowSettings settings;
@@ -41,10 +58,10 @@ TEST_P(AzimuthContinuity, WeightedMismatchIsContinuousThroughAnEdgeOnWall) {
   uint64_t pixels = 0;
   for (double azimuth : kAzimuths) {
     Light light;
-    light.direction = -to_light_from_angles(view, 45 * kDeg, azimuth * kDeg);
+    light.direction = -to_light_from_angles(view, w.gamma_deg * kDeg, azimuth * kDeg);
     lights.push_back(light.direction);
     const EyeFrame eye = trace_eye_frame(caster, view, light);
-    frames.push_back(render_algorithm(GetParam(), scene, eye, settings));
+    frames.push_back(render_algorithm(algorithm, scene, eye, settings));
     double sum = 0;
     for (size_t i = 0; i < eye.truth.size(); ++i)
       if (eye.truth[i] != kVisNoHit) sum += frames.back().shading_weight[i];
@@ -91,18 +108,20 @@ TEST_P(AzimuthContinuity, WeightedMismatchIsContinuousThroughAnEdgeOnWall) {
   }
 }
 
-std::string algorithm_name(const ::testing::TestParamInfo<std::string>& info) {
-  std::string name = info.param;
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  std::string name = std::get<0>(info.param) + "_" + std::get<1>(info.param);
   for (char& c : name)
     if (c == '+') c = '_';
   return name;
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryAlgorithm, AzimuthContinuity,
-                         ::testing::Values("standard", "p", "po", "logp", "zp5", "zp5+p",
-                                           "zp5+logp", "fp+p", "fpc+p", "fpcs+p", "fp+logp",
-                                           "fpc+logp", "fpcs+logp"),
-                         algorithm_name);
+                         ::testing::Combine(::testing::Values("town", "street"),
+                                            ::testing::Values("standard", "p", "po", "logp", "zp5",
+                                                              "zp5+p", "zp5+logp", "fp+p", "fpc+p",
+                                                              "fpcs+p", "fp+logp", "fpc+logp",
+                                                              "fpcs+logp")),
+                         case_name);
 
 }  // namespace
 }  // namespace logpsm

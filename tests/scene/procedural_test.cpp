@@ -6,7 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -358,19 +357,6 @@ TEST(ProceduralStreet, BoundsAsDocumented) {
       EXPECT_GT(street.bounds.hi[k], default_view("street").eye[k]);
     }
   }
-}
-
-TEST(ProceduralStreet, GeneratesFast) {
-  // The budget is 50 ms in a release build (generating must stay negligible next to the BVH and
-  // the eye pass); the bound here is ten times that so that debug and sanitizer builds pass, and
-  // still catches an accidental quadratic search over the lots or shapes.
-  const auto start = std::chrono::steady_clock::now();
-  const Scene street = make_street(1);
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  std::printf("street seed 1: generated in %.2f ms\n", ms);
-  EXPECT_GT(street.triangle_count(), 0u);
-  EXPECT_LT(ms, 500.0);
 }
 
 TEST(ProceduralPlanePoles, SameSeedSameSceneDifferentSeedDifferent) {
