@@ -336,7 +336,8 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
       double falloff = 1.0;
       if (eye.light.kind == LightKind::point) {
         const Vec3 d = eye.light.position - x;
-        falloff = 1.0 / std::max(glm::dot(d, d), 1e-300);
+        // At least 1e-6 m away, so that the weight stays a finite float.
+        falloff = 1.0 / std::max(glm::dot(d, d), 1e-12);
       }
       out.shading_weight[i] = float(std::max(0.0, cosine) * falloff);
       out.pixel_class[i] = tm.degenerate ? PixelClass::undefined : PixelClass::defined;
