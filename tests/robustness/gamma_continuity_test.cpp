@@ -70,10 +70,24 @@ const std::vector<std::string>& algorithms() {
   return names;
 }
 
+// Under AddressSanitizer (CI's second stage, 5-10x slower) the fine sweep keeps only the steps
+// within 1 degree of a threshold, where the planner changes form: the same bounds on a fifth of
+// the directions. The release stage runs the whole sweep.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kNearThresholdsOnly = true;
+#else
+constexpr bool kNearThresholdsOnly = false;
+#endif
+
 // The directions: the fine sweep, then the threshold offsets, sorted.
 std::vector<double> sweep_gammas() {
   std::vector<double> gammas;
-  for (int i = 0; i <= kSteps; ++i) gammas.push_back(180.0 * i / kSteps);
+  for (int i = 0; i <= kSteps; ++i) {
+    const double g = 180.0 * i / kSteps;
+    bool near = !kNearThresholdsOnly;
+    for (double t : thresholds()) near = near || std::abs(g - t) <= 1.0;
+    if (near) gammas.push_back(g);
+  }
   for (double g : thresholds())
     for (double d : {1e-3, 1e-5, 1e-7})
       for (double side : {-1.0, 1.0}) {
@@ -105,7 +119,8 @@ int64_t expect_continuous(const std::vector<double>& gammas, const std::vector<i
     const double g = gammas[i];
     const int64_t c = counts[i];
     if (fine_step(g)) {
-      if (previous_fine >= 0) {
+      // Neighbouring steps only (the sanitizer build's sweep has gaps between thresholds).
+      if (previous_fine >= 0 && g - previous_fine < 1.5 * 180.0 / kSteps) {
         worst_step = std::max(worst_step, std::abs(c - previous_fine_count));
         EXPECT_LE(std::abs(c - previous_fine_count), kMaxStepChange)
             << what << " gamma " << previous_fine << " -> " << g;
