@@ -1,5 +1,5 @@
 # Library `logpsm_hw` (namespace logpsm::hw): the simulated fixed-point units. It depends on
-# nothing in lib/: the plan arrives as plain data (see DESIGN.md section 3).
+# nothing in lib/: the plan arrives as plain data (see docs/design.md sec. 3).
 file(GLOB HW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(logpsm_hw STATIC ${HW_SOURCES})
 target_include_directories(logpsm_hw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -1,5 +1,5 @@
 #pragma once
-// Depth compression per tile (DESIGN.md sec. 5; docs/hardware-model.md, "Depth compression").
+// Depth compression per tile (docs/design.md sec. 4; docs/hardware-model.md, "Depth compression").
 // One interface, one model per file (ramulator2 style):
 //   raw       depth_compression_raw.cpp    n^2 depth_bits, never "compressed"
 //   plane_st  depth_compression_plane.cpp  one or two planes in (s, t), what linear hardware does

@@ -2,7 +2,8 @@
 // Public interface of the simulated shadow-map rasterizer (namespace logpsm::hw).
 //
 // Input is plain data: triangles after the light matrix M_s in homogeneous coordinates, the map
-// size and the warp along t. Nothing here knows about scenes, plans or Embree (DESIGN.md sec. 3).
+// size and the warp along t. Nothing here knows about scenes, plans or Embree
+// (docs/design.md sec. 3).
 //
 // The model's design (clipping, fixed point and bit budgets, top-left rule, traversal, depth)
 // is written down in docs/hardware-model.md.
@@ -61,7 +62,7 @@ struct RasterConfig {
   ExpUnitConfig exp;
   int depth_bits = 24;  // 24 or 32
   // Below this |c1| a log warp is indistinguishable from linear (t = p to within |c1|/2) and the
-  // log formulas cancel: the unit rasterizes linearly instead (DESIGN.md sec. 5).
+  // log formulas cancel: the unit rasterizes linearly instead (docs/hardware-model.md, "Exp unit").
   double linear_fallback_c1 = 1e-7;
   int threads = 0;  // 0 = all available (TBB default)
   // Added: the near clip plane is w >= clip_w_epsilon (w in the units of M_s's last row).
@@ -146,11 +147,12 @@ class ShadowMapRasterizer {
   int p_fraction_bits() const;  // pb for log maps; subtexel_bits for linear maps
   const std::vector<int64_t>& row_positions() const;
 
-  // Added (instrumentation for the depth-compression and memory models, hwmodel/hw_report.h):
-  // when enabled, the rasterizer keeps the depth plane of every triangle it set up and, per
-  // texel, which triangle wrote the stored depth (0 = the clear value, n = planes()[n - 1]), and
-  // records the order in which bins touch depth tiles of access_tile_size texels (the input of
-  // the tile-cache model). Off by default; results are identical either way.
+  // Added (instrumentation for the depth-compression and memory models, depth_compression.h and
+  // memory_model.h, which read the RasterTrace of hwmodel/trace.h): when enabled, the rasterizer
+  // keeps the depth plane of every triangle it set up and, per texel, which triangle wrote the
+  // stored depth (0 = the clear value, n = planes()[n - 1]), and records the order in which bins
+  // touch depth tiles of access_tile_size texels (the input of the tile-cache model). Off by
+  // default; results are identical either way.
   // Takes effect at the next clear().
   void set_tracing(bool enabled, int access_tile_size);
   const RasterTrace* trace() const;  // nullptr when disabled

@@ -1,6 +1,6 @@
 #pragma once
 // Small geometric value types in double precision: bounds, planes, convex polyhedra.
-// World space is right-handed, y up (glTF); see DESIGN.md section 4.
+// World space is right-handed, y up (glTF); see docs/design.md sec. 8.
 #include <glm/glm.hpp>
 
 #include <array>

@@ -2,7 +2,7 @@
 // Atomic file output: a file is either absent, or complete. Writers produce a temporary file in
 // the destination folder and rename it into place (rename(2) is atomic within one file system),
 // so a reader never sees a half-written EXR, PNG or report, and a failed run leaves nothing behind
-// (DESIGN.md section 9, "nothing half-written").
+// (docs/design.md sec. 8, atomic outputs).
 #include <filesystem>
 #include <string>
 #include <string_view>

@@ -1,5 +1,5 @@
 #pragma once
-// Fixed colour maps for PNG previews (DESIGN.md section 8). Every input, including NaN and
+// Fixed colour maps for PNG previews (docs/design.md sec. 7). Every input, including NaN and
 // values outside the documented domain, maps to a defined colour; "undefined input" is always
 // magenta (255, 0, 255), a colour no map below uses otherwise.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// Multi-channel float images in OpenEXR (DESIGN.md section 8): one file per frame with channels
+// Multi-channel float images in OpenEXR (docs/design.md sec. 7): one file per frame with channels
 // such as "lit.sm", "lit.truth", "m_a", "depth.eye". Channels are 32-bit FLOAT (not HALF: eye
 // depths and error factors need the precision) and round-trip bit-exactly, inf and NaN included.
 // Dotted names form EXR layers in viewers ("lit.sm" and "lit.truth" are layer "lit").

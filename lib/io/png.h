@@ -1,5 +1,5 @@
 #pragma once
-// PNG previews (DESIGN.md section 8). The colour maps that fill them live in colour_map.h,
+// PNG previews (docs/design.md sec. 7). The colour maps that fill them live in colour_map.h,
 // included here so that one include gives a preview writer everything it needs.
 #include "io/colour_map.h"
 

@@ -1,5 +1,5 @@
 #pragma once
-// ShadowPlan: what an algorithm name turns into before any rasterization (DESIGN.md sec. 6).
+// ShadowPlan: what an algorithm name turns into before any rasterization (docs/design.md sec. 5).
 // A plan is plain data: partitions, each with the convex body of the view it covers, the light
 // matrix M_s, the warp along t, the resolution and the analytic error factors R_s, R_t, S.
 #include "core/geometry.h"

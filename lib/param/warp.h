@@ -9,7 +9,7 @@
 // and the LogPSM warp (Eq. 75) with c1 = -W / (W + n') = -k / (1 + k), c0 = -1 / log(1 + k):
 //     t = c0 log(1 + c1 p) = -log1p(-k p / (1 + k)) / log1p(k).
 // k = 0 is the uniform parameterization (n' = infinity); every formula below is written so that
-// it is continuous into k = 0 without cancellation (log1p / expm1; DESIGN.md sec. 5).
+// it is continuous into k = 0 without cancellation (log1p / expm1; docs/design.md sec. 5 and 8).
 namespace logpsm {
 
 class LogWarp {
@@ -31,7 +31,8 @@ class LogWarp {
   double log1p_k_ = 0.0;  // log1p(k), cached
 };
 
-// Eq. 76 with the errata of DESIGN.md sec. 6 (eta = -1 below gamma_a; eta_c above gamma_c).
+// Eq. 76 with two corrections of the paper's text (eta = -1 below gamma_a; eta_c above gamma_c;
+// docs/parameterizations.md, "Warp strength: the algorithms").
 // gamma is folded to [0, 90] degrees (the function is symmetric about 90: a light behind the
 // eye is handled like one in front). All angles in radians.
 struct ShapingFunction {

@@ -1,7 +1,7 @@
 #pragma once
 // One frame: the eye pass and the ray-traced truth (once per view and light), then for each
 // algorithm the plan, shadow-map generation in the hardware model, the lookup pass, per-pixel
-// metrics and the comparison with truth (DESIGN.md sec. 2).
+// metrics and the comparison with truth (docs/design.md sec. 2).
 #include "hwmodel/raster.h"
 #include "param/plan.h"
 #include "render/metrics.h"

@@ -1,6 +1,6 @@
 #pragma once
 // Per-pixel aliasing metrics from the analytic Jacobian of the map from shadow-map coordinates
-// to image coordinates through the pixel's surface plane (DESIGN.md sec. 7). No finite
+// to image coordinates through the pixel's surface plane (docs/design.md sec. 6). No finite
 // differences, so values are defined right up to partition boundaries.
 #include "core/geometry.h"
 #include "param/plan.h"

@@ -1,5 +1,5 @@
 #pragma once
-// Shadow-map answer against ray-traced truth, per pixel (DESIGN.md sec. 7).
+// Shadow-map answer against ray-traced truth, per pixel (docs/design.md sec. 6).
 #include <cstdint>
 #include <span>
 #include <vector>

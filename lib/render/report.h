@@ -1,6 +1,7 @@
 #pragma once
-// Frame outputs (DESIGN.md sec. 8): per algorithm an EXR with every per-pixel channel and PNG
-// previews; per run one report.json. All files are written atomically (temp name + rename).
+// Frame outputs (docs/design.md sec. 7; docs/outputs.md): per algorithm an EXR with every
+// per-pixel channel and PNG previews; per run one report.json. All files are written atomically
+// (temp name + rename).
 #include "render/frame.h"
 
 #include <filesystem>

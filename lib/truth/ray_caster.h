@@ -1,7 +1,7 @@
 #pragma once
-// Ray-traced truth (DESIGN.md sections 2 and 7): Embree primary rays give each pixel its visible
-// surface point, and an occlusion ray from that point towards the light says whether it is lit.
-// Everything the shadow-map pipeline computes is compared against these two passes.
+// Ray-traced truth (docs/design.md sections 2 and 6): Embree primary rays give each pixel its
+// visible surface point, and an occlusion ray from that point towards the light says whether it is
+// lit. Everything the shadow-map pipeline computes is compared against these two passes.
 //
 // Pixel convention (shared with the EXR and PNG outputs): pixel (x, y), column x = 0 at the left,
 // row y = 0 at the TOP of the image, stored row-major at index y * width + x. Each pixel casts one

@@ -277,8 +277,8 @@ TEST(RasterExtreme, RangeLimitsSliversAndHugeDepthsMatchTheReference) {
   }
 }
 
-// The depth unit against a double-precision plane (DESIGN.md: "within one step of a 24-bit
-// depth of a double-precision reference"): exact rows, the plane solved in double from the
+// The depth unit against a double-precision plane (docs/hardware-model.md, "Depth unit": within
+// one step of the stored depth, 24 and 32 bits): exact rows, the plane solved in double from the
 // snapped vertices and evaluated at every covered texel centre.
 TEST(RasterDepth, FixedPointPlaneWithinOneStepOfDouble) {
   for (const int bits : {24, 32}) {

@@ -1,5 +1,5 @@
 // End-to-end frames on the small plane-poles scene, checked against Embree truth
-// (DESIGN.md sec. 9, "Against ray tracing").
+// (docs/design.md sec. 9, whole-library tests).
 #include "render/frame.h"
 #include "scene/procedural.h"
 #include "scene/view_spec.h"

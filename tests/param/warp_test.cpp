@@ -68,7 +68,8 @@ TEST(LogWarp, DerivativeMatchesCentralDifference) {
   }
 }
 
-// Eq. 76 (with DESIGN.md's errata) is continuous at gamma_a, gamma_b and gamma_c.
+// Eq. 76 (with the corrections of docs/parameterizations.md, "Warp strength: the algorithms")
+// is continuous at gamma_a, gamma_b and gamma_c.
 TEST(ShapingFunction, ContinuousAtBreakpoints) {
   const double theta = 30 * kDeg;
   for (const ShapingFunction& f : {ShapingFunction::logp(), ShapingFunction::p()}) {

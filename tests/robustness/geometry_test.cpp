@@ -1,8 +1,8 @@
-// Geometry edge cases (DESIGN.md sec. 9, issue 6): triangles crossing the light plane or the
-// eye plane, vertices at 1e7, slivers, zero-area and collinear triangles, a triangle covering
-// the whole map, a scene of one triangle, an empty scene. Each scene is rendered with every
-// algorithm (point-light cases with those that take point lights) and must give finite outputs,
-// no pixel outside the maps, and mismatches only within one texel of a true shadow edge.
+// Geometry edge cases (docs/robustness.md, "Geometry edge cases"): triangles crossing the light
+// plane or the eye plane, vertices at 1e7, slivers, zero-area and collinear triangles, a triangle
+// covering the whole map, a scene of one triangle, an empty scene. Each scene is rendered with
+// every algorithm (point-light cases with those that take point lights) and must give finite
+// outputs, no pixel outside the maps, and mismatches only within one texel of a true shadow edge.
 #include "common/ground_view.h"
 #include "core/error.h"
 #include "robustness/robustness_util.h"

@@ -1,10 +1,10 @@
-// The hard-case matrix (DESIGN.md sec. 9): every algorithm name against directional
-// lights at gamma in {0, 1e-6, theta - 1e-3, theta + 1e-3, 90, 180 - 1e-6, 180} degrees
+// The hard-case matrix (docs/robustness.md, "The hard-case matrix"): every algorithm name against
+// directional lights at gamma in {0, 1e-6, theta - 1e-3, theta + 1e-3, 90, 180 - 1e-6, 180} degrees
 // (theta = 30: fov 60, image wider than tall) and f/n in {10, 1000, 1e5, 1e8, 1e12}, and against
 // point lights inside the view frustum, on a face plane and far away. Each case renders plane-poles
 // at 64 x 48 pixels with a 128 x 128 texel budget and checks that the plan and every per-pixel
-// channel and report field are finite, that no pixel is looked up outside every map, and that
-// every mismatch against Embree truth has a true shadow edge within one texel of it.
+// channel and report field are finite, that no pixel is looked up outside every map, and that every
+// mismatch against Embree truth has a true shadow edge within one texel of it.
 #include "core/error.h"
 #include "robustness/robustness_util.h"
 #include "scene/procedural.h"

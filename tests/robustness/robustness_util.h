@@ -1,6 +1,6 @@
 #pragma once
 // Shared checks of the robustness tests: everything a plan and a rendered frame hand on to the
-// outputs must be finite (DESIGN.md sec. 9, "Hard cases"; docs/robustness.md).
+// outputs must be finite (docs/design.md sec. 8; docs/robustness.md, "The hard-case matrix").
 #include "param/plan.h"
 #include "render/frame.h"
 #include "render/report.h"
