@@ -79,16 +79,16 @@ inline uint64_t tile_entries(const TexelBox& box, int tile_shift) {
 }
 
 // The bins of the functional traversal (counters and tracing off: raster.h,
-// RasterConfig::count_events), which only the map can observe: the bins touch disjoint texels
-// and keep each texel's triangles in submission order whatever their shape, so any shape gives
-// the same map (docs/hardware-model.md, "Functional bins"). Bands of whole map rows: a bin as wide
-// as the map (the next power of two) cuts no triangle's rows into segments, and its texels are
-// one contiguous run of memory (no cache-set conflicts, one stream for the prefetch); as many rows
-// as fit in `bytes` of depth texels (at least kMinFunctionalBin, at most kMaxBinRows; a map too
-// wide for kMinFunctionalBin rows in `bytes` gets narrower bins). With more than one thread, the
-// height and then the width are halved, down to kMinFunctionalBin, while the threads would share
-// fewer than kFunctionalBinsPerThread bins each (scenes crowd some bands: more bins balance the
-// threads' loads).
+// RasterConfig::count_events), which only the map can observe: the bins touch disjoint texels and
+// keep each texel's triangles in submission order whatever their shape, so any shape gives the same
+// map (docs/hardware-model.md, "Binning and hierarchical traversal", paragraph "Functional bins").
+// Bands of whole map rows: a bin as wide as the map (the next power of two) cuts no triangle's rows
+// into segments, and its texels are one contiguous run of memory (no cache-set conflicts, one
+// stream for the prefetch); as many rows as fit in `bytes` of depth texels (at least
+// kMinFunctionalBin, at most kMaxBinRows; a map too wide for kMinFunctionalBin rows in `bytes` gets
+// narrower bins). With more than one thread, the height and then the width are halved, down to
+// kMinFunctionalBin, while the threads would share fewer than kFunctionalBinsPerThread bins each
+// (scenes crowd some bands: more bins balance the threads' loads).
 inline constexpr int kMinFunctionalBin = 16;
 inline constexpr int kFunctionalBinsPerThread = 16;
 BinSize functional_bin_size(const MapLayout& layout, int threads, size_t bytes);

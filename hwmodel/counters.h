@@ -1,7 +1,7 @@
 #pragma once
 // Named 64-bit counters with units and descriptions, grouped by unit (ramulator2/gem5 style).
-// Units own their counters as plain members and export them here; lib/io turns a group tree
-// into JSON.
+// Units own their counters as plain members and export them here; lib/render/report.cpp and
+// apps/hw_command.cpp turn a group tree into JSON.
 #include <cstdint>
 #include <memory>
 #include <string>

@@ -1,4 +1,4 @@
-// glTF 2.0 loading in two passes. tinygltf 2.7 checks little (see docs/DEPENDENCIES.md), so the
+// glTF 2.0 loading in two passes. tinygltf 2.7 checks little (see docs/dependencies.md), so the
 // file is first parsed with nlohmann-json to check JSON types, required properties,
 // extensionsRequired and URIs before tinygltf opens anything; then the tinygltf model is checked
 // index by index and byte range by byte range while the geometry is read.
