@@ -5,7 +5,8 @@ Usage: check_citations.py [ROOT]   (ROOT: the source tree, default the current f
 
 Scanned: the tracked files (`git ls-files`; without git, every file under ROOT except build*/
 and .git/) whose name ends in .h, .cpp, .inc, .md, .sh, .py, .txt, .cmake or .json, and .ci/run.
-Data under fuzz/corpus/ is not scanned (it is input, not prose).
+Data under fuzz/corpus/ is not scanned (it is input, not prose), nor is this script, whose
+text is made of examples.
 
 A citation is checked when it is one of:
   1. A path from the repository's root: a word that starts with one of the top-level folders
@@ -43,7 +44,7 @@ TOP = ("docs", "lib", "hwmodel", "apps", "tests", "data", "scripts", "fuzz", r"\
 MODULES = ("core", "scene", "param", "render", "truth", "io", "plot", "analysis", "sweep")
 EXTENSIONS = (".h", ".cpp", ".inc", ".md", ".sh", ".py", ".txt", ".cmake", ".json")
 EXTRA_FILES = (".ci/run",)
-NOT_SCANNED = ("fuzz/corpus/",)
+NOT_SCANNED = ("fuzz/corpus/", "tests/docs/check_citations.py")
 BUILT = ("apps/logpsm",)
 
 WORD = r"[A-Za-z0-9_./\-*<>{}]+"
@@ -96,7 +97,6 @@ def main():
         m = re.match(r"(\d+)\.", h)
         if m:
             design_numbers.add(m.group(1))
-    self_name = "tests/docs/check_citations.py"
     for name in files:
         try:
             with open(os.path.join(root, name), encoding="utf-8") as f:
@@ -118,10 +118,9 @@ def main():
                     continue
                 if not os.path.exists(os.path.join(root, "lib", path)):
                     problems.append(f"{where}: cites {path} (lib/{path}), which does not exist")
-            if name != self_name:
-                for m in OLD_DESIGN.finditer(line):
-                    problems.append(f"{where}: cites {m.group(0)}, which is not in the "
-                                    "repository (cite docs/design.md)")
+            for m in OLD_DESIGN.finditer(line):
+                problems.append(f"{where}: cites {m.group(0)}, which is not in the "
+                                "repository (cite docs/design.md)")
         # Section references may wrap: join lines, dropping comment markers at line starts.
         joined = re.sub(r"\n[ \t]*(?://+|#+)?[ \t]*", " ", text)
         for m in DESIGN_SECTIONS.finditer(joined):
