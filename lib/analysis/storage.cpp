@@ -66,6 +66,8 @@ PlanInputs analysis_inputs(const Frustum& fr, double gamma, double azimuth, bool
   in.light.direction = -to_light_from_angles(in.view, gamma, azimuth);
   in.clip_to_scene = false;  // the whole view frustum: the paper's scene-independent analysis
   in.include_cos_theta = cos_theta;
+  // The frustum as given, whatever its f/n: the analysis rasterizes nothing.
+  in.max_far_over_near = std::numeric_limits<double>::infinity();
   return in;
 }
 
@@ -239,6 +241,7 @@ FaceProfile compute_face_profile(const Frustum& fr, FaceId face, const Light& li
       in.light = light_in;
       in.clip_to_scene = false;
       in.include_cos_theta = cos_theta;
+      in.max_far_over_near = std::numeric_limits<double>::infinity();  // the frustum as given
       plan = build_plan(algorithm, in);
     }
   }

@@ -560,9 +560,9 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs) {
   inputs.view.validate();
   inputs.light.validate();
   check_plan_precision(inputs);
-  if (!(inputs.max_far_over_near >= 2) || !std::isfinite(inputs.max_far_over_near))
+  if (!(inputs.max_far_over_near >= 2))
     throw InputError("plan: max_far_over_near = " + std::to_string(inputs.max_far_over_near) +
-                     " must be finite and >= 2");
+                     " must be >= 2 (infinity: no limit)");
   // The plan's own view: its near plane raised where f/n exceeds the limit (plan.h), so that
   // the frustum's faces and corners (face partitioning's planes) are computed from it too; a
   // near face 1e-10 from the eye makes a side face's normal 1e-4 radians wrong.

@@ -97,6 +97,7 @@ struct PlanInputs {
   // near plane were far / max_far_over_near, lowered to the nearest visible depth when that is
   // known (visible_depth_min) and nearer, so that no visible surface leaves the maps. Below the
   // limit nothing changes, and the plan is continuous in f/n across it.
+  // Infinity plans every view as given (the paper's scene-independent analysis does).
   double max_far_over_near = 1e5;
   std::optional<double> visible_depth_min;
 };

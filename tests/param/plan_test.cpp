@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -225,6 +226,12 @@ TEST(ShadowPlan, ExtremeDepthRangesArePlannedFromTheLimit) {
   EXPECT_NEAR(logp_k(1e12, 1e-4), 1e7 - 1, 1e7 * 1e-6);
   // A visible depth beyond far / 1e5 does not raise the near plane further.
   EXPECT_NEAR(logp_k(1e12, 1.0), at_limit, 1e-6 * at_limit);
+  // No limit (the analysis): the view as given, k = f/n - 1 at 1e8.
+  PlanInputs unlimited = analytic_inputs(60 * kDeg);
+  unlimited.view.near = 1000.0 / 1e8;
+  unlimited.view.far = 1000.0;
+  unlimited.max_far_over_near = std::numeric_limits<double>::infinity();
+  EXPECT_NEAR(build_plan("logp", unlimited).partitions[0].k, 1e8 - 1, 1e8 * 1e-6);
 }
 
 // The plan's precision limits are input errors naming the limit, not "contains none of the
