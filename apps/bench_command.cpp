@@ -807,7 +807,7 @@ void print_tables(const Json& doc) {
       std::printf("%-11s %14.2f %18.1f\n", r["mode"].get<std::string>().c_str(),
                   r["ns_per_evaluation"].get<double>(), r["row_table_4096_us"].get<double>());
   }
-  std::printf("\nperformance targets (issue 5; reported, never asserted)\n");
+  std::printf("\nperformance targets (reported, never asserted)\n");
   for (const Json& t : doc["targets"])
     std::printf("  %-7s %-62s target %-16s measured %s\n", t["verdict"].get<std::string>().c_str(),
                 t["what"].get<std::string>().c_str(), t["target"].get<std::string>().c_str(),

@@ -1,4 +1,4 @@
-// Fill-rate and scene-map workloads of the hardware model's rasterizer (issue 5 targets).
+// Fill-rate and scene-map workloads of the hardware model's rasterizer (the benchmark targets).
 //
 // Fillrate (after Intel's MaskedOcclusionCulling FillrateTest): random right-isosceles triangles
 // with legs of L texels (10 .. 500), a random rotation and position inside a 2048 x 2048 map,
