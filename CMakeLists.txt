@@ -19,6 +19,7 @@ endif()
 
 find_package(glm 0.9.9 REQUIRED)
 find_package(OpenEXR 3.1 REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(TinyGLTF 2.7 REQUIRED)
 find_package(embree 3.13 REQUIRED)
 find_package(TBB REQUIRED)

@@ -44,7 +44,10 @@ CommandHandle add_bench_command(CLI::App& cli) {
                                "minimum repetitions, 1..100000 (default 5, quick 2)");
   auto* time = cmd->add_option("--min-time", o->min_time_s,
                                "minimum seconds per measurement, [0, 3600] (default 0.5)");
-  return {cmd, [o, reps, time]() {
+  auto config = std::make_shared<ConfigFlags>();
+  add_config_flags(cmd, *config);
+  return {cmd, [o, reps, time, config]() {
+            o->raster = resolve_experiment(*config, {}).shadow.raster;
             // Every value before any workload runs.
             if (reps->count() > 0)
               check_integer("--min-reps", o->min_reps, 1, 100000, "repetitions");

@@ -154,7 +154,7 @@ hw::RasterConfig::Kernel requested_kernel(const std::string& name) {
 // traversal is the functional one (raster.h, RasterConfig::count_events), which gives the same
 // map as the classified hierarchy that the counters describe.
 hw::RasterConfig timed_config(const BenchOptions& o, int threads) {
-  hw::RasterConfig config;
+  hw::RasterConfig config = o.raster;
   config.threads = threads;
   config.count_events = o.counters;
   config.kernel = requested_kernel(o.kernel);
@@ -227,7 +227,7 @@ Json fill_rate(const BenchOptions& o, const Loop& loop) {
       hw::RasterConfig config;
       for (const int th : threads) {
         config = timed_config(o, th);
-        config.depth_bits = 32;  // the workload: exact per-texel 32-bit depth
+        config.depth_bits = 32;  // the workload's definition: exact per-texel 32-bit depth
         rasters.push_back(std::make_unique<hw::ShadowMapRasterizer>(config, target));
       }
       std::vector<std::vector<hw::RasterStageSeconds>> stages(threads.size());

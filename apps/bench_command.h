@@ -1,8 +1,9 @@
 #pragma once
 // `logpsm bench` (docs/sweeps.md, "Benchmarks"): the project's workloads timed in-process with
-// their own loop (medians over repetitions), printed next to the performance targets.
+// their own loop (medians over repetitions), printed next to their performance targets.
 // Targets are reported, never asserted.
 #include "commands.h"
+#include "hwmodel/raster.h"
 
 #include <optional>
 #include <string>
@@ -28,6 +29,10 @@ struct BenchOptions {
   bool counters = false;
   // Rasterizer workloads: the traversal kernel's widest instruction set (auto, avx2, baseline).
   std::string kernel = "auto";
+  // Rasterizer workloads: the hardware keys of --config and --set (threads, counters and kernel
+  // are the bench's own flags; a workload that fixes a key, such as fill-rate's 32-bit depth,
+  // says so).
+  hw::RasterConfig raster;
   int min_reps = 0;        // 0: 5 (quick: 2)
   double min_time_s = -1;  // < 0: 0.5 s (quick: 0.02 s)
 };

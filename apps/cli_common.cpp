@@ -6,7 +6,9 @@
 #include <CLI/CLI.hpp>
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 namespace logpsm::app {
@@ -48,8 +50,9 @@ std::vector<std::string> split_commas(const std::string& s) {
 }
 
 void add_scene_flags(CLI::App* cmd, SceneFlags& f) {
-  cmd->add_option("--scene", f.scene, "town | plane-poles | street | a .gltf/.glb file")
-      ->capture_default_str();
+  cmd->add_option("--scene", f.scene,
+                  "town | plane-poles | street | a .gltf/.glb file (sets scene.name, default "
+                  "town)");
   cmd->add_option("--seed", f.seed_text, "seed of the procedural scene, 0..2^64-1")
       ->default_str("1");
   cmd->add_option("--view", f.view_file, "view/light JSON file (see data/views/)");
@@ -69,10 +72,110 @@ void add_scene_flags(CLI::App* cmd, SceneFlags& f) {
   cmd->add_option("--image", f.image, "image size WxH, 1..16384 each (default 512x512)");
 }
 
+void add_config_flags(CLI::App* cmd, ConfigFlags& f) {
+  cmd->add_option("--config", f.file,
+                  "experiment configuration JSON (nested or dotted keys of `logpsm config "
+                  "--list`)");
+  cmd->add_option("--set", f.sets,
+                  "key=value of `logpsm config --list` (repeatable; after --config and the "
+                  "flags)");
+}
+
+std::optional<std::string> alias_text(const std::optional<double>& value) {
+  if (!value) return std::nullopt;
+  // Non-finite values are passed on as text, so that the key's own check refuses them.
+  if (std::isnan(*value)) return std::string("nan");
+  if (std::isinf(*value)) return std::string(*value > 0 ? "inf" : "-inf");
+  char s[64];
+  const auto r = std::to_chars(s, s + sizeof s, *value);  // the shortest text that reads back
+  return std::string(s, r.ptr);
+}
+
+namespace {
+// "config: KEY = ..." from the registry, as "FLAG (sets KEY) = ..." when an alias set KEY.
+[[noreturn]] void rethrow_named(const InputError& e, const std::vector<KeyAlias>& aliases) {
+  const std::string what = e.what();
+  for (const KeyAlias& a : aliases) {
+    if (!a.value) continue;
+    const std::string prefix = "config: " + a.key;
+    if (what.rfind(prefix, 0) == 0 &&
+        (what.size() == prefix.size() || what[prefix.size()] == ' '))
+      throw InputError(a.flag + " (sets " + a.key + ")" + what.substr(prefix.size()));
+  }
+  throw e;
+}
+}  // namespace
+
+config::ExperimentConfig resolve_experiment(const ConfigFlags& flags,
+                                            const std::vector<KeyAlias>& aliases,
+                                            config::ExperimentConfig c) {
+  if (!flags.file.empty()) c = config::load_config(flags.file, c);
+  try {
+    for (const KeyAlias& a : aliases)
+      if (a.value) config::set_config(c, a.key, *a.value);
+  } catch (const InputError& e) {
+    rethrow_named(e, aliases);
+  }
+  for (const std::string& s : flags.sets) config::apply_config_override(c, s);
+  try {
+    config::validate_config(c);
+  } catch (const InputError& e) {
+    // A range checked across fields is named by the flag that set it, unless --set did.
+    bool by_set = false;
+    for (const std::string& s : flags.sets)
+      by_set |= std::string(e.what()).rfind("config: " + s.substr(0, s.find('=')) + " ", 0) == 0;
+    if (by_set) throw;
+    rethrow_named(e, aliases);
+  }
+  return c;
+}
+
+std::vector<KeyAlias> scene_aliases(const SceneFlags& f) {
+  const auto text = [](const std::string& s) {
+    return s.empty() ? std::nullopt : std::optional<std::string>(s);
+  };
+  return {{"--scene", "scene.name", text(f.scene)},
+          {"--seed", "scene.seed", text(f.seed_text)},
+          {"--view", "view.file", text(f.view_file)},
+          {"--image", "view.image", text(f.image)},
+          {"--fov", "view.fov", alias_text(f.fov)},
+          {"--near", "view.near", alias_text(f.near)},
+          {"--far", "view.far", alias_text(f.far)},
+          {"--fn", "view.far_over_near", alias_text(f.fn)},
+          {"--camera-pos", "camera.position", text(f.camera_pos)},
+          {"--camera-target", "camera.target", text(f.camera_target)},
+          {"--camera-dir", "camera.direction", text(f.camera_dir)},
+          {"--up", "camera.up", text(f.up)},
+          {"--gamma", "light.gamma", alias_text(f.gamma)},
+          {"--azimuth", "light.azimuth", alias_text(f.azimuth)},
+          {"--light-dir", "light.direction", text(f.light_dir)},
+          {"--point-light", "light.point", text(f.point_light)}};
+}
+
+SceneFlags scene_flags_of(const config::SceneSpec& s) {
+  SceneFlags f;
+  f.scene = s.name;
+  f.seed = s.seed;
+  f.view_file = s.view_file;
+  f.image = s.image;
+  f.fov = s.fov_deg;
+  f.near = s.near;
+  f.far = s.far;
+  f.fn = s.far_over_near;
+  f.camera_pos = s.camera_position;
+  f.camera_target = s.camera_target;
+  f.camera_dir = s.camera_direction;
+  f.up = s.camera_up;
+  f.gamma = s.gamma_deg;
+  f.azimuth = s.azimuth_deg;
+  f.light_dir = s.light_direction;
+  f.point_light = s.point_light;
+  return f;
+}
+
 SceneOptions to_scene_options(const SceneFlags& f) {
   SceneOptions o;
-  if (f.scene.empty()) throw InputError("--scene names no scene");
-  o.scene = f.scene;
+  o.scene = f.scene.empty() ? std::string("town") : f.scene;
   o.seed = f.seed_text.empty()
                ? f.seed
                : parse_unsigned(f.seed_text, "--seed", 0, std::numeric_limits<uint64_t>::max(), "");

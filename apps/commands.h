@@ -2,6 +2,7 @@
 // Subcommand entry points of the `logpsm` CLI. main.cpp parses flags (CLI11 lives only there)
 // into these option structs; each run_* returns the process exit status and throws
 // InputError for bad input (exit 2).
+#include "config/experiment.h"
 #include "render/frame.h"
 #include "scene/view_spec.h"
 
@@ -30,6 +31,7 @@ struct RenderOptions {
   SceneOptions scene;
   std::vector<std::string> algorithms{"standard", "p", "logp"};
   ShadowSettings settings;
+  config::ExperimentConfig configuration;  // the resolved form, for report.json
   std::filesystem::path out;
   bool quiet = false;
 };

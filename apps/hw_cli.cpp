@@ -12,28 +12,42 @@
 namespace logpsm::app {
 
 namespace {
+// --algo, --texels, --alpha and the scene flags are aliases of configuration keys; --hw-config
+// is --config (a HwConfig file is an experiment configuration of hardware keys).
 struct HwFlags {
   SceneFlags scene;
-  std::string algo = "logp", texels = "1024x1024", hw_config, dump_coverage, dump_overdraw,
-              dump_tile_visits, out, csv;
-  std::vector<std::string> sets, params;
+  ConfigFlags config;
+  std::optional<std::string> algo, texels, alpha;
+  std::string hw_config, dump_coverage, dump_overdraw, dump_tile_visits, out, csv;
+  std::vector<std::string> params;
   bool json = false, no_lookup = false;
-  double alpha = 0.5;
 };
 
 // Every value is checked here, before the scene is loaded.
 HwOptions to_options(const HwFlags& f) {
   HwOptions o;
-  o.scene = to_scene_options(f.scene);
-  check_algorithm_names({f.algo}, "--algo");
-  o.algorithm = f.algo;
-  o.texels = parse_texel_budget(f.texels);
-  check_number("--alpha", f.alpha,
-               NumberRange{0, 1, true, true, "(Eq. 81 resolution bias, no unit)"});
-  o.alpha = f.alpha;
-  if (!f.hw_config.empty()) o.config = hw::load_hw_config(f.hw_config);
-  for (const std::string& s : f.sets) hw::apply_hw_override(o.config, s);
-  hw::validate(o.config);
+  ConfigFlags files = f.config;
+  if (!f.hw_config.empty()) {
+    if (!files.file.empty()) throw InputError("give one of --config and --hw-config");
+    files.file = f.hw_config;
+  }
+  std::vector<KeyAlias> aliases = scene_aliases(f.scene);
+  aliases.push_back({"--algo", "run.algorithms", f.algo});
+  aliases.push_back({"--texels", "shadow.texels", f.texels});
+  aliases.push_back({"--alpha", "shadow.alpha", f.alpha});
+  config::ExperimentConfig base;
+  base.algorithms = {"logp"};
+  const config::ExperimentConfig c = resolve_experiment(files, aliases, base);
+  if (c.algorithms.size() != 1)
+    throw InputError("hw: --algo (run.algorithms) names " + std::to_string(c.algorithms.size()) +
+                     " algorithms; hw takes one");
+  o.scene = to_scene_options(scene_flags_of(c.scene));
+  check_algorithm_names(c.algorithms, "--algo");
+  o.algorithm = c.algorithms.front();
+  o.texels = c.shadow.texels;
+  o.alpha = c.shadow.alpha;
+  o.config = c.hw();
+  o.configuration = c;
   o.json = f.json;
   o.lookup = !f.no_lookup;
   const auto file = [](const std::string& path, const char* flag,
@@ -51,13 +65,16 @@ HwOptions to_options(const HwFlags& f) {
 
 void add_common(CLI::App* cmd, HwFlags& f) {
   add_scene_flags(cmd, f.scene);
-  cmd->add_option("--algo", f.algo, "one algorithm (its maps; linear = warp disabled)")
-      ->capture_default_str();
-  cmd->add_option("--texels", f.texels, "texel budget: N or WxH, 1..2^28 texels")
-      ->capture_default_str();
-  cmd->add_option("--alpha", f.alpha, "Eq. 81 resolution bias, in (0, 1)")->capture_default_str();
-  cmd->add_option("--hw-config", f.hw_config, "HwConfig JSON file (nested or dotted keys)");
-  cmd->add_option("--set", f.sets, "HwConfig override key=value (repeatable), after --hw-config");
+  add_config_flags(cmd, f.config);
+  cmd->add_option("--algo", f.algo,
+                  "one algorithm (its maps; linear = warp disabled; sets run.algorithms, default "
+                  "logp)");
+  cmd->add_option("--texels", f.texels,
+                  "texel budget: N or WxH, 1..2^28 texels (sets shadow.texels, default 1024x1024)");
+  cmd->add_option("--alpha", f.alpha,
+                  "Eq. 81 resolution bias, in (0, 1) (sets shadow.alpha, default 0.5)");
+  cmd->add_option("--hw-config", f.hw_config,
+                  "the same as --config (a HwConfig file holds hardware keys only)");
 }
 }  // namespace
 

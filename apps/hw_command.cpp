@@ -338,6 +338,7 @@ int run_hw(const HwOptions& o) {
   doc["algorithm"] = o.algorithm;
   doc["linear_comparison"] = "the same plan with the warp disabled";
   doc["config"] = Json::parse(hw::hw_config_json(o.config));
+  doc["configuration"] = Json::parse(config::config_json(o.configuration));
   for (size_t k = 0; k < plan.partitions.size(); ++k) {
     const Partition& part = plan.partitions[k];
     doc["partitions"].push_back({{"label", part.label},

@@ -18,6 +18,7 @@ struct HwOptions {
   uint64_t texels = 1024 * 1024;
   double alpha = 0.5;
   hw::HwConfig config;
+  config::ExperimentConfig configuration;  // the resolved form, for the JSON report
   bool json = false;
   bool lookup = true;  // trace the eye pass for the texture-cache model
   std::optional<std::filesystem::path> dump_coverage;

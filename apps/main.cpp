@@ -22,7 +22,9 @@ int main(int argc, char** argv) {
   commands.push_back(app::add_hw_command(cli));
   commands.push_back(app::add_sweep_command(cli));
   commands.push_back(app::add_report_command(cli));
+  commands.push_back(app::add_explore_command(cli));
   commands.push_back(app::add_bench_command(cli));
+  commands.push_back(app::add_config_command(cli));
 
   try {
     cli.parse(argc, argv);

@@ -14,23 +14,23 @@
 namespace logpsm::app {
 
 namespace {
+// Every flag but --out and --quiet is an alias of a configuration key (config/experiment.h).
 struct RenderFlags {
   SceneFlags scene;
-  std::string algos = "standard,p,logp", texels = "1024x1024", out;
-  // Raster settings: each sets a HwConfig key (input_check.h), checked as `hw --set` checks it.
-  std::optional<std::string> tile, subtexel_bits, depth_bits, exp_mode, exp_entries, exp_bits,
-      threads;
-  bool no_clip = false;
+  ConfigFlags config;
+  std::optional<std::string> algos, texels, alpha, bias_constant, bias_slope, tile, subtexel_bits,
+      depth_bits, exp_mode, exp_entries, exp_bits, threads;
+  bool pseudo_near = false, no_clip = false, cos_theta = false;
+  std::string out;
   RenderOptions options;
 };
 
-// "--exp-entries": "exp table entries N" + " (exp.entries, entries, default 256)".
+// "--exp-entries": "exp table entries N" + " (sets exp.entries, entries, default 256)".
 std::string key_help(const char* what, const char* key) {
-  std::string unit;
-  for (const hw::HwConfigKey& k : hw::hw_config_keys())
-    if (k.key == key) unit = k.unit.empty() ? "" : ", " + k.unit;
+  const config::ConfigKey* k = config::find_config_key(key);
+  const std::string unit = k && !k->unit.empty() && k->unit != "1" ? ", " + k->unit : "";
   return std::string(what) + " (sets " + key + unit + ", default " +
-         hw::get_hw_config(hw::HwConfig{}, key) + ")";
+         (k ? k->default_value : std::string()) + ")";
 }
 }  // namespace
 
@@ -41,26 +41,26 @@ CommandHandle add_render_command(CLI::App& cli) {
                                         "render one frame: shadow maps, lookup, truth, "
                                         "metrics, images and report.json");
   add_scene_flags(render, f->scene);
-  render->add_option("--algo", f->algos, "algorithms, comma separated, each once")
-      ->capture_default_str();
-  render->add_option("--texels", f->texels, "texel budget per algorithm: N or WxH, 1..2^28")
-      ->capture_default_str();
-  render->add_option("--alpha", ro.settings.alpha, "Eq. 81 resolution bias towards t, in (0, 1)")
-      ->capture_default_str();
-  render->add_flag("--pseudo-near", ro.settings.pseudo_near,
-                   "fit the plan to the visible depth range (Sec. 7.1)");
-  render->add_flag("--no-scene-clip", f->no_clip, "fit the plan to the whole view frustum");
-  render->add_flag("--cos-theta", ro.settings.include_cos_theta,
-                   "include the 1/cos^2(theta) factor in S");
-  render
-      ->add_option("--bias-constant", ro.settings.bias_constant,
-                   "lookup depth bias in depth LSBs, [0, 2^20]")
-      ->capture_default_str();
-  render
-      ->add_option("--bias-slope", ro.settings.bias_slope,
-                   "lookup slope-scaled bias, a factor of the depth change across one texel, "
-                   "[0, 64]")
-      ->capture_default_str();
+  add_config_flags(render, f->config);
+  render->add_option("--algo", f->algos,
+                     key_help("algorithms, comma separated, each once", "run.algorithms"));
+  render->add_option("--texels", f->texels,
+                     key_help("texel budget per algorithm: N or WxH, 1..2^28", "shadow.texels"));
+  render->add_option("--alpha", f->alpha,
+                     key_help("Eq. 81 resolution bias towards t, in (0, 1)", "shadow.alpha"));
+  render->add_flag("--pseudo-near", f->pseudo_near,
+                   "fit the plan to the visible depth range, Sec. 7.1 (sets shadow.pseudo_near)");
+  render->add_flag("--no-scene-clip", f->no_clip,
+                   "fit the plan to the whole view frustum (sets shadow.clip_to_scene=false)");
+  render->add_flag("--cos-theta", f->cos_theta,
+                   "include the 1/cos^2(theta) factor in S (sets shadow.cos_theta)");
+  render->add_option(
+      "--bias-constant", f->bias_constant,
+      key_help("lookup depth bias in depth LSBs, [0, 2^20]", "shadow.bias_constant"));
+  render->add_option("--bias-slope", f->bias_slope,
+                     key_help("lookup slope-scaled bias, a factor of the depth change across one "
+                              "texel, [0, 64]",
+                              "shadow.bias_slope"));
   render->add_option(
       "--tile", f->tile,
       key_help("rasterizer bin size in texels, a power of two in [8, 128]", "raster.bin_size"));
@@ -77,20 +77,33 @@ CommandHandle add_render_command(CLI::App& cli) {
   render->add_option("--out", f->out, "output folder")->required();
   render->add_flag("--quiet", ro.quiet, "no summary table or warnings");
   return {render, [f]() {
+            const auto flag = [](bool given, const char* value) {
+              return given ? std::optional<std::string>(value) : std::nullopt;
+            };
+            std::vector<KeyAlias> aliases = scene_aliases(f->scene);
+            for (KeyAlias a : std::vector<KeyAlias>{
+                     {"--algo", "run.algorithms", f->algos},
+                     {"--texels", "shadow.texels", f->texels},
+                     {"--alpha", "shadow.alpha", f->alpha},
+                     {"--pseudo-near", "shadow.pseudo_near", flag(f->pseudo_near, "true")},
+                     {"--no-scene-clip", "shadow.clip_to_scene", flag(f->no_clip, "false")},
+                     {"--cos-theta", "shadow.cos_theta", flag(f->cos_theta, "true")},
+                     {"--bias-constant", "shadow.bias_constant", f->bias_constant},
+                     {"--bias-slope", "shadow.bias_slope", f->bias_slope},
+                     {"--tile", "raster.bin_size", f->tile},
+                     {"--subtexel-bits", "setup.subtexel_bits", f->subtexel_bits},
+                     {"--depth-bits", "depth.bits", f->depth_bits},
+                     {"--exp-mode", "exp.mode", f->exp_mode},
+                     {"--exp-entries", "exp.entries", f->exp_entries},
+                     {"--exp-bits", "exp.bits", f->exp_bits},
+                     {"--threads", "raster.threads", f->threads}})
+              aliases.push_back(a);
+            const config::ExperimentConfig c = resolve_experiment(f->config, aliases);
             RenderOptions o = f->options;
-            o.scene = to_scene_options(f->scene);
-            o.algorithms = split_commas(f->algos);
-            o.settings.texels = parse_texel_budget(f->texels);
-            o.settings.clip_to_scene = !f->no_clip;
-            o.settings.raster =
-                hw_config_from_flags({{"--tile", "raster.bin_size", f->tile},
-                                      {"--subtexel-bits", "setup.subtexel_bits", f->subtexel_bits},
-                                      {"--depth-bits", "depth.bits", f->depth_bits},
-                                      {"--exp-mode", "exp.mode", f->exp_mode},
-                                      {"--exp-entries", "exp.entries", f->exp_entries},
-                                      {"--exp-bits", "exp.bits", f->exp_bits},
-                                      {"--threads", "raster.threads", f->threads}})
-                    .raster;
+            o.scene = to_scene_options(scene_flags_of(c.scene));
+            o.algorithms = c.algorithms;
+            o.settings = c.shadow;
+            o.configuration = c;
             o.out = f->out;
             return run_render(o);
           }};

@@ -46,17 +46,11 @@ void draw_progress(const sweep::SweepProgress& p) {
   std::fflush(stdout);
 }
 
+// The summary over the lights of every configuration (sweep::light_distribution_table).
 void print_table(const fs::path& dir) {
   const std::vector<sweep::RunAggregate> agg =
       sweep::aggregate_runs(sweep::read_csv(dir / "runs.csv"));
-  std::printf("%-12s %-12s %-11s %10s %6s %10s %10s %9s %10s %11s %10s\n", "scene", "view",
-              "algorithm", "texels", "lights", "weighted%", "mismatch%", "max m_d", "r+l s",
-              "atlas MB", "DRAM MB");
-  for (const sweep::RunAggregate& g : agg)
-    std::printf("%-12s %-12s %-11s %10llu %6zu %10.3f %10.3f %9.3g %10.4f %11.2f %10.2f\n",
-                g.scene.c_str(), g.view.c_str(), g.algorithm.c_str(), (unsigned long long)g.texels,
-                g.lights, g.weighted_percent_mean, g.mismatch_percent_mean, g.m_d_max_median,
-                g.raster_lookup_s_median, g.atlas_bytes_mean / 1e6, g.dram_bytes_mean / 1e6);
+  std::fputs(sweep::text_table(sweep::light_distribution_table(agg)).c_str(), stdout);
 }
 
 }  // namespace
@@ -131,6 +125,14 @@ int run_sweep_command(const SweepOptions& o) {
         "sweep: %zu runs in all, %zu of them failed; %zu run now (%zu failed), %zu already in "
         "runs.csv; %.1f s\n",
         s.rows, s.failed_in_all, s.run, s.failed, s.skipped, s.seconds);
+    for (const std::string& n : s.notes) std::printf("note: %s\n", n.c_str());
+    const sweep::StageSeconds& t = s.stages;
+    std::printf(
+        "time per stage (s, summed over runs; eye and truth once per light): eye %.2f, truth "
+        "%.2f, plan %.2f, transform %.2f, raster %.2f, lookup %.2f, truth comparison %.2f, "
+        "hw error %.2f, memory model %.2f, outputs %.2f; wall %.2f\n",
+        t.eye, t.truth, t.plan, t.transform, t.raster, t.lookup, t.compare, t.hw_error, t.memory,
+        t.output, t.total);
     print_table(config.out);
     std::printf(
         "wrote runs.csv, histograms.csv, cdf.csv, curve.csv, plots/*.svg and *.png in the --out "

@@ -14,8 +14,9 @@ struct SweepOptions {
   std::vector<std::string> scenes{"town"};
   std::vector<std::string> views;  // view files; empty: each scene's default view
   uint64_t scene_seed = 1;
-  std::string image;          // WxH override of every view's image size
-  sweep::SweepConfig config;  // cases are filled from scenes and views
+  std::string image;                       // WxH override of every view's image size
+  sweep::SweepConfig config;               // cases are filled from scenes and views
+  config::ExperimentConfig configuration;  // the resolved form (printed with the summary)
   bool quiet = false;
 };
 int run_sweep_command(const SweepOptions& options);

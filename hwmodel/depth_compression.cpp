@@ -4,6 +4,9 @@
 #include "hwmodel/raster.h"
 #include "hwmodel/trace.h"
 
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -47,23 +50,21 @@ CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile
   }
   const DepthMap& map = raster.depth();
   const RasterTrace* trace = raster.trace();
-  DepthTile tile;
-  tile.depth = map.texels.data();
-  tile.writer = trace != nullptr ? trace->writer.data() : nullptr;
-  tile.stride = map.width;
-  if (trace != nullptr) tile.planes = trace->planes;
-  tile.rows = raster.row_positions().data();
-  tile.clear_value = map.max_value();
-  tile.depth_max = double(map.max_value());
-  tile.depth_bits = map.depth_bits;
+  DepthTile base_tile;
+  base_tile.depth = map.texels.data();
+  base_tile.writer = trace != nullptr ? trace->writer.data() : nullptr;
+  base_tile.stride = map.width;
+  if (trace != nullptr) base_tile.planes = trace->planes;
+  base_tile.rows = raster.row_positions().data();
+  base_tile.clear_value = map.max_value();
+  base_tile.depth_max = double(map.max_value());
+  base_tile.depth_bits = map.depth_bits;
 
   const int modes = int(std::size(kDepthCompressionModes));
-  std::vector<std::unique_ptr<DepthCompressor>> compressors;
-  for (DepthCompressionMode m : kDepthCompressionModes)
-    compressors.push_back(make_depth_compressor(m));
   CompressionReport report;
   report.tile_size = tile_size;
-  for (const auto& c : compressors) report.modes.push_back({c->name(), 0, 0});
+  for (DepthCompressionMode m : kDepthCompressionModes)
+    report.modes.push_back({make_depth_compressor(m)->name(), 0, 0});
   report.modes.push_back({"linear_gpu", 0, 0});  // plane_st or ddpcm, whichever is smaller
   report.modes.push_back({"warp_aware", 0, 0});  // plane_sy or ddpcm
   const int tiles_x = (map.width + tile_size - 1) / tile_size;
@@ -71,9 +72,27 @@ CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile
   report.tiles = uint64_t(tiles_x) * uint64_t(tiles_y);
   if (tile_bytes != nullptr) tile_bytes->assign(size_t(report.tiles), 0);
 
-  std::vector<uint64_t> bits(static_cast<size_t>(modes));
-  std::vector<bool> ok(static_cast<size_t>(modes));
-  for (int ty = 0; ty < tiles_y; ++ty) {
+  // Tile rows are independent: each worker encodes whole rows with its own compressors into
+  // its own counts, summed afterwards (integer sums, so the report does not depend on the split).
+  struct Partial {
+    std::vector<std::unique_ptr<DepthCompressor>> compressors;
+    CompressionReport report;
+  };
+  const auto fresh = [&] {
+    Partial p;
+    for (DepthCompressionMode m : kDepthCompressionModes)
+      p.compressors.push_back(make_depth_compressor(m));
+    p.report.modes = report.modes;
+    for (CompressionModeStats& m : p.report.modes) m.bits = m.tiles_compressed = 0;
+    return p;
+  };
+  tbb::enumerable_thread_specific<Partial> partials(fresh);
+  tbb::parallel_for(0, tiles_y, [&](int ty) {
+    Partial& part = partials.local();
+    CompressionReport& out = part.report;
+    DepthTile tile = base_tile;
+    std::vector<uint64_t> bits(static_cast<size_t>(modes));
+    std::vector<bool> ok(static_cast<size_t>(modes));
     for (int tx = 0; tx < tiles_x; ++tx) {
       tile.x0 = tx * tile_size;
       tile.y0 = ty * tile_size;
@@ -84,25 +103,25 @@ CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile
         for (int i = 0; i < tile.width && cleared; ++i) cleared = tile.at(i, j) == tile.clear_value;
       }
       if (cleared) {
-        ++report.tiles_cleared;
+        ++out.tiles_cleared;
         continue;
       }
-      report.raw_bits += tile.raw_bits();
+      out.raw_bits += tile.raw_bits();
       for (int m = 0; m < modes; ++m) {
-        const EncodedTile e = compressors[size_t(m)]->encode(tile);
+        const EncodedTile e = part.compressors[size_t(m)]->encode(tile);
         bits[size_t(m)] = e.bits;
         ok[size_t(m)] = e.compressed;
-        report.modes[size_t(m)].bits += e.bits;
-        report.modes[size_t(m)].tiles_compressed += e.compressed ? 1 : 0;
+        out.modes[size_t(m)].bits += e.bits;
+        out.modes[size_t(m)].tiles_compressed += e.compressed ? 1 : 0;
       }
       // Combinations: per tile the smaller of a plane mode and ddpcm (indices as in
       // kDepthCompressionModes: 0 raw, 1 plane_st, 2 plane_sy, 3 ddpcm).
       const uint64_t linear_gpu = std::min(bits[1], bits[3]);
       const uint64_t warp_aware = std::min(bits[2], bits[3]);
-      report.modes[size_t(modes)].bits += linear_gpu;
-      report.modes[size_t(modes)].tiles_compressed += (ok[1] || ok[3]) ? 1 : 0;
-      report.modes[size_t(modes) + 1].bits += warp_aware;
-      report.modes[size_t(modes) + 1].tiles_compressed += (ok[2] || ok[3]) ? 1 : 0;
+      out.modes[size_t(modes)].bits += linear_gpu;
+      out.modes[size_t(modes)].tiles_compressed += (ok[1] || ok[3]) ? 1 : 0;
+      out.modes[size_t(modes) + 1].bits += warp_aware;
+      out.modes[size_t(modes) + 1].tiles_compressed += (ok[2] || ok[3]) ? 1 : 0;
       if (tile_bytes != nullptr) {
         uint64_t chosen = bits[0];
         switch (memory_compressor) {
@@ -135,6 +154,14 @@ CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile
         (*tile_bytes)[size_t(ty) * size_t(tiles_x) + size_t(tx)] =
             uint32_t(std::min(stored, raw_bytes));
       }
+    }
+  });
+  for (const Partial& p : partials) {
+    report.tiles_cleared += p.report.tiles_cleared;
+    report.raw_bits += p.report.raw_bits;
+    for (size_t m = 0; m < report.modes.size(); ++m) {
+      report.modes[m].bits += p.report.modes[m].bits;
+      report.modes[m].tiles_compressed += p.report.modes[m].tiles_compressed;
     }
   }
   return report;

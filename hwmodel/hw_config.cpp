@@ -19,7 +19,9 @@ namespace {
 
 struct Field {
   const char* key;
+  const char* type;  // integer | real | boolean | choice
   const char* unit;
+  const char* range;
   const char* description;
   std::function<void(HwConfig&, const std::string&)> set;
   std::function<std::string(const HwConfig&)> get;
@@ -34,6 +36,8 @@ const Field* find_field(const std::string& key);
     detail += " (";
     detail += *f->unit ? std::string(f->unit) + ": " : std::string();
     detail += f->description;
+    detail += ", ";
+    detail += f->range;
     detail += ")";
   }
   throw HwConfigError(key, detail);
@@ -77,17 +81,22 @@ bool parse_bool(const std::string& key, const std::string& text) {
   bad_value(key, text, "expected true or false");
 }
 
+// The shortest text that reads back to the same double ("1e-06", not "9.9999999999999995e-07").
 std::string format_double(double value) {
   char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
 }
 
 // An int field narrowed after range checking in validate(); a value beyond int is refused here.
 template <class T>
-Field int_field(const char* key, const char* unit, const char* description, T HwConfig::*section,
-                auto member) {
-  return Field{key, unit, description,
+Field int_field(const char* key, const char* unit, const char* range, const char* description,
+                T HwConfig::*section, auto member) {
+  return Field{key,
+               "integer",
+               unit,
+               range,
+               description,
                [=](HwConfig& c, const std::string& v) {
                  const int64_t x = parse_int(key, v);
                  using M = std::remove_reference_t<decltype((c.*section).*member)>;
@@ -105,39 +114,37 @@ const std::vector<Field>& fields() {
     std::vector<Field> f;
     using R = RasterConfig;
     using M = MemoryConfig;
-    f.push_back(int_field("raster.bin_size", "texels",
-                          "bin (tile-list) size, a power of two in [8, 128]", &HwConfig::raster,
-                          &R::tile_size));
-    f.push_back(int_field("raster.block_size", "texels",
-                          "first traversal level inside a bin, a power of two in [2, 128]; "
-                          "min(block_size, bin_size) is used",
+    f.push_back(int_field("raster.bin_size", "texels", "power of two in [8, 128]",
+                          "bin (tile-list) size", &HwConfig::raster, &R::tile_size));
+    f.push_back(int_field("raster.block_size", "texels", "power of two in [2, 128]",
+                          "first traversal level inside a bin; min(block_size, bin_size) is used",
                           &HwConfig::raster, &R::block_size));
-    f.push_back(int_field(
-        "raster.sub_block_size", "texels",
-        "second traversal level, a power of two in [2, 128]; min(sub_block_size, block) is used",
-        &HwConfig::raster, &R::sub_block_size));
-    f.push_back(int_field("raster.threads", "threads",
+    f.push_back(int_field("raster.sub_block_size", "texels", "power of two in [2, 128]",
+                          "second traversal level; min(sub_block_size, block) is used",
+                          &HwConfig::raster, &R::sub_block_size));
+    f.push_back(int_field("raster.threads", "threads", "[0, 1024]",
                           "worker threads, 0 = all cores (results do not depend on it)",
                           &HwConfig::raster, &R::threads));
     f.push_back(Field{
-        "raster.counters", "", "keep the traversal and depth counters (false measures their cost)",
+        "raster.counters", "boolean", "", "true | false",
+        "keep the traversal and depth counters (false measures their cost)",
         [](HwConfig& c, const std::string& v) {
           c.raster.count_events = parse_bool("raster.counters", v);
         },
         [](const HwConfig& c) { return std::string(c.raster.count_events ? "true" : "false"); }});
-    f.push_back(int_field("setup.subtexel_bits", "bits",
-                          "fraction bits of S (and of linear P), [1, 16]", &HwConfig::raster,
+    f.push_back(int_field("setup.subtexel_bits", "bits", "[1, 16]",
+                          "fraction bits of S (and of linear P)", &HwConfig::raster,
                           &R::subtexel_bits));
     f.push_back(int_field(
-        "setup.p_fraction_bits", "bits",
+        "setup.p_fraction_bits", "bits", "[0, 58]",
         "fraction bits of log-map P, 0 = derive from f/n and r_t (docs/hardware-model.md)",
         &HwConfig::raster, &R::p_fraction_bits));
-    f.push_back(Field{"clipper.w_epsilon", "w", "near clip plane w >= w_epsilon, > 0",
+    f.push_back(Field{"clipper.w_epsilon", "real", "w", "> 0", "near clip plane w >= w_epsilon",
                       [](HwConfig& c, const std::string& v) {
                         c.raster.clip_w_epsilon = parse_double("clipper.w_epsilon", v);
                       },
                       [](const HwConfig& c) { return format_double(c.raster.clip_w_epsilon); }});
-    f.push_back(Field{"exp.mode", "", "exp unit model: exact | table | table_lerp",
+    f.push_back(Field{"exp.mode", "choice", "", "exact | table | table_lerp", "exp unit model",
                       [](HwConfig& c, const std::string& v) {
                         if (v == "exact") {
                           c.raster.exp.mode = ExpMode::exact;
@@ -150,77 +157,79 @@ const std::vector<Field>& fields() {
                         }
                       },
                       [](const HwConfig& c) { return std::string(to_string(c.raster.exp.mode)); }});
-    f.push_back(Field{"exp.entries", "entries", "N, table entries of g(f) = (2^f - 1) / f, [1, 2^20]",
+    f.push_back(Field{"exp.entries", "integer", "entries", "[1, 2^20]",
+                      "N, table entries of g(f) = (2^f - 1) / f",
                       [](HwConfig& c, const std::string& v) {
                         const int64_t x = parse_int("exp.entries", v);
                         check_exp_entries(x);
                         c.raster.exp.entries = int(x);
                       },
                       [](const HwConfig& c) { return std::to_string(c.raster.exp.entries); }});
-    f.push_back(Field{"exp.bits", "bits",
-                      "F, fraction bits of the table entries and output, [4, 52]",
+    f.push_back(Field{"exp.bits", "integer", "bits", "[4, 52]",
+                      "F, fraction bits of the table entries and output",
                       [](HwConfig& c, const std::string& v) {
                         const int64_t x = parse_int("exp.bits", v);
                         check_exp_bits(x);
                         c.raster.exp.output_bits = int(x);
                       },
                       [](const HwConfig& c) { return std::to_string(c.raster.exp.output_bits); }});
-    f.push_back(Field{
-        "exp.linear_fallback_c1", "1", "below this |c1| a log map is rasterized linearly, [0, 1)",
-        [](HwConfig& c, const std::string& v) {
-          c.raster.linear_fallback_c1 = parse_double("exp.linear_fallback_c1", v);
-        },
-        [](const HwConfig& c) { return format_double(c.raster.linear_fallback_c1); }});
-    f.push_back(int_field("depth.bits", "bits", "stored depth bits, 24 or 32", &HwConfig::raster,
+    f.push_back(
+        Field{"exp.linear_fallback_c1", "real", "1", "[0, 1)",
+              "below this |c1| a log map is rasterized linearly",
+              [](HwConfig& c, const std::string& v) {
+                c.raster.linear_fallback_c1 = parse_double("exp.linear_fallback_c1", v);
+              },
+              [](const HwConfig& c) { return format_double(c.raster.linear_fallback_c1); }});
+    f.push_back(int_field("depth.bits", "bits", "24 | 32", "stored depth bits", &HwConfig::raster,
                           &R::depth_bits));
-    f.push_back(Field{"depth.slope_bias", "1",
+    f.push_back(Field{"depth.slope_bias", "real", "1", "[0, 64] in 1/256 steps",
                       "slope-scaled polygon offset in log space: factor of the per-row depth "
-                      "change across a texel, [0, 64] in 1/256 steps",
+                      "change across a texel",
                       [](HwConfig& c, const std::string& v) {
                         c.raster.slope_bias = parse_double("depth.slope_bias", v);
                       },
                       [](const HwConfig& c) { return format_double(c.raster.slope_bias); }});
-    f.push_back(int_field("depth.constant_bias", "LSB", "constant polygon offset, [0, 2^20] LSBs",
+    f.push_back(int_field("depth.constant_bias", "LSB", "[0, 2^20]", "constant polygon offset",
                           &HwConfig::raster, &R::constant_bias));
-    f.push_back(
-        Field{"depth.compressor", "",
-              "write-back compressor: raw | plane_st | plane_sy | ddpcm | linear_gpu | warp_aware",
-              [](HwConfig& c, const std::string& v) {
-                for (DepthCompressorKind k :
-                     {DepthCompressorKind::raw, DepthCompressorKind::plane_st,
-                      DepthCompressorKind::plane_sy, DepthCompressorKind::ddpcm,
-                      DepthCompressorKind::linear_gpu, DepthCompressorKind::warp_aware}) {
-                  if (v == to_string(k)) {
-                    c.compression.compressor = k;
-                    return;
-                  }
-                }
-                bad_value("depth.compressor", v,
-                          "expected raw, plane_st, plane_sy, ddpcm, linear_gpu or warp_aware");
-              },
-              [](const HwConfig& c) { return std::string(to_string(c.compression.compressor)); }});
-    f.push_back(int_field("depth.tile", "texels",
-                          "depth tile of compression and the tile cache: 4, 8 or 16",
-                          &HwConfig::compression, &CompressionConfig::tile_size));
-    f.push_back(int_field("memory.tile_cache_bytes", "bytes",
-                          "depth tile cache (holds uncompressed tiles), >= one tile, <= 2^30",
-                          &HwConfig::memory, &M::tile_cache_bytes));
-    f.push_back(int_field("memory.burst_bytes", "bytes", "DRAM burst, a power of two in [8, 256]",
+    f.push_back(Field{
+        "depth.compressor", "choice", "",
+        "raw | plane_st | plane_sy | ddpcm | linear_gpu | warp_aware", "write-back compressor",
+        [](HwConfig& c, const std::string& v) {
+          for (DepthCompressorKind k :
+               {DepthCompressorKind::raw, DepthCompressorKind::plane_st,
+                DepthCompressorKind::plane_sy, DepthCompressorKind::ddpcm,
+                DepthCompressorKind::linear_gpu, DepthCompressorKind::warp_aware}) {
+            if (v == to_string(k)) {
+              c.compression.compressor = k;
+              return;
+            }
+          }
+          bad_value("depth.compressor", v,
+                    "expected raw, plane_st, plane_sy, ddpcm, linear_gpu or warp_aware");
+        },
+        [](const HwConfig& c) { return std::string(to_string(c.compression.compressor)); }});
+    f.push_back(int_field("depth.tile", "texels", "4 | 8 | 16",
+                          "depth tile of compression and the tile cache", &HwConfig::compression,
+                          &CompressionConfig::tile_size));
+    f.push_back(int_field("memory.tile_cache_bytes", "bytes", ">= one tile, <= 2^30",
+                          "depth tile cache (holds uncompressed tiles)", &HwConfig::memory,
+                          &M::tile_cache_bytes));
+    f.push_back(int_field("memory.burst_bytes", "bytes", "power of two in [8, 256]", "DRAM burst",
                           &HwConfig::memory, &M::burst_bytes));
     f.push_back(Field{
-        "memory.fast_clear", "", "clear by per-tile metadata (true) or by writing every texel",
+        "memory.fast_clear", "boolean", "", "true | false",
+        "clear by per-tile metadata (true) or by writing every texel",
         [](HwConfig& c, const std::string& v) {
           c.memory.fast_clear = parse_bool("memory.fast_clear", v);
         },
         [](const HwConfig& c) { return std::string(c.memory.fast_clear ? "true" : "false"); }});
-    f.push_back(int_field("memory.texture_cache_bytes", "bytes",
-                          "shadow-map texture cache, >= ways * line, <= 2^30", &HwConfig::memory,
-                          &M::texture_cache_bytes));
-    f.push_back(int_field("memory.texture_cache_ways", "ways", "associativity, [1, 64]",
+    f.push_back(int_field("memory.texture_cache_bytes", "bytes", "multiple of ways * line, <= 2^30",
+                          "shadow-map texture cache", &HwConfig::memory, &M::texture_cache_bytes));
+    f.push_back(int_field("memory.texture_cache_ways", "ways", "[1, 64]", "associativity",
                           &HwConfig::memory, &M::texture_cache_ways));
-    f.push_back(int_field("memory.texture_line_bytes", "bytes",
-                          "texture cache line: 16, 64 or 256 (2x2, 4x4, 8x8 texels of 4 bytes)",
-                          &HwConfig::memory, &M::texture_line_bytes));
+    f.push_back(int_field("memory.texture_line_bytes", "bytes", "16 | 64 | 256",
+                          "texture cache line (2x2, 4x4, 8x8 texels of 4 bytes)", &HwConfig::memory,
+                          &M::texture_line_bytes));
     return f;
   }();
   return table;
@@ -302,7 +311,8 @@ const char* to_string(ExpMode mode) {
 std::vector<HwConfigKey> hw_config_keys() {
   std::vector<HwConfigKey> keys;
   const HwConfig defaults;
-  for (const Field& f : fields()) keys.push_back({f.key, f.unit, f.get(defaults), f.description});
+  for (const Field& f : fields())
+    keys.push_back({f.key, f.type, f.unit, f.get(defaults), f.range, f.description});
   return keys;
 }
 

@@ -61,9 +61,10 @@ class HwConfigError : public InputError {
   std::string key_, detail_;
 };
 
-// One configuration key: its name, unit, default (as text) and description.
+// One configuration key: its name, type (integer | real | boolean | choice), unit, default (as
+// text), range and description.
 struct HwConfigKey {
-  std::string key, unit, default_value, description;
+  std::string key, type, unit, default_value, range, description;
 };
 std::vector<HwConfigKey> hw_config_keys();
 

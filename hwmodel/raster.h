@@ -45,7 +45,11 @@ enum class ExpMode { exact, table, table_lerp };
 
 struct ExpUnitConfig {
   ExpMode mode = ExpMode::table_lerp;
-  int entries = 256;     // N: table entries of g(f) (exp_unit.h); 256: docs/hardware-model.md
+  // 64 x 20 bits already keeps the hardware-induced error of a 2048^2 LogP map at most 1e-4 of
+  // the pixels over the light sphere (docs/exploration.md); the default is the smallest table that
+  // also adds no error of its own at any light direction and keeps the error continuous through an
+  // edge-on wall (docs/hardware-model.md, "Exp unit").
+  int entries = 256;     // N: table entries of g(f) (exp_unit.h)
   int output_bits = 24;  // F: fraction bits of the table output
 };
 

@@ -19,13 +19,14 @@ logpsm_module(param PUBLIC logpsm_scene)
 logpsm_module(analysis PUBLIC logpsm_param logpsm_plot PRIVATE TBB::tbb)
 logpsm_module(truth PUBLIC logpsm_scene PRIVATE embree TBB::tbb)
 logpsm_module(io PUBLIC logpsm_core logpsm_hw
-              PRIVATE OpenEXR::OpenEXR PkgConfig::STB nlohmann_json::nlohmann_json)
+              PRIVATE OpenEXR::OpenEXR ZLIB::ZLIB PkgConfig::STB nlohmann_json::nlohmann_json)
 logpsm_module(plot PUBLIC logpsm_core PRIVATE logpsm_io PkgConfig::STB)
 logpsm_module(render PUBLIC logpsm_param logpsm_truth logpsm_io logpsm_hw
               PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
-logpsm_module(sweep PUBLIC logpsm_render logpsm_analysis PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
+logpsm_module(config PUBLIC logpsm_render PRIVATE nlohmann_json::nlohmann_json)
+logpsm_module(sweep PUBLIC logpsm_render logpsm_config logpsm_analysis PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
 
 add_library(logpsm INTERFACE)
 target_link_libraries(logpsm INTERFACE logpsm_core logpsm_scene logpsm_param logpsm_analysis
                                        logpsm_truth logpsm_io logpsm_plot logpsm_render
-                                       logpsm_sweep)
+                                       logpsm_config logpsm_sweep)

@@ -3,8 +3,8 @@
 # Runs as root (or through sudo when it exists); non-interactive.
 set -euo pipefail
 packages=(cmake ninja-build g++ pkg-config
-          libglm-dev libopenexr-dev libimath-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
-          libembree-dev libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev
+          libglm-dev libopenexr-dev libimath-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev
+          libstb-dev libembree-dev libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev
           assimp-testmodels)
 missing=()
 for p in "${packages[@]}"; do

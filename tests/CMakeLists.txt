@@ -3,7 +3,7 @@ include(GoogleTest)
 # One test executable per module folder: tests/<module>/*_test.cpp -> test_<module>, linked
 # against that module only (integration and robustness: the whole library).
 set(TEST_MODULES core scene param analysis render truth io plot hwmodel integration robustness
-                 sweep)
+                 config sweep)
 foreach(module IN LISTS TEST_MODULES)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
   if(NOT test_sources)

@@ -91,19 +91,20 @@ LightFrame LightFrame::directional(const Vec3& light_direction, const View& view
   return f;
 }
 
-MapPoint Partition::map(const Vec3& world) const {
-  const Vec4 h = light_matrix * Vec4(world, 1.0);
+namespace {
+
+MapPoint map_point(const Partition& part, const Vec4& h) {
   MapPoint m;
   m.in_front = h.w > 0.0;
   m.s = h.x / h.w;
   m.p = h.y / h.w;
   m.z = h.z / h.w;
-  m.t = warp.t_of_p(m.p);
+  m.t = part.warp.t_of_p(m.p);
   return m;
 }
 
-MapJacobian Partition::jacobian(const Vec3& world) const {
-  const Vec4 h = light_matrix * Vec4(world, 1.0);
+MapJacobian map_jacobian(const Partition& part, const Vec4& h) {
+  const Mat4& light_matrix = part.light_matrix;
   // Rows of M_s (glm is column-major: row r is (M[0][r], M[1][r], M[2][r])).
   auto row = [&](int r) {
     return Vec3(light_matrix[0][r], light_matrix[1][r], light_matrix[2][r]);
@@ -114,9 +115,25 @@ MapJacobian Partition::jacobian(const Vec3& world) const {
   MapJacobian j;
   j.ds = quotient(0, h.x);
   j.dp = quotient(1, h.y);
-  j.dt = warp.dt_dp(h.y / h.w) * j.dp;
+  j.dt = part.warp.dt_dp(h.y / h.w) * j.dp;
   j.dz = quotient(2, h.z);
   return j;
+}
+
+}  // namespace
+
+MapPoint Partition::map(const Vec3& world) const {
+  return map_point(*this, light_matrix * Vec4(world, 1.0));
+}
+
+MapJacobian Partition::jacobian(const Vec3& world) const {
+  return map_jacobian(*this, light_matrix * Vec4(world, 1.0));
+}
+
+void Partition::map_with_jacobian(const Vec3& world, MapPoint& m, MapJacobian& j) const {
+  const Vec4 h = light_matrix * Vec4(world, 1.0);
+  m = map_point(*this, h);
+  j = map_jacobian(*this, h);
 }
 
 int ShadowPlan::select_partition(const Vec3& world, double eye_depth) const {

@@ -79,6 +79,8 @@ struct Partition {
 
   MapPoint map(const Vec3& world) const;
   MapJacobian jacobian(const Vec3& world) const;
+  // Both at once (M_s times the point computed once): the same values as map and jacobian.
+  void map_with_jacobian(const Vec3& world, MapPoint& m, MapJacobian& j) const;
   bool logarithmic() const { return kind == Parameterization::log_perspective && !warp.identity(); }
 };
 

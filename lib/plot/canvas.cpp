@@ -36,7 +36,7 @@ std::string attr(const char* name, const std::string& v) {
 }
 
 const char* kind(const Shape& s) {
-  static const char* names[] = {"line", "polyline", "circle", "rect", "text"};
+  static const char* names[] = {"line", "polyline", "circle", "rect", "text", "polygon"};
   return names[s.index()];
 }
 
@@ -80,6 +80,15 @@ struct Element {
     if (t.colour != kBlack) s += attr("fill", hex(t.colour));
     return s + ">" + xml_escape(t.text) + "</text>\n";
   }
+  std::string operator()(const Polygon& p) const {
+    std::string pts;
+    for (const Point& q : p.points) {
+      if (!pts.empty()) pts += ' ';
+      pts += num(q.x) + "," + num(q.y);
+    }
+    return "<polygon" + attr("fill", hex(p.fill)) +
+           (p.opacity != 1 ? attr("fill-opacity", p.opacity) : "") + attr("points", pts) + "/>\n";
+  }
 };
 
 struct Finite {
@@ -100,6 +109,11 @@ struct Finite {
            std::isfinite(r.stroke_width) && r.stroke_width >= 0;
   }
   bool operator()(const Text& t) const { return ok(t.at) && std::isfinite(t.size) && t.size > 0; }
+  bool operator()(const Polygon& p) const {
+    for (const Point& q : p.points)
+      if (!ok(q)) return false;
+    return std::isfinite(p.opacity) && p.opacity >= 0 && p.opacity <= 1;
+  }
   static bool ok(Point p) { return std::isfinite(p.x) && std::isfinite(p.y); }
 };
 

@@ -1,9 +1,10 @@
 #pragma once
 // A plot as a list of drawing primitives in the SVG's user units (pixels of a width x height
 // viewBox, y down), and its SVG text. The primitives are the few the report's plots need: lines,
-// polylines, filled circles, rectangles and text with an anchor, a size, a colour and an optional
-// quarter turn. The same canvas goes to the SVG writer here and to the rasterizer (plot/raster.h),
-// so the SVG and the PNG of a plot cannot disagree about what is drawn.
+// polylines, filled circles, rectangles, filled polygons (with an opacity: the bands of a plot)
+// and text with an anchor, a size, a colour and an optional quarter turn. The same canvas goes to
+// the SVG writer here and to the rasterizer (plot/raster.h), so the SVG and the PNG of a plot
+// cannot disagree about what is drawn.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -54,6 +55,14 @@ struct Rect {
   double stroke_width = 1;
 };
 
+// A filled simple polygon (edges may touch but not cross), painted with `opacity` in [0, 1] (SVG
+// fill-opacity): a translucent band between two curves of a plot.
+struct Polygon {
+  std::vector<Point> points;
+  Colour fill = kBlack;
+  double opacity = 1;
+};
+
 enum class Anchor { start, middle, end };  // SVG text-anchor
 
 // `at` is the anchor point on the baseline. `vertical` turns the text a quarter turn
@@ -67,7 +76,7 @@ struct Text {
   bool vertical = false;
 };
 
-using Shape = std::variant<Line, Polyline, Circle, Rect, Text>;
+using Shape = std::variant<Line, Polyline, Circle, Rect, Text, Polygon>;
 
 struct PlotCanvas {
   int width = 0, height = 0;  // the viewBox, in user units

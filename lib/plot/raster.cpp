@@ -124,6 +124,40 @@ void cover_segment(Mask& m, Point a, Point b, double w, bool round_ends) {
           });
 }
 
+// The part of a polygon between two parallel lines, a <= x <= b (along_x) or a <= y <= b
+// (Sutherland-Hodgman, one line after the other). Its area is exact for any simple polygon,
+// convex or not: where a concave polygon is cut into pieces, the output joins them by edges
+// along the cutting line, which add nothing to the area (x dy vanishes along a horizontal line,
+// y dx along a vertical one).
+std::vector<Point> clip_slab(const std::vector<Point>& poly, bool along_x, double a, double b) {
+  const auto clip = [along_x](const std::vector<Point>& in, double v, bool keep_above) {
+    std::vector<Point> out;
+    for (size_t i = 0; i < in.size(); ++i) {
+      const Point& p = in[i];
+      const Point& q = in[(i + 1) % in.size()];
+      const double cp = along_x ? p.x : p.y, cq = along_x ? q.x : q.y;
+      const bool ip = keep_above ? cp >= v : cp <= v, iq = keep_above ? cq >= v : cq <= v;
+      if (ip) out.push_back(p);
+      if (ip != iq) {
+        const double t = (v - cp) / (cq - cp);
+        out.push_back({p.x + t * (q.x - p.x), p.y + t * (q.y - p.y)});
+      }
+    }
+    return out;
+  };
+  return clip(clip(poly, a, true), b, false);
+}
+
+double polygon_area(const std::vector<Point>& poly) {
+  double twice = 0;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    const Point& p = poly[i];
+    const Point& q = poly[(i + 1) % poly.size()];
+    twice += p.x * q.y - q.x * p.y;
+  }
+  return std::fabs(twice) / 2;
+}
+
 class Painter {
  public:
   Painter(Raster& r, double scale) : r_(r), s_(scale) {}
@@ -180,6 +214,29 @@ class Painter {
       });
       r_.paint(m, *rc.stroke);
     }
+  }
+  void operator()(const Polygon& pg) {
+    if (pg.points.size() < 3 || pg.opacity <= 0) return;
+    std::vector<Point> poly;
+    double bx0 = INFINITY, by0 = INFINITY, bx1 = -INFINITY, by1 = -INFINITY;
+    for (const Point& q : pg.points) {
+      poly.push_back(dev(q));
+      bx0 = std::min(bx0, poly.back().x), by0 = std::min(by0, poly.back().y);
+      bx1 = std::max(bx1, poly.back().x), by1 = std::max(by1, poly.back().y);
+    }
+    // Each pixel's coverage is the area of the polygon inside it: the polygon is cut into
+    // one-pixel rows, each row into one-pixel cells.
+    Mask m = r_.mask(bx0, by0, bx1, by1);
+    for (int y = m.y0; y < m.y1; ++y) {
+      const std::vector<Point> row = clip_slab(poly, false, y, y + 1.0);
+      if (row.size() < 3) continue;
+      double rx0 = INFINITY, rx1 = -INFINITY;
+      for (const Point& q : row) rx0 = std::min(rx0, q.x), rx1 = std::max(rx1, q.x);
+      m.cover(rx0, y, rx1, y + 1.0, [&](int x, int) {
+        return pg.opacity * polygon_area(clip_slab(row, true, x, x + 1.0));
+      });
+    }
+    r_.paint(m, pg.fill);
   }
   void operator()(const Text& t) {
     // stb_easy_font draws ASCII 32..126 (it indexes a 96-entry table by c - 32).

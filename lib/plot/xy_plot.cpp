@@ -29,6 +29,7 @@ struct Axis {
   double lo = 0, hi = 1;
   double a = 0, b = 1;  // pixel positions of lo and hi
   double fixed_step = 0;
+  std::vector<std::string> categories{};  // categorical: a tick at 0, 1, ... with these labels
 
   double u(double v) const { return log ? std::log10(v) : v; }
   double px(double v) const { return a + (u(v) - u(lo)) / (u(hi) - u(lo)) * (b - a); }
@@ -76,9 +77,16 @@ struct Axis {
       if (m * p >= raw) return m * p;
     return 10 * p;
   }
+  void categorical(std::vector<std::string> labels) {
+    categories = std::move(labels);
+    lo = -0.5;
+    hi = double(categories.size()) - 0.5;
+  }
   std::vector<double> ticks() const {
     std::vector<double> t;
-    if (log) {
+    if (!categories.empty()) {
+      for (size_t i = 0; i < categories.size(); ++i) t.push_back(double(i));
+    } else if (log) {
       const int d0 = int(std::floor(std::log10(lo) + 1e-9)),
                 d1 = int(std::floor(std::log10(hi) + 1e-9));
       const bool fine = !decades && d1 - d0 <= 2;
@@ -101,6 +109,10 @@ struct Axis {
     return t;
   }
   std::string label(double v) const {
+    if (!categories.empty()) {
+      const long i = std::lround(v);
+      return i >= 0 && size_t(i) < categories.size() ? categories[size_t(i)] : "";
+    }
     return decades ? "1e" + std::to_string(int(std::lround(std::log10(v)))) : fmt(v, "%.3g");
   }
 };
@@ -124,21 +136,27 @@ Text text(double x, double y, std::string s, Anchor anchor = Anchor::start, doub
 
 PlotCanvas xy_plot(const XYPlot& p, const std::vector<XYSeries>& series) {
   const double left = 80, right = 190, top = 40, bottom = 60;
-  const bool log_x = p.log_x && !p.x_fixed;
+  const bool categorical = !p.x_categories.empty();
+  const bool log_x = p.log_x && !p.x_fixed && !categorical;
   Axis ax{log_x}, ay{p.log_y, p.log_y && p.y_decades};
   ax.a = left;
   ax.b = p.width - right;
   ay.a = p.height - bottom;
   ay.b = top;
   double xmn = INFINITY, xmx = -INFINITY, ymn = INFINITY, ymx = -INFINITY;
+  const auto include = [&](double x, double y) {
+    if (!usable(x, log_x) || !usable(y, p.log_y)) return;
+    xmn = std::min(xmn, x);
+    xmx = std::max(xmx, x);
+    ymn = std::min(ymn, y);
+    ymx = std::max(ymx, y);
+  };
   for (const XYSeries& s : series)
-    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
-      if (usable(s.x[i], log_x) && usable(s.y[i], p.log_y)) {
-        xmn = std::min(xmn, s.x[i]);
-        xmx = std::max(xmx, s.x[i]);
-        ymn = std::min(ymn, s.y[i]);
-        ymx = std::max(ymx, s.y[i]);
-      }
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      if (i < s.y.size()) include(s.x[i], s.y[i]);
+      if (i < s.band_lo.size()) include(s.x[i], s.band_lo[i]);
+      if (i < s.band_hi.size()) include(s.x[i], s.band_hi[i]);
+    }
   PlotCanvas c;
   c.width = p.width;
   c.height = p.height;
@@ -147,7 +165,9 @@ PlotCanvas xy_plot(const XYPlot& p, const std::vector<XYSeries>& series) {
     c.add(text(p.width / 2.0, p.height / 2.0, "no data", Anchor::middle));
     return c;
   }
-  if (p.x_fixed)
+  if (categorical)
+    ax.categorical(p.x_categories);
+  else if (p.x_fixed)
     ax.fix(*p.x_fixed);
   else
     ax.fit(xmn, xmx);
@@ -175,26 +195,66 @@ PlotCanvas xy_plot(const XYPlot& p, const std::vector<XYSeries>& series) {
   Text y_label = text(18, (ay.a + ay.b) / 2, p.y_label, Anchor::middle);
   y_label.vertical = true;
   c.add(y_label);
+  // Colours: a series' own, or the palette's next.
+  std::vector<Colour> colours;
+  for (size_t k = 0, next = 0; k < series.size(); ++k)
+    colours.push_back(series[k].colour ? *series[k].colour
+                                       : kColours[next++ % std::size(kColours)]);
+  // Bands under every line: one polygon per run of points with both band values, along band_hi
+  // and back along band_lo.
+  for (size_t k = 0; k < series.size(); ++k) {
+    const XYSeries& s = series[k];
+    std::vector<Point> upper, lower;
+    // Its edges as thin lines of a paler tint, so that a band of no height still shows.
+    const Colour tint{uint8_t((colours[k].r + 255) / 2), uint8_t((colours[k].g + 255) / 2),
+                      uint8_t((colours[k].b + 255) / 2)};
+    const auto flush = [&] {
+      if (upper.size() >= 2) {
+        Polygon band{upper, colours[k], 0.18};
+        band.points.insert(band.points.end(), lower.rbegin(), lower.rend());
+        c.add(std::move(band));
+        c.add(Polyline{upper, tint, 1});
+        c.add(Polyline{lower, tint, 1});
+      }
+      upper.clear();
+      lower.clear();
+    };
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      const bool ok = i < s.band_lo.size() && i < s.band_hi.size() && usable(s.x[i], log_x) &&
+                      usable(s.band_lo[i], p.log_y) && usable(s.band_hi[i], p.log_y);
+      if (!ok) {
+        flush();
+        continue;
+      }
+      upper.push_back({ax.px(s.x[i]), ay.px(s.band_hi[i])});
+      lower.push_back({ax.px(s.x[i]), ay.px(s.band_lo[i])});
+    }
+    flush();
+  }
   // Series, then the legend entry of each.
   for (size_t k = 0; k < series.size(); ++k) {
     const XYSeries& s = series[k];
-    const Colour colour = kColours[k % std::size(kColours)];
+    const Colour colour = colours[k];
+    const bool lines = s.lines.value_or(p.lines), markers = s.markers.value_or(p.markers);
     Polyline line{{}, colour, p.line_width};
     std::vector<Shape> marks;
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!usable(s.x[i], log_x) || !usable(s.y[i], p.log_y)) continue;
       const Point q{ax.px(s.x[i]), ay.px(s.y[i])};
       line.points.push_back(q);
-      if (p.markers) {
-        marks.push_back(Circle{q, 3.5, colour});
+      if (markers) {
+        marks.push_back(Circle{q, s.marker_radius, colour});
         if (i < s.point_labels.size() && !s.point_labels[i].empty())
           marks.push_back(text(q.x + 5, q.y - 5, s.point_labels[i], Anchor::start, 10, colour));
       }
     }
-    if (p.lines && !line.points.empty()) c.add(std::move(line));
+    if (lines && !line.points.empty()) c.add(std::move(line));
     for (Shape& m : marks) c.add(std::move(m));
     const double ly = top + 10 + 18.0 * double(k);
-    c.add(Line{{ax.b + 15, ly}, {ax.b + 40, ly}, colour, 2.5});
+    if (lines || !markers)
+      c.add(Line{{ax.b + 15, ly}, {ax.b + 40, ly}, colour, 2.5});
+    else
+      c.add(Circle{{ax.b + 27.5, ly}, s.marker_radius, colour});
     c.add(text(ax.b + 46, ly + 4, s.label));
   }
   return c;

@@ -15,6 +15,15 @@ struct XYSeries {
   std::string label;
   std::vector<double> x, y;
   std::vector<std::string> point_labels;  // optional, one per point (e.g. the texel budget)
+  // Optional, one per point: a translucent band in the series' colour from band_lo to band_hi
+  // (a spread around the line, e.g. p95 to max), drawn under every line; the axis covers it. A
+  // point without both values interrupts the band.
+  std::vector<double> band_lo{}, band_hi{};
+  // Per-series overrides of the plot's `lines` and `markers`, the marker radius and the colour
+  // (default: the palette's next colour).
+  std::optional<bool> lines{}, markers{};
+  double marker_radius = 3.5;
+  std::optional<Colour> colour{};
 };
 
 struct FixedRange {
@@ -32,6 +41,9 @@ struct XYPlot {
   std::optional<FixedRange> x_fixed;
   // A log y axis over whole decades around the data, labelled 1eN, with minor ticks at 2..9.
   bool y_decades = false;
+  // A categorical x axis: x = 0, 1, ... stands for these labels, one tick each (log_x and
+  // x_fixed are then ignored).
+  std::vector<std::string> x_categories{};
 };
 
 // Points with non-finite coordinates, or <= 0 on a log axis, are skipped; a plot without any

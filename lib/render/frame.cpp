@@ -1,5 +1,12 @@
 #include "render/frame.h"
 
+#include "render/refine.h"
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include "hwmodel/depth_compression.h"
+#include "hwmodel/memory_model.h"
+#pragma GCC diagnostic pop
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -46,113 +53,6 @@ ErrorStats error_stats(const std::vector<float>& values, Take take) {
   std::nth_element(v.begin(), v.begin() + long(k), v.end());
   s.p95 = v[k];
   return s;
-}
-
-// Refines the comparison with truth for mismatching pixels (see ShadowSettings):
-//  1. image space: a pixel farther than edge_radius from a pixel-level edge gets primary rays on
-//     a 1/4-pixel grid within edge_radius; its edge distance drops to the nearest sample whose
-//     truth differs (shadows thinner than a pixel fall between pixel centres);
-//  2. shadow-map space: shadow rays from points on the pixel's surface plane whose map position
-//     is within one texel of the pixel's; if any differs from the pixel's truth, the mismatch is
-//     within one texel of a true visibility change (aliasing), even where that change is hidden
-//     from the eye (behind the occluder).
-void refine_mismatches(const EyeFrame& eye, const ShadowSettings& settings, AlgorithmFrame& out) {
-  constexpr size_t kProbes = 26;  // texel centre + 5x5 grid
-  out.within_texel.assign(eye.truth.size(), 1);
-  if (!eye.caster) return;
-  const int w = eye.view.width;
-  const double radius = settings.edge_radius;
-  struct ImagePixel {
-    size_t pixel, first, count;
-  };
-  std::vector<ImagePixel> image_pixels;
-  std::vector<size_t> texel_pixels;
-  std::vector<glm::dvec2> points;
-  std::vector<double> offsets;
-  // The texel probes are surface points for the truth's own lit_by, so that a probe's shadow ray
-  // is built exactly as the pixel's truth was (offset origin, aimed at a point light from that
-  // origin, the same tfar and facing test): any difference between probe and pixel is then a
-  // change of visibility, not of how the ray was cast.
-  EyeHits probes;
-  probes.height = 1;
-  for (size_t i = 0; i < eye.truth.size(); ++i) {
-    if (eye.truth[i] == kNoHit || eye.truth[i] == out.lit[i]) continue;
-    if (points.size() + probes.position.size() + 512 > settings.refine_ray_budget) {
-      out.refinement_complete = false;
-      break;
-    }
-    ++out.refined_pixels;
-    if (out.edge_distance[i] > radius) {
-      const size_t first = points.size();
-      const double cx = double(i % size_t(w)) + 0.5, cy = double(i / size_t(w)) + 0.5;
-      const int n = int(std::floor(radius * 4));
-      for (int dy = -n; dy <= n; ++dy)
-        for (int dx = -n; dx <= n; ++dx) {
-          const double r = std::hypot(dx * 0.25, dy * 0.25);
-          if (r > radius || r == 0) continue;
-          points.push_back({cx + dx * 0.25, cy + dy * 0.25});
-          offsets.push_back(r);
-        }
-      image_pixels.push_back({i, first, points.size() - first});
-    }
-    // Probe points for the texel test: the receiver-plane point at the centre of the texel the
-    // map was sampled at (its column centre and the row's p as the rasterizer tested it, so the
-    // map's answer is the visibility of that point's light ray, up to vertex snapping and depth
-    // rounding), then a 5x5 grid over -1..1 texel in s and t around the pixel's point. Each is
-    // found exactly on the plane (plane_point_at_map_position), not by a linear step.
-    const Vec3& x = eye.hits.position[i];
-    const Vec3& nrm = eye.hits.normal[i];
-    const size_t pi = size_t(out.partition[i]);
-    const Partition& part = out.plan.partitions[pi];
-    const std::vector<double>& row_p = out.row_p[pi];
-    const MapPoint mp = part.map(x);
-    // The texel the lookup read, clamped in double first: a pixel looked up outside every map
-    // (counted as outside_map_pixels) can have a huge or NaN map position.
-    auto texel = [](double u, int n) {
-      const double f = std::floor(u * n);
-      return f >= 0 ? long(std::min(f, n - 1.0)) : 0L;
-    };
-    const long ti = texel(mp.s, part.res_s), tj = texel(mp.t, part.res_t);
-    texel_pixels.push_back(i);
-    auto add_probe = [&](double s, double p) {
-      Vec3 q = x;
-      if (!plane_point_at_map_position(part, x, nrm, s, p, q)) q = x;
-      probes.hit.push_back(1);
-      probes.position.push_back(q);
-      probes.normal.push_back(nrm);
-      probes.distance.push_back(glm::length(q - eye.view.eye));
-      probes.depth.push_back(glm::dot(q - eye.view.eye, eye.view.forward));
-      probes.primitive.push_back(eye.hits.primitive[i]);
-    };
-    add_probe((double(ti) + 0.5) / part.res_s, row_p[size_t(tj)]);
-    for (int a = -2; a <= 2; ++a)
-      for (int b = -2; b <= 2; ++b)
-        add_probe(mp.s + 0.5 * a / part.res_s, part.warp.p_of_t(mp.t + 0.5 * b / part.res_t));
-  }
-  if (!points.empty()) {
-    const EyeHits hits = eye.caster->trace_image_points(eye.view, points);
-    const std::vector<uint8_t> truth = eye.caster->lit_by(hits, eye.light);
-    for (const ImagePixel& ip : image_pixels) {
-      double best = out.edge_distance[ip.pixel];
-      for (size_t k = ip.first; k < ip.first + ip.count; ++k)
-        if (truth[k] != kNoHit && truth[k] != eye.truth[ip.pixel])
-          best = std::min(best, offsets[k]);
-      out.edge_distance[ip.pixel] = float(best);
-    }
-  }
-  if (!probes.position.empty()) {
-    probes.width = int(probes.position.size());
-    probes.eye = eye.view.eye;
-    const std::vector<uint8_t> lit = eye.caster->lit_by(probes, eye.light);
-    for (size_t n = 0; n < texel_pixels.size(); ++n) {
-      const size_t i = texel_pixels[n];
-      bool change = false;
-      for (size_t k = kProbes * n; k < kProbes * (n + 1) && !change; ++k)
-        change = lit[k] != eye.truth[i];
-      out.within_texel[i] = change ? 1 : 0;
-    }
-  }
-  out.refinement_rays = points.size() + probes.position.size();
 }
 
 }  // namespace
@@ -257,11 +157,8 @@ std::vector<hw::ClipTriangle> vertex_warped(std::span<const hw::ClipTriangle> tr
   return out;
 }
 
-AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene,
-                                const EyeFrame& eye, const ShadowSettings& settings) {
-  AlgorithmFrame out;
-  Stopwatch clock;
-
+ShadowPlan plan_frame(const std::string& algorithm, const Scene& scene, const EyeFrame& eye,
+                      const ShadowSettings& settings) {
   PlanInputs in;
   in.view = eye.view;
   in.light = eye.light;
@@ -276,32 +173,46 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
     in.pseudo_near = std::max(eye.view.near, eye.visible_depth_min * (1 - 1e-6));
     in.pseudo_far = std::min(eye.view.far, eye.visible_depth_max * (1 + 1e-6));
   }
-  out.plan = build_plan(algorithm, in);
-  out.seconds.plan = clock.lap();
+  return build_plan(algorithm, in);
+}
 
-  // Shadow-map generation, one map per partition.
-  for (const Partition& part : out.plan.partitions) {
+ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,
+                          const hw::RasterConfig& raster_config, const MemoryModelConfig* memory) {
+  ShadowMaps out;
+  Stopwatch clock;
+  for (const Partition& part : plan.partitions) {
     uint64_t culled = 0;
     const std::vector<hw::ClipTriangle> tris = transform_to_light(scene, part, &culled);
     out.triangles_culled.push_back(culled);
     out.triangles_sent.push_back(tris.size());
-    out.seconds.transform += clock.lap();
-    hw::ShadowMapRasterizer raster(settings.raster, map_target(part));
+    out.seconds_transform += clock.lap();
+    hw::ShadowMapRasterizer raster(raster_config, map_target(part));
+    // The memory model reads the one rasterization's trace: nothing is drawn twice.
+    if (memory) raster.set_tracing(true, memory->compression.tile_size);
     raster.clear();
     raster.draw(tris);
     out.maps.push_back(raster.depth());
     out.row_p.push_back(raster.row_p());
     out.partition_counters.push_back(raster.counters());
     out.raster_logarithmic.push_back(raster.rasterizes_logarithmically() ? 1 : 0);
-    out.seconds.raster += clock.lap();
+    out.row_p_bits.push_back(raster.rasterizes_logarithmically() ? raster.p_fraction_bits() + 1
+                                                                 : 0);
+    out.seconds_raster += clock.lap();
+    if (memory) {
+      std::vector<uint32_t> tile_bytes;
+      hw::compress_depth_map(raster, memory->compression.tile_size, memory->compression.compressor,
+                             memory->memory.burst_bytes, &tile_bytes);
+      out.depth_dram_bytes +=
+          hw::simulate_depth_traffic(*raster.trace(), tile_bytes, memory->memory).total_bytes();
+      out.memory_modelled = true;
+      out.seconds_memory += clock.lap();  // the model's bookkeeping is not raster time
+    }
   }
-  out.counters = out.partition_counters.front();
-  for (size_t i = 1; i < out.partition_counters.size(); ++i)
-    out.counters.accumulate(out.partition_counters[i]);
+  return out;
+}
 
-  // Lookup pass and per-pixel metrics.
+void pixel_metrics(const EyeFrame& eye, AlgorithmFrame& out, std::vector<PixelGeometry>* geometry) {
   const size_t n = eye.hits.pixel_count();
-  out.lit.assign(n, kNoHit);
   out.m_a.assign(n, 0.f);
   out.m_d.assign(n, 0.f);
   out.persp_s.assign(n, 0.f);
@@ -310,19 +221,24 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   out.projection.assign(n, 0.f);
   out.light_cosine.assign(n, 0.f);
   out.shading_weight.assign(n, 0.f);
+  out.depth_slope.assign(n, 0.0);
   out.pixel_class.assign(n, PixelClass::no_hit);
   out.partition.assign(n, -1.f);
-  std::vector<uint8_t> degenerate(n, 0), outside(n, 0);
+  std::vector<uint8_t> degenerate(n, 0);
+  if (geometry) geometry->assign(n, PixelGeometry{});
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const auto& r) {
+    const ImageProjection image(eye.view);
     for (size_t i = r.begin(); i != r.end(); ++i) {
       if (!eye.hits.hit[i]) continue;
       const Vec3& x = eye.hits.position[i];
       const Vec3& nrm = eye.hits.normal[i];
       const int pi = out.plan.select_partition(x, eye.hits.depth[i]);
       const Partition& part = out.plan.partitions[size_t(pi)];
-      const hw::DepthMap& map = out.maps[size_t(pi)];
       const Vec3 to_light = eye.light.to_light(x);
-      const TexelMetrics tm = texel_metrics(part, eye.view, x, nrm, to_light);
+      // The map position, metrics and receiver plane share their products: one call.
+      const LookupGeometry g = lookup_geometry(part, eye.view, image, x, nrm, to_light);
+      const TexelMetrics& tm = g.metrics;
+      if (geometry) (*geometry)[i] = {g.map, g.plane};
       out.m_a[i] = float(tm.m_a);
       out.m_d[i] = float(tm.m_d);
       out.persp_s[i] = float(tm.persp_s);
@@ -330,7 +246,7 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
       out.persp_d[i] = float(tm.persp_d);
       out.projection[i] = float(tm.projection);
       out.partition[i] = float(pi);
-      degenerate[i] = tm.degenerate;
+      out.depth_slope[i] = tm.depth_slope;
       const double cosine = glm::dot(nrm, to_light);
       out.light_cosine[i] = float(cosine);
       double falloff = 1.0;
@@ -341,55 +257,179 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
       }
       out.shading_weight[i] = float(std::max(0.0, cosine) * falloff);
       out.pixel_class[i] = tm.degenerate ? PixelClass::undefined : PixelClass::defined;
-      if (!faces_light(nrm, to_light)) {
+      degenerate[i] = tm.degenerate;
+      if (!faces_light(nrm, to_light))
         out.pixel_class[i] =
             cosine < -kFacingTolerance ? PixelClass::facing_away : PixelClass::edge_on;
-        out.lit[i] = kShadowed;  // faces away from the light: unlit whatever the map says
-        continue;
-      }
-      const MapPoint mp = part.map(x);
-      // Visible points lie inside the body, so s and t are in [0,1] up to rounding; clamp that.
-      constexpr double kEdgeSlack = 1e-9;
-      const double s = mp.s < 0 && mp.s > -kEdgeSlack ? 0.0 : std::min(mp.s, 1.0 - 1e-16);
-      const double t = mp.t < 0 && mp.t > -kEdgeSlack ? 0.0 : std::min(mp.t, 1.0 - 1e-16);
-      const long ti = mp.s > 1 + kEdgeSlack ? map.width : long(std::floor(s * map.width));
-      const long tj = mp.t > 1 + kEdgeSlack ? map.height : long(std::floor(t * map.height));
-      if (!mp.in_front || ti < 0 || tj < 0 || ti >= map.width || tj >= map.height) {
-        outside[i] = 1;
-        out.pixel_class[i] = PixelClass::outside_map;
-        out.lit[i] = kLit;  // no map covers it: nothing can shadow it in this model
-        continue;
-      }
-      const double stored = double(map.at(int(ti), int(tj))) / double(map.max_value());
-      const double bias = settings.bias_constant / double(map.max_value()) +
-                          std::min(settings.bias_slope * tm.depth_slope, settings.bias_slope_max);
-      const ReceiverPlane rp = receiver_plane(part, x, nrm);
-      const double s_c = (double(ti) + 0.5) / map.width;
-      const double p_c = out.row_p[size_t(pi)][size_t(tj)];
-      // Edge-on receivers have no usable plane: compare the point's own depth instead. So do
-      // receivers whose plane the texel centre's light ray never meets in front of the light
-      // (parallel to it, or only behind the centre of projection): the plane's depth there is
-      // not a depth of any receiver point, and extrapolating it (past 1, say) would compare
-      // an unrelated occluder with nothing. That happens only in texels far larger than the
-      // surface's extent towards the light, e.g. a 1 x 1 far-face map of a point light.
-      Vec3 on_plane;
-      const bool reaches = plane_point_at_map_position(part, x, nrm, s_c, p_c, on_plane);
-      const double z_receiver = rp.valid && reaches ? rp.at(s_c, p_c) : mp.z;
-      out.lit[i] = (std::clamp(z_receiver, 0.0, 1.0) - bias <= stored) ? kLit : kShadowed;
     }
   });
-  for (size_t i = 0; i < n; ++i) {
-    out.degenerate_pixels += degenerate[i];
-    out.outside_map_pixels += outside[i];
-  }
-  out.seconds.lookup = clock.lap();
+  out.degenerate_pixels = 0;
+  for (uint8_t d : degenerate) out.degenerate_pixels += d;
+}
 
+namespace {
+
+// The texel a point falls in, or false outside the map. Visible points lie inside the body, so
+// s and t are in [0,1] up to rounding; that is clamped.
+bool lookup_texel(const MapPoint& mp, const hw::DepthMap& map, long& ti, long& tj) {
+  constexpr double kEdgeSlack = 1e-9;
+  const double s = mp.s < 0 && mp.s > -kEdgeSlack ? 0.0 : std::min(mp.s, 1.0 - 1e-16);
+  const double t = mp.t < 0 && mp.t > -kEdgeSlack ? 0.0 : std::min(mp.t, 1.0 - 1e-16);
+  ti = mp.s > 1 + kEdgeSlack ? map.width : long(std::floor(s * map.width));
+  tj = mp.t > 1 + kEdgeSlack ? map.height : long(std::floor(t * map.height));
+  return mp.in_front && ti >= 0 && tj >= 0 && ti < map.width && tj < map.height;
+}
+
+// The lookup's depth test of a point against texel (ti, tj): the receiver's plane evaluated at
+// the texel's centre (its column centre and the row's p as the rasterizer placed it), minus the
+// bias, against the stored depth (see ShadowSettings).
+bool lit_at_texel(const Partition& part, const hw::DepthMap& map, const std::vector<double>& row_p,
+                  const Vec3& x, const Vec3& nrm, const ReceiverPlane& rp, double point_z, long ti,
+                  long tj, double depth_slope, const ShadowSettings& settings) {
+  const double stored = double(map.at(int(ti), int(tj))) / double(map.max_value());
+  const double bias = settings.bias_constant / double(map.max_value()) +
+                      std::min(settings.bias_slope * depth_slope, settings.bias_slope_max);
+  const double s_c = (double(ti) + 0.5) / map.width;
+  const double p_c = row_p[size_t(tj)];
+  // Edge-on receivers have no usable plane: compare the point's own depth instead. So do
+  // receivers whose plane the texel centre's light ray never meets in front of the light
+  // (parallel to it, or only behind the centre of projection): the plane's depth there is
+  // not a depth of any receiver point, and extrapolating it (past 1, say) would compare
+  // an unrelated occluder with nothing. That happens only in texels far larger than the
+  // surface's extent towards the light, e.g. a 1 x 1 far-face map of a point light.
+  Vec3 on_plane;
+  const bool reaches = plane_point_at_map_position(part, x, nrm, s_c, p_c, on_plane);
+  const double z_receiver = rp.valid && reaches ? rp.at(s_c, p_c) : point_z;
+  return std::clamp(z_receiver, 0.0, 1.0) - bias <= stored;
+}
+
+}  // namespace
+
+std::vector<uint8_t> shadow_lookup(const EyeFrame& eye, const ShadowSettings& settings,
+                                   const AlgorithmFrame& frame, const ShadowMaps& maps,
+                                   std::vector<uint8_t>* outside,
+                                   const std::vector<PixelGeometry>* geometry) {
+  const size_t n = eye.hits.pixel_count();
+  std::vector<uint8_t> lit(n, kNoHit);
+  if (outside) outside->assign(n, 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const auto& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const PixelClass c = frame.pixel_class[i];
+      if (c == PixelClass::no_hit) continue;
+      if (c == PixelClass::facing_away || c == PixelClass::edge_on) {
+        lit[i] = kShadowed;  // faces away from the light: unlit whatever the map says
+        continue;
+      }
+      const Vec3& x = eye.hits.position[i];
+      const Vec3& nrm = eye.hits.normal[i];
+      const size_t pi = size_t(frame.partition[i]);
+      const Partition& part = frame.plan.partitions[pi];
+      const hw::DepthMap& map = maps.maps[pi];
+      const MapPoint mp = geometry ? (*geometry)[i].map : part.map(x);
+      long ti = 0, tj = 0;
+      if (!lookup_texel(mp, map, ti, tj)) {
+        lit[i] = kLit;  // no map covers it: nothing can shadow it in this model
+        if (outside) (*outside)[i] = 1;
+        continue;
+      }
+      const ReceiverPlane rp = geometry ? (*geometry)[i].plane : receiver_plane(part, x, nrm);
+      lit[i] = lit_at_texel(part, map, maps.row_p[pi], x, nrm, rp, mp.z, ti, tj,
+                            frame.depth_slope[i], settings)
+                   ? kLit
+                   : kShadowed;
+    }
+  });
+  return lit;
+}
+
+HwErrorStats hardware_error(const EyeFrame& eye, const ShadowSettings& settings,
+                            const AlgorithmFrame& frame, const ShadowMaps& reference,
+                            const std::vector<uint8_t>& reference_lit) {
+  HwErrorStats out;
+  for (size_t i = 0; i < frame.lit.size(); ++i) {
+    if (frame.lit[i] == kNoHit) continue;
+    ++out.pixels;
+    if (frame.lit[i] == reference_lit[i]) continue;
+    ++out.differing;
+    if (frame.edge_distance.empty() || frame.edge_distance[i] <= settings.edge_radius)
+      ++out.near_edge;
+    else
+      ++out.away_from_edge;
+    // Beyond one texel: the reference map gives its answer at every texel within one of the
+    // looked-up one, so no shift of the sampling position by up to a texel explains the
+    // hardware's other answer.
+    const Vec3& x = eye.hits.position[i];
+    const size_t pi = size_t(frame.partition[i]);
+    const Partition& part = frame.plan.partitions[pi];
+    const hw::DepthMap& map = reference.maps[pi];
+    const bool kept = !frame.geometry.empty();
+    const MapPoint mp = kept ? frame.geometry[i].map : part.map(x);
+    long ti = 0, tj = 0;
+    if (!lookup_texel(mp, map, ti, tj)) continue;
+    const ReceiverPlane rp =
+        kept ? frame.geometry[i].plane : receiver_plane(part, x, eye.hits.normal[i]);
+    bool same = true;
+    for (long dj = -1; dj <= 1 && same; ++dj)
+      for (long di = -1; di <= 1 && same; ++di) {
+        const long a = ti + di, b = tj + dj;
+        if (a < 0 || b < 0 || a >= map.width || b >= map.height) continue;
+        const bool lit = lit_at_texel(part, map, reference.row_p[pi], x, eye.hits.normal[i], rp,
+                                      mp.z, a, b, frame.depth_slope[i], settings);
+        same = (lit ? kLit : kShadowed) == reference_lit[i];
+      }
+    if (same) ++out.beyond_one_texel;
+  }
+  return out;
+}
+
+hw::RasterConfig reference_raster_config(const hw::RasterConfig& run) {
+  hw::RasterConfig r = run;
+  r.exp.mode = hw::ExpMode::exact;
+  r.depth_bits = 32;
+  r.subtexel_bits = 16;
+  r.p_fraction_bits = 0;  // derived from the 16 sub-texel bits and the row spacing
+  // Only its maps are read: the functional traversal gives the same maps, bit for bit, faster.
+  r.count_events = false;
+  return r;
+}
+
+bool is_reference_raster_config(const hw::RasterConfig& r) {
+  const hw::RasterConfig ref = reference_raster_config(r);
+  return r.exp.mode == ref.exp.mode && r.depth_bits == ref.depth_bits &&
+         r.subtexel_bits == ref.subtexel_bits && r.p_fraction_bits == ref.p_fraction_bits;
+}
+
+uint64_t lookup_dram_bytes(const EyeFrame& eye, const AlgorithmFrame& frame,
+                           const hw::MemoryConfig& memory) {
+  std::vector<int> widths;
+  for (const Partition& part : frame.plan.partitions) widths.push_back(part.res_s);
+  hw::TextureCacheModel cache(memory, widths);
+  const EyeHits& hits = eye.hits;
+  for (size_t i = 0; i < hits.pixel_count(); ++i) {
+    if (!hits.hit[i] || frame.partition[i] < 0) continue;
+    const size_t pi = size_t(frame.partition[i]);
+    const Partition& part = frame.plan.partitions[pi];
+    const MapPoint m = part.map(hits.position[i]);
+    if (!m.in_front) continue;
+    const auto texel = [](double u, int n) {
+      return int32_t(std::clamp(std::floor(u * double(n)), 0.0, double(n - 1)));
+    };
+    cache.fetch(
+        {uint32_t(pi), texel(m.s, part.res_s), texel(part.logarithmic() ? m.t : m.p, part.res_t)});
+  }
+  return cache.report().dram_bytes;
+}
+
+void compare_with_truth(const EyeFrame& eye, const ShadowSettings& settings, AlgorithmFrame& out) {
   out.edge_distance = eye.edge_distance;
   refine_mismatches(eye, settings, out);
   out.mismatch = classify_mismatch(eye.truth, out.lit, out.edge_distance, settings.edge_radius,
                                    out.within_texel, &out.mismatch_class);
   out.weighted =
       shading_weighted_mismatch(eye.truth, out.lit, out.shading_weight, out.light_cosine);
+}
+
+void frame_statistics(AlgorithmFrame& out) {
   for (PixelClass c : out.pixel_class) {
     out.excluded.edge_on += c == PixelClass::edge_on;
     out.excluded.facing_away += c == PixelClass::facing_away;
@@ -410,6 +450,53 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   out.m_d_stats = error_stats(out.m_d, defined);
   out.persp_d_stats = error_stats(out.persp_d, in_map);
   out.projection_stats = error_stats(out.projection, defined);
+}
+
+AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene,
+                                const EyeFrame& eye, const ShadowSettings& settings,
+                                const MemoryModelConfig* memory, bool keep_geometry) {
+  AlgorithmFrame out;
+  Stopwatch clock;
+  out.plan = plan_frame(algorithm, scene, eye, settings);
+  out.seconds.plan = clock.lap();
+
+  ShadowMaps maps = rasterize_maps(scene, out.plan, settings.raster, memory);
+  clock.lap();
+  out.seconds.transform = maps.seconds_transform;
+  out.seconds.raster = maps.seconds_raster;
+  out.triangles_culled = maps.triangles_culled;
+  out.triangles_sent = maps.triangles_sent;
+  out.partition_counters = maps.partition_counters;
+  out.raster_logarithmic = maps.raster_logarithmic;
+  out.row_p_bits = maps.row_p_bits;
+  out.seconds.memory = maps.seconds_memory;
+  out.counters = out.partition_counters.front();
+  for (size_t i = 1; i < out.partition_counters.size(); ++i)
+    out.counters.accumulate(out.partition_counters[i]);
+  out.depth_dram_bytes = maps.depth_dram_bytes;
+  out.memory_modelled = maps.memory_modelled;
+
+  std::vector<PixelGeometry> geometry;
+  pixel_metrics(eye, out, &geometry);
+  std::vector<uint8_t> outside;
+  out.lit = shadow_lookup(eye, settings, out, maps, &outside, &geometry);
+  for (size_t i = 0; i < outside.size(); ++i)
+    if (outside[i]) {
+      out.pixel_class[i] = PixelClass::outside_map;
+      ++out.outside_map_pixels;
+    }
+  out.maps = std::move(maps.maps);
+  out.row_p = std::move(maps.row_p);
+  if (keep_geometry) out.geometry = std::move(geometry);
+  out.seconds.lookup = clock.lap();
+  if (memory) {
+    // The texture cache's bookkeeping is not lookup time.
+    out.lookup_dram_bytes = lookup_dram_bytes(eye, out, memory->memory);
+    out.seconds.memory += clock.lap();
+  }
+
+  compare_with_truth(eye, settings, out);
+  frame_statistics(out);
   out.seconds.metrics = clock.lap();
   return out;
 }

@@ -2,7 +2,13 @@
 // One frame: the eye pass and the ray-traced truth (once per view and light), then for each
 // algorithm the plan, shadow-map generation in the hardware model, the lookup pass, per-pixel
 // metrics and the comparison with truth (docs/design.md sec. 2).
+// The memory model's headers may carry 128-bit integers (a GCC extension) from the rasterizer's
+// setup; they are not ISO C++, so -Wpedantic is silenced for these includes only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include "hwmodel/hw_config.h"
 #include "hwmodel/raster.h"
+#pragma GCC diagnostic pop
 #include "param/plan.h"
 #include "render/metrics.h"
 #include "render/mismatch.h"
@@ -45,6 +51,7 @@ struct ShadowSettings {
 
 struct Timings {
   double eye = 0, truth = 0, plan = 0, transform = 0, raster = 0, lookup = 0, metrics = 0;
+  double memory = 0;  // the memory model's bookkeeping (compression, traffic, texture cache)
 };
 
 // Computed once per view and light; shared by every algorithm.
@@ -82,6 +89,12 @@ struct ExcludedPixels {
   uint64_t edge_on = 0, facing_away = 0, outside_map = 0, undefined = 0;
 };
 
+// A visible pixel's map position and receiver plane in its partition (render/metrics.h).
+struct PixelGeometry {
+  MapPoint map;
+  ReceiverPlane plane;
+};
+
 struct AlgorithmFrame {
   ShadowPlan plan;
   std::vector<hw::DepthMap> maps;          // one per partition
@@ -90,10 +103,13 @@ struct AlgorithmFrame {
   std::vector<uint64_t> triangles_culled, triangles_sent;  // per partition (partition culling)
   hw::CounterGroup counters;                               // summed over partitions
   std::vector<uint8_t> raster_logarithmic;  // per partition: the unit rasterized in log mode
+  // Per partition: bits per entry of the row table (log rows: P fraction bits + 1; linear: 0).
+  std::vector<int> row_p_bits;
   // Per pixel (row-major, row 0 at the top).
   std::vector<uint8_t> lit;  // shadow-map answer: kLit / kShadowed / kNoHit
   std::vector<float> m_a, m_d, persp_s, persp_t, persp_d, projection, partition;
   std::vector<float> light_cosine;    // n . l (signed)
+  std::vector<double> depth_slope;    // light-depth change across one texel (the lookup's bias)
   std::vector<float> shading_weight;  // max(0, n . l), times 1/d^2 for a point light
   std::vector<PixelClass> pixel_class;
   std::vector<MismatchClass> mismatch_class;
@@ -112,11 +128,87 @@ struct AlgorithmFrame {
   ExcludedPixels excluded;
   uint64_t degenerate_pixels = 0;   // metric capped (surface edge-on to the light)
   uint64_t outside_map_pixels = 0;  // looked up outside every map (should stay 0)
+  // The memory model (when asked for): depth write-back traffic of the one rasterization's
+  // trace, and the lookup's texel fetches through the texture cache, in DRAM bytes.
+  bool memory_modelled = false;
+  uint64_t depth_dram_bytes = 0, lookup_dram_bytes = 0;
+  // Per pixel, when render_algorithm was asked to keep it: map position and receiver plane.
+  std::vector<PixelGeometry> geometry;
   Timings seconds;
 };
 
+// The memory model's configuration, for the frame's memory stage.
+struct MemoryModelConfig {
+  hw::CompressionConfig compression;
+  hw::MemoryConfig memory;
+};
+
+// One frame's stages for one algorithm, in order (docs/design.md): plan_frame; rasterize_maps
+// (light transform, cull, the hardware rasterizer and, given a memory model, its trace's depth
+// traffic); pixel_metrics (per-pixel error metrics, from the plan alone); shadow_lookup (the
+// lookup unit's depth test); compare_with_truth (mismatch against the eye frame's truth,
+// refined); frame_statistics. render_algorithm runs them all; a sweep also runs rasterize_maps
+// and shadow_lookup a second time in the reference configuration for hardware_error.
+// keep_geometry keeps each pixel's map position and receiver plane (AlgorithmFrame::geometry)
+// for a second lookup in other maps of the same plan (the hardware-induced error).
 AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene,
-                                const EyeFrame& eye, const ShadowSettings& settings);
+                                const EyeFrame& eye, const ShadowSettings& settings,
+                                const MemoryModelConfig* memory = nullptr,
+                                bool keep_geometry = false);
+
+ShadowPlan plan_frame(const std::string& algorithm, const Scene& scene, const EyeFrame& eye,
+                      const ShadowSettings& settings);
+
+// The rasterizer's output for every partition of a plan.
+struct ShadowMaps {
+  std::vector<hw::DepthMap> maps;
+  std::vector<std::vector<double>> row_p;
+  std::vector<hw::CounterGroup> partition_counters;
+  std::vector<uint64_t> triangles_culled, triangles_sent;
+  std::vector<uint8_t> raster_logarithmic;
+  std::vector<int> row_p_bits;
+  bool memory_modelled = false;
+  uint64_t depth_dram_bytes = 0;
+  double seconds_transform = 0, seconds_raster = 0, seconds_memory = 0;
+};
+ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,
+                          const hw::RasterConfig& raster,
+                          const MemoryModelConfig* memory = nullptr);
+
+// Fills the per-pixel metrics, pixel classes (but outside_map), partitions and depth slopes of
+// `out` from out.plan; `geometry` (if given) receives each pixel's map position and plane for
+// the lookup.
+void pixel_metrics(const EyeFrame& eye, AlgorithmFrame& out,
+                   std::vector<PixelGeometry>* geometry = nullptr);
+// The lookup of every pixel in `maps` (the frame's own or another configuration's of the same
+// plan): kLit / kShadowed / kNoHit. `outside` (if given) marks pixels outside every map;
+// `geometry` (if given, from pixel_metrics) saves recomputing each pixel's position and plane.
+std::vector<uint8_t> shadow_lookup(const EyeFrame& eye, const ShadowSettings& settings,
+                                   const AlgorithmFrame& frame, const ShadowMaps& maps,
+                                   std::vector<uint8_t>* outside = nullptr,
+                                   const std::vector<PixelGeometry>* geometry = nullptr);
+void compare_with_truth(const EyeFrame& eye, const ShadowSettings& settings, AlgorithmFrame& out);
+void frame_statistics(AlgorithmFrame& out);
+// The lookup's texel fetches, in pixel order, through the texture cache: DRAM bytes.
+uint64_t lookup_dram_bytes(const EyeFrame& eye, const AlgorithmFrame& frame,
+                           const hw::MemoryConfig& memory);
+
+// The shadow error a hardware configuration adds (docs/outputs.md, "Hardware-induced error"):
+// the frame's lookup against the lookup of the same plan rasterized in the reference
+// configuration. Of the pixels that see geometry, those whose answers differ, split by the
+// refined distance to a true shadow edge, and those where the reference gives the same answer
+// at every texel within one of the looked-up one (no sub-texel shift explains the difference).
+struct HwErrorStats {
+  uint64_t pixels = 0, differing = 0, near_edge = 0, away_from_edge = 0, beyond_one_texel = 0;
+  double fraction() const { return pixels ? double(differing) / double(pixels) : 0.0; }
+};
+HwErrorStats hardware_error(const EyeFrame& eye, const ShadowSettings& settings,
+                            const AlgorithmFrame& frame, const ShadowMaps& reference,
+                            const std::vector<uint8_t>& reference_lit);
+// The reference: the run's configuration with an exact exp unit, 32-bit depth, 16 sub-texel bits
+// (the most setup.subtexel_bits allows) and log-row P fraction bits derived from them.
+hw::RasterConfig reference_raster_config(const hw::RasterConfig& run);
+bool is_reference_raster_config(const hw::RasterConfig& run);
 
 // Triangles of the scene after a partition's M_s (input to the rasterizer), with partition
 // culling (Sec. 6.3): a triangle whose three vertices lie beyond the same edge of the map

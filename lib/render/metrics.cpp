@@ -5,14 +5,23 @@
 
 namespace logpsm {
 
-ImageJacobian image_jacobian(const View& view, const Vec3& world) {
-  const Mat4 m = view.projection_matrix() * view.view_matrix();
+ImageProjection::ImageProjection(const View& view)
+    : clip_from_world(view.projection_matrix() * view.view_matrix()),
+      width(view.width),
+      height(view.height) {}
+
+ImageJacobian image_jacobian(const ImageProjection& image, const Vec3& world) {
+  const Mat4& m = image.clip_from_world;
   const Vec4 c = m * Vec4(world, 1.0);
   auto row = [&](int r) { return Vec3(m[0][r], m[1][r], m[2][r]); };
   // ndc = clip.xy / clip.w; i = (ndc_x + 1) / 2 * width, j = (1 - ndc_y) / 2 * height.
   const Vec3 dndc_x = (row(0) - (c.x / c.w) * row(3)) / c.w;
   const Vec3 dndc_y = (row(1) - (c.y / c.w) * row(3)) / c.w;
-  return {0.5 * view.width * dndc_x, -0.5 * view.height * dndc_y};
+  return {0.5 * image.width * dndc_x, -0.5 * image.height * dndc_y};
+}
+
+ImageJacobian image_jacobian(const View& view, const Vec3& world) {
+  return image_jacobian(ImageProjection(view), world);
 }
 
 namespace {
@@ -52,10 +61,10 @@ struct TexelSteps {
   bool ok = false;
 };
 
-TexelSteps texel_steps(const MapJacobian& mj, const ImageJacobian& ij, const Vec3& t1,
-                       const Vec3& t2, int res_s, int res_t) {
-  // A = d(s,t)/d(plane coords), B = d(i,j)/d(plane coords); d(i,j)/d(s,t) = B A^-1.
-  const PlaneMap A(mj.ds, mj.dt, t1, t2);
+// A = PlaneMap(mj.ds, mj.dt, t1, t2) = d(s,t)/d(plane coords).
+TexelSteps texel_steps(const PlaneMap& A, const ImageJacobian& ij, const Vec3& t1, const Vec3& t2,
+                       int res_s, int res_t) {
+  // B = d(i,j)/d(plane coords); d(i,j)/d(s,t) = B A^-1.
   TexelSteps out;
   if (!A.ok) return out;
   const Mat2 B{glm::dot(ij.di, t1), glm::dot(ij.di, t2), glm::dot(ij.dj, t1), glm::dot(ij.dj, t2)};
@@ -81,15 +90,14 @@ double capped(double v) {
 
 }  // namespace
 
-ReceiverPlane receiver_plane(const Partition& part, const Vec3& world, const Vec3& normal) {
+namespace {
+
+ReceiverPlane receiver_plane(const MapPoint& m, const MapJacobian& j, const Vec3& t1,
+                             const Vec3& t2) {
   ReceiverPlane rp;
-  const MapPoint m = part.map(world);
   rp.s0 = m.s;
   rp.p0 = m.p;
   rp.z0 = m.z;
-  const MapJacobian j = part.jacobian(world);
-  Vec3 t1, t2;
-  tangent_basis(normal, t1, t2);
   const PlaneMap A(j.ds, j.dp, t1, t2);
   if (!A.ok) return rp;
   const glm::dvec2 g = A.pull_back(glm::dot(j.dz, t1), glm::dot(j.dz, t2));
@@ -97,6 +105,14 @@ ReceiverPlane receiver_plane(const Partition& part, const Vec3& world, const Vec
   rp.dz_dp = g.y;
   rp.valid = std::isfinite(rp.dz_ds) && std::isfinite(rp.dz_dp);
   return rp;
+}
+
+}  // namespace
+
+ReceiverPlane receiver_plane(const Partition& part, const Vec3& world, const Vec3& normal) {
+  Vec3 t1, t2;
+  tangent_basis(normal, t1, t2);
+  return receiver_plane(part.map(world), part.jacobian(world), t1, t2);
 }
 
 bool plane_step_for_map_step(const Partition& part, const Vec3& world, const Vec3& normal,
@@ -132,16 +148,17 @@ bool plane_point_at_map_position(const Partition& part, const Vec3& world, const
          glm::dot(rw, Vec4(point, 1.0)) > 0;
 }
 
-TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
-                           const Vec3& normal, const Vec3& to_light) {
+namespace {
+
+// texel_metrics with the point's map and image Jacobians and the surface's tangent basis given.
+TexelMetrics texel_metrics(const Partition& part, const View& view, const MapJacobian& mj,
+                           const ImageJacobian& ij, const Vec3& world, const Vec3& normal,
+                           const Vec3& t1, const Vec3& t2, const Vec3& to_light) {
   TexelMetrics out;
-  const MapJacobian mj = part.jacobian(world);
-  const ImageJacobian ij = image_jacobian(view, world);
   const Vec3 to_eye = glm::normalize(view.eye - world);
 
-  Vec3 t1, t2;
-  tangent_basis(normal, t1, t2);
-  const TexelSteps steps = texel_steps(mj, ij, t1, t2, part.res_s, part.res_t);
+  const PlaneMap A(mj.ds, mj.dt, t1, t2);  // the surface plane's map to (s, t)
+  const TexelSteps steps = texel_steps(A, ij, t1, t2, part.res_s, part.res_t);
   if (steps.ok) {
     out.m_a = capped(steps.ds.x * steps.dt.y - steps.ds.y * steps.dt.x);
     out.m_d = capped(std::max(glm::length(steps.ds + steps.dt), glm::length(steps.ds - steps.dt)));
@@ -155,7 +172,8 @@ TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& 
   if (glm::length(h) > 1e-12) {
     Vec3 h1, h2;
     tangent_basis(glm::normalize(h), h1, h2);
-    const TexelSteps ps = texel_steps(mj, ij, h1, h2, part.res_s, part.res_t);
+    const TexelSteps ps =
+        texel_steps(PlaneMap(mj.ds, mj.dt, h1, h2), ij, h1, h2, part.res_s, part.res_t);
     out.persp_s = ps.ok ? capped(glm::length(ps.ds)) : kMaxTexelMetric;
     out.persp_t = ps.ok ? capped(glm::length(ps.dt)) : kMaxTexelMetric;
     out.persp_d = ps.ok ? capped(std::max(glm::length(ps.ds + ps.dt), glm::length(ps.ds - ps.dt)))
@@ -170,7 +188,6 @@ TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& 
   out.projection = cos_l > 0 ? capped(cos_e / cos_l) : kMaxTexelMetric;
 
   // Depth slope per texel on the surface plane: grad_(s,t) z = (dz on plane) A^-1.
-  const PlaneMap A(mj.ds, mj.dt, t1, t2);
   if (A.ok) {
     const glm::dvec2 g = A.pull_back(glm::dot(mj.dz, t1), glm::dot(mj.dz, t2));
     out.depth_slope = capped(std::abs(g.x) / part.res_s + std::abs(g.y) / part.res_t);
@@ -179,6 +196,30 @@ TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& 
   }
   out.degenerate = out.degenerate || out.m_a >= kMaxTexelMetric;
   return out;
+}
+
+}  // namespace
+
+TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
+                           const Vec3& normal, const Vec3& to_light) {
+  Vec3 t1, t2;
+  tangent_basis(normal, t1, t2);
+  return texel_metrics(part, view, part.jacobian(world), image_jacobian(view, world), world, normal,
+                       t1, t2, to_light);
+}
+
+LookupGeometry lookup_geometry(const Partition& part, const View& view,
+                               const ImageProjection& image, const Vec3& world, const Vec3& normal,
+                               const Vec3& to_light) {
+  LookupGeometry g;
+  MapJacobian j;
+  part.map_with_jacobian(world, g.map, j);
+  Vec3 t1, t2;
+  tangent_basis(normal, t1, t2);
+  g.metrics =
+      texel_metrics(part, view, j, image_jacobian(image, world), world, normal, t1, t2, to_light);
+  g.plane = receiver_plane(g.map, j, t1, t2);
+  return g;
 }
 
 }  // namespace logpsm

@@ -14,6 +14,15 @@ struct ImageJacobian {
   Vec3 di, dj;
 };
 ImageJacobian image_jacobian(const View& view, const Vec3& world);
+// The part of image_jacobian that depends on the view only (its projection times view matrix),
+// for evaluating it at many points; image_jacobian(ImageProjection(view), x) equals
+// image_jacobian(view, x) bit for bit.
+struct ImageProjection {
+  Mat4 clip_from_world{1.0};
+  int width = 0, height = 0;
+  explicit ImageProjection(const View& view);
+};
+ImageJacobian image_jacobian(const ImageProjection& image, const Vec3& world);
 
 struct TexelMetrics {
   double m_a = 0;      // Eq. 83: area of a projected texel in pixels
@@ -63,5 +72,18 @@ bool plane_point_at_map_position(const Partition& part, const Vec3& world, const
 
 TexelMetrics texel_metrics(const Partition& part, const View& view, const Vec3& world,
                            const Vec3& normal, const Vec3& to_light);
+
+// What the lookup (render_algorithm) needs at one visible point: part.map(world),
+// texel_metrics(part, view, world, normal, to_light) and receiver_plane(part, world, normal),
+// bit for bit, computed once: the three share M_s's product with the point, its Jacobian and the
+// surface's tangent basis, and `image` holds the view's matrices.
+struct LookupGeometry {
+  MapPoint map;
+  TexelMetrics metrics;
+  ReceiverPlane plane;
+};
+LookupGeometry lookup_geometry(const Partition& part, const View& view,
+                               const ImageProjection& image, const Vec3& world, const Vec3& normal,
+                               const Vec3& to_light);
 
 }  // namespace logpsm

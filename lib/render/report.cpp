@@ -181,6 +181,7 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
         {"exp_mode", run.settings.raster.exp.mode == hw::ExpMode::exact   ? "exact"
                      : run.settings.raster.exp.mode == hw::ExpMode::table ? "table"
                                                                           : "table_lerp"}}}};
+  if (!run.configuration_json.empty()) j["configuration"] = json::parse(run.configuration_json);
   j["eye"] = {{"visible_pixels", eye.visible_pixels},
               {"visible_depth", {finite(eye.visible_depth_min), finite(eye.visible_depth_max)}},
               {"timings_s", {{"eye", eye.seconds.eye}, {"truth", eye.seconds.truth}}}};

@@ -18,6 +18,9 @@ struct RunDescription {
   // Lines for report.json's "warnings": the loader's (summarize_warnings) and the plans'
   // (plan_warnings), as the CLI prints them.
   std::vector<std::string> warnings;
+  // The resolved experiment configuration (config::config_json), report.json's
+  // "configuration"; empty: none is written.
+  std::string configuration_json;
 };
 
 // Texels the plan allocated: the sum of r_s * r_t over its partitions (the budget minus what

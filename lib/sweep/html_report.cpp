@@ -3,6 +3,7 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "plot/canvas.h"
+#include "sweep/explore.h"
 #include "sweep/plots.h"
 
 #include <nlohmann/json.hpp>
@@ -152,24 +153,96 @@ std::string render_section(const fs::path& dir, const fs::path& from, size_t& im
   return h;
 }
 
-std::string sweep_table(const std::vector<RunAggregate>& agg) {
-  std::string h =
-      "<table><tr><th class=l>scene</th><th class=l>view</th><th class=l>algorithm</th>"
-      "<th>texels</th><th>lights</th><th>failed</th><th>weighted mismatch % (mean)</th>"
-      "<th>mismatch % (mean)</th>"
-      "<th>beyond 1 texel % (mean)</th><th>max m_d (median)</th><th>mean m_d</th>"
-      "<th>mean m_a</th><th>raster+lookup s (median)</th><th>atlas MB</th><th>DRAM MB</th></tr>\n";
-  for (const RunAggregate& g : agg)
-    h += "<tr><td class=l>" + xml_escape(g.scene) + "</td><td class=l>" + xml_escape(g.view) +
-         "</td><td class=l>" + xml_escape(g.algorithm) + "</td><td>" + std::to_string(g.texels) +
-         "</td><td>" + std::to_string(g.lights) + "</td><td>" + std::to_string(g.failed) +
-         "</td><td>" + fmt(g.weighted_percent_mean, "%.3f") + "</td><td>" +
-         fmt(g.mismatch_percent_mean, "%.3f") + "</td><td>" + fmt(g.beyond_one_texel_mean, "%.4f") +
-         "</td><td>" + fmt(g.m_d_max_median) + "</td><td>" + fmt(g.m_d_mean_mean) + "</td><td>" +
-         fmt(g.m_a_mean_mean) + "</td><td>" + fmt(g.raster_lookup_s_median, "%.4f") + "</td><td>" +
-         fmt(g.atlas_bytes_mean / 1e6, "%.2f") + "</td><td>" +
-         fmt(g.dram_bytes_mean / 1e6, "%.2f") + "</td></tr>\n";
+// A Table (run_stats.h) as HTML: its notes as a paragraph, then the table.
+std::string html_table(const Table& t) {
+  std::string h;
+  if (!t.notes.empty()) {
+    h += "<p>";
+    for (size_t i = 0; i < t.notes.size(); ++i) h += (i ? "<br>" : "") + xml_escape(t.notes[i]);
+    h += "</p>\n";
+  }
+  const auto cls = [&](size_t i) {
+    return i < t.left.size() && t.left[i] ? std::string(" class=l") : std::string();
+  };
+  h += "<table><tr>";
+  for (size_t i = 0; i < t.header.size(); ++i)
+    h += "<th" + cls(i) + ">" + xml_escape(t.header[i]) + "</th>";
+  h += "</tr>\n";
+  for (const auto& r : t.rows) {
+    h += "<tr>";
+    for (size_t i = 0; i < r.size(); ++i) h += "<td" + cls(i) + ">" + xml_escape(r[i]) + "</td>";
+    h += "</tr>\n";
+  }
   return h + "</table>\n";
+}
+
+// explore.csv and explore.svg of `logpsm explore` (explore.h): the Pareto front of each group
+// and the plot (copied next to the page, as the sweep's plots are).
+std::string explore_section(const fs::path& from, const fs::path& out, size_t& plots) {
+  const CsvTable t = read_csv(from / "explore.csv");
+  const std::string o = "explore.csv";
+  const size_t runs_at = t.require("runs", o), pareto = t.require("pareto", o),
+               meets = t.require("meets_budget", o), cheapest = t.require("cheapest", o),
+               minimize = t.require("minimize", o), budget_at = t.require("budget", o),
+               cost = t.require("cost", o), failed = t.require("failed", o);
+  std::string h = "<h2>Designs against the budget (logpsm explore)</h2>\n";
+  if (t.rows.empty()) return h + "<p>explore.csv holds no design.</p>\n";
+  const std::string cost_name = t.rows.front()[minimize];
+  const std::vector<BudgetCondition> budget = parse_budget(t.rows.front()[budget_at]);
+  h += "<p>" + std::to_string(t.rows.size()) + " designs; budget <code>" +
+       xml_escape(budget_text(budget)) + "</code>; cost <code>" + xml_escape(cost_name) +
+       "</code>. The Pareto front (no design is as cheap and as good in every budget column "
+       "and better in one); * marks the cheapest design meeting the budget (docs/sweeps.md, "
+       "\"Exploring designs: logpsm explore\").</p>\n";
+  Table front;
+  front.header.push_back("");
+  front.left.push_back(true);
+  // The columns before `runs` name the design (and its group).
+  for (size_t c = 0; c < runs_at; ++c) {
+    front.header.push_back(t.header[c]);
+    front.left.push_back(true);
+  }
+  std::vector<size_t> shown{cost};
+  front.header.push_back(cost_name);
+  for (const BudgetCondition& b : budget) {
+    const int c = t.column(b.column);
+    if (c < 0 || std::find(shown.begin(), shown.end(), size_t(c)) != shown.end()) continue;
+    shown.push_back(size_t(c));
+    front.header.push_back(b.column);
+  }
+  front.left.resize(front.header.size(), false);
+  for (const char* c : {"runs", "failed", "meets budget"}) {
+    front.header.push_back(c);
+    front.left.push_back(false);
+  }
+  for (const auto& r : t.rows) {
+    if (r[pareto] != "1") continue;
+    std::vector<std::string> row{r[cheapest] == "1" ? "*" : ""};
+    for (size_t c = 0; c < runs_at; ++c) row.push_back(r[c]);
+    for (size_t c : shown) row.push_back(format_number(field_number(r[c]), "%.4g"));
+    row.push_back(r[runs_at]);
+    row.push_back(r[failed]);
+    row.push_back(r[meets] == "1" ? "yes" : "no");
+    front.rows.push_back(std::move(row));
+  }
+  h += html_table(front);
+  if (fs::exists(from / "explore.svg")) {
+    fs::create_directories(out / "plots");
+    std::string links;
+    for (const char* f : {"explore.svg", "explore.png"})
+      if (fs::exists(from / f)) {
+        write_text_atomically(out / "plots" / f, read_file(from / f));
+        links +=
+            std::string(" <a href=\"plots/") + f + "\">" + (f[8] == 's' ? "SVG" : "PNG") + "</a>";
+      }
+    ++plots;
+    h += "<div class=plot>" + read_file(from / "explore.svg") +
+         "<figcaption>The cost against the first budget column: every design (grey), the "
+         "Pareto front (line), the cheapest design meeting the budget (black) or, when none "
+         "does, the closest (red), and the bound." +
+         links + "</figcaption></div>\n";
+  }
+  return h;
 }
 
 }  // namespace
@@ -188,11 +261,12 @@ ReportSummary write_html_report(const fs::path& from, const fs::path& out) {
     const CsvTable runs = read_csv(from / "runs.csv");
     summary.sweep_rows = runs.rows.size();
     body += "<h2>Sweep: " + std::to_string(runs.rows.size()) +
-            " runs</h2>\n<p>Each line aggregates one scene, view, algorithm and texel budget over "
-            "the sweep's light directions (runs.csv has every run; docs/sweeps.md its "
-            "columns).</p>\n" +
-            sweep_table(aggregate_runs(runs));
+            " runs</h2>\n<p>Each line is one configuration (scene, view, algorithm, texel budget "
+            "and every configuration key) over the sweep's light directions (runs.csv has every "
+            "run; docs/sweeps.md its columns; docs/reports.md this table).</p>\n" +
+            html_table(light_distribution_table(aggregate_runs(runs)));
   }
+  if (fs::exists(from / "explore.csv")) body += explore_section(from, out, summary.plots);
   if (!plots.empty()) {
     body += "<h2>Plots</h2>\n";
     for (const PlotFile& p : plots) {
@@ -211,7 +285,8 @@ ReportSummary write_html_report(const fs::path& from, const fs::path& out) {
   }
   if (body.empty())
     throw InputError("--from: " + from.filename().string() +
-                     " holds no sweep (runs.csv), curve.csv or render output (report.json)");
+                     " holds no sweep (runs.csv), explore.csv, curve.csv or render output "
+                     "(report.json)");
   const std::string html =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
       "<title>logpsm report</title>\n<style>" +

@@ -58,54 +58,66 @@ std::string row_key(const std::string& scene, const std::string& view, const std
   return scene + '|' + view + '|' + light + '|' + algo + '|' + texels;
 }
 
+// A run's identity: its scene, view, light, algorithm and budget, and the value of every run key
+// of its configuration (a rerun with another value of any key is another run).
+std::string run_identity(const std::string& key, const std::vector<std::string>& config_values) {
+  std::string id = key;
+  for (const std::string& v : config_values) id += '|' + v;
+  return id;
+}
+
+// One point of the varied keys' cross product: the run configuration and its key values.
+struct Variant {
+  config::ExperimentConfig config;
+  std::vector<std::string> values;  // of run_config_keys(), in order
+};
+
+config::ExperimentConfig base_configuration(const SweepConfig& c) {
+  config::ExperimentConfig e;
+  e.shadow = c.settings;
+  e.compression = c.memory.compression;
+  e.memory = c.memory.memory;
+  return e;
+}
+
+// The cross product of the varied keys over the base configuration, the first key slowest.
+// Every point is validated here, before any work.
+std::vector<Variant> variants(const SweepConfig& c) {
+  std::vector<Variant> out;
+  size_t count = 1;
+  for (const VariedKey& v : c.vary) count *= v.values.size();
+  const std::vector<std::string> keys = config::run_config_keys();
+  for (size_t n = 0; n < count; ++n) {
+    Variant v;
+    v.config = base_configuration(c);
+    size_t rest = n;
+    for (size_t k = c.vary.size(); k-- > 0;) {
+      const VariedKey& vk = c.vary[k];
+      config::set_config(v.config, vk.key, vk.values[rest % vk.values.size()]);
+      rest /= vk.values.size();
+    }
+    config::validate_config(v.config);
+    for (const std::string& key : keys) v.values.push_back(config::get_config(v.config, key));
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+bool logarithmic_algorithm(const std::string& name) {
+  return name.find("logp") != std::string::npos;
+}
+
+// Cost of the exp unit's table: N + 1 entries of F bits (exp_unit.h); none for a linear algorithm;
+// empty for the exact unit (a model, not a table).
+std::string exp_table_bits(const std::string& algorithm, const hw::RasterConfig& r) {
+  if (!logarithmic_algorithm(algorithm)) return "0";
+  if (r.exp.mode == hw::ExpMode::exact) return "";
+  return std::to_string(uint64_t(r.exp.entries + 1) * uint64_t(r.exp.output_bits));
+}
+
 uint64_t counter(const hw::CounterGroup& g, const char* path) {
   const hw::Counter* c = g.find(path);
   return c ? c->value : 0;
-}
-
-struct DramBytes {
-  uint64_t depth = 0, lookup = 0;
-};
-
-// The hardware model's memory traffic for a frame (docs/hardware-model.md, "Memory"): each
-// partition's map rasterized again with tracing for the tile cache and the default depth
-// compressor, and the lookup's nearest-texel fetches in pixel order through the texture cache.
-// Kept out of the timed stages: the traced pass is the model's bookkeeping, not the raster cost.
-DramBytes dram_bytes(const Scene& scene, const EyeFrame& eye, const AlgorithmFrame& frame,
-                     const ShadowSettings& settings) {
-  hw::HwConfig config;
-  config.raster = settings.raster;
-  DramBytes out;
-  std::vector<int> widths;
-  for (const Partition& part : frame.plan.partitions) {
-    widths.push_back(part.res_s);
-    const std::vector<hw::ClipTriangle> tris = transform_to_light(scene, part);
-    hw::ShadowMapRasterizer raster(config.raster, map_target(part));
-    raster.set_tracing(true, config.compression.tile_size);
-    raster.clear();
-    raster.draw(tris);
-    std::vector<uint32_t> tile_bytes;
-    hw::compress_depth_map(raster, config.compression.tile_size, config.compression.compressor,
-                           config.memory.burst_bytes, &tile_bytes);
-    out.depth +=
-        hw::simulate_depth_traffic(*raster.trace(), tile_bytes, config.memory).total_bytes();
-  }
-  hw::TextureCacheModel cache(config.memory, widths);
-  const EyeHits& hits = eye.hits;
-  for (size_t i = 0; i < hits.pixel_count(); ++i) {
-    if (!hits.hit[i] || frame.partition[i] < 0) continue;
-    const size_t pi = size_t(frame.partition[i]);
-    const Partition& part = frame.plan.partitions[pi];
-    const MapPoint m = part.map(hits.position[i]);
-    if (!m.in_front) continue;
-    const auto texel = [](double u, int n) {
-      return int32_t(std::clamp(std::floor(u * double(n)), 0.0, double(n - 1)));
-    };
-    cache.fetch(
-        {uint32_t(pi), texel(m.s, part.res_s), texel(part.logarithmic() ? m.t : m.p, part.res_t)});
-  }
-  out.lookup = cache.report().dram_bytes;
-  return out;
 }
 
 // Held while a sweep writes its folder. Two sweeps into one folder would each run the keys
@@ -132,7 +144,7 @@ class FolderLock {
 };
 
 struct LightRun {
-  size_t algorithm = 0, texels = 0;  // indices into the config's lists
+  size_t algorithm = 0, texels = 0, variant = 0;  // indices into the config's lists
   // false: the row is already in runs.csv and the run is rendered again only for the images.
   bool write_row = true;
 };
@@ -176,15 +188,9 @@ Json light_definition(const SweepConfig& c) {
   j["seed"] = c.seed;
   j["gammas_deg"] = c.gammas_deg;
   j["azimuth_deg"] = c.azimuth_deg;
-  j["alpha"] = c.settings.alpha;
-  j["bias_constant"] = c.settings.bias_constant;
-  j["bias_slope"] = c.settings.bias_slope;
-  j["pseudo_near"] = c.settings.pseudo_near;
-  j["clip_to_scene"] = c.settings.clip_to_scene;
-  j["depth_bits"] = c.settings.raster.depth_bits;
-  j["tile_size"] = c.settings.raster.tile_size;
-  j["exp_entries"] = c.settings.raster.exp.entries;
-  j["exp_mode"] = hw::to_string(c.settings.raster.exp.mode);
+  j["light_sphere"] = c.light_sphere;
+  // Every run key is part of each row's identity (run_identity): rows of other settings are
+  // other runs, so they need not match here.
   Json views = Json::object();
   for (const SweepCase& sc : c.cases)
     views[sc.scene_label + "|" + sc.view_label] = {sc.view.width, sc.view.height, sc.view.near,
@@ -193,9 +199,9 @@ Json light_definition(const SweepConfig& c) {
   return j;
 }
 
-// A rerun must describe the same lights and settings, or its rows would be mixed with rows of a
-// different experiment under the same keys. New scenes, views, algorithms and budgets may be
-// added (their views are merged in).
+// A rerun must describe the same lights, or its rows would be mixed with rows of a different
+// experiment under the same keys. New scenes, views, algorithms, budgets and values of any run
+// key may be added (their views are merged in).
 void check_manifest(const SweepConfig& c) {
   const fs::path file = c.out / "sweep.json";
   Json now = light_definition(c);
@@ -213,7 +219,7 @@ void check_manifest(const SweepConfig& c) {
         throw InputError("--out holds a sweep with " + it.key() + " = " +
                          (old.contains(it.key()) ? old[it.key()].dump() : "(none)") +
                          ", this run has " + it.value().dump() +
-                         ": resume with the same light settings or use a new --out");
+                         ": resume with the same lights or use a new --out");
     }
     for (auto it = now["views"].begin(); it != now["views"].end(); ++it) {
       if (old["views"].contains(it.key()) && old["views"][it.key()] != it.value())
@@ -249,7 +255,7 @@ void validate_sweep_settings(const SweepConfig& c) {
                      ": must be in [1, 100000] light directions");
   if (random == gammas)
     throw InputError(
-        "sweep: give exactly one of --lights K (K in 1..100000 random directions) and --gamma "
+        "sweep: give exactly one of --lights K (K in 1..100000 stratified directions) and --gamma "
         "list (degrees in [0, 180])");
   for (double g : c.gammas_deg)
     if (!(g >= 0 && g <= 180)) {
@@ -272,6 +278,32 @@ void validate_sweep_settings(const SweepConfig& c) {
     for (size_t j = 0; j < i; ++j)
       if (c.texels[i] == c.texels[j])
         throw InputError("--texels: the budget " + std::to_string(c.texels[i]) + " is given twice");
+  for (size_t i = 0; i < c.vary.size(); ++i) {
+    const VariedKey& v = c.vary[i];
+    const config::ConfigKey* k = config::find_config_key(v.key);
+    if (!k) {
+      config::ExperimentConfig probe;
+      config::get_config(probe, v.key);  // the registry's message for an unknown key
+    }
+    if (v.key == "run.algorithms" || v.key == "shadow.texels")
+      throw InputError("--vary " + v.key + ": a sweep's own axis; use --" +
+                       (v.key == "run.algorithms" ? "algo" : "texels") + " with a list");
+    if (k->scope == config::KeyScope::scene || k->scope == config::KeyScope::light ||
+        k->scope == config::KeyScope::lights)
+      throw InputError("--vary " + v.key +
+                       ": scenes, views and lights are a sweep's own axes (--scene, --view, "
+                       "--lights, --gamma)");
+    if (!k->affects_results)
+      throw InputError("--vary " + v.key + ": never changes a result (nothing to sweep)");
+    if (v.values.empty()) throw InputError("--vary " + v.key + ": names no value");
+    for (size_t j = 0; j < i; ++j)
+      if (c.vary[j].key == v.key) throw InputError("--vary " + v.key + ": the key is varied twice");
+    for (size_t a = 0; a < v.values.size(); ++a)
+      for (size_t b = 0; b < a; ++b)
+        if (v.values[a] == v.values[b])
+          throw InputError("--vary " + v.key + ": the value " + v.values[a] + " is given twice");
+  }
+  variants(c);  // every point of the cross product is a valid configuration
 }
 
 namespace {
@@ -309,71 +341,81 @@ std::vector<std::string> histogram_line(const std::vector<std::string>& key, con
 }  // namespace
 
 std::vector<std::string> run_columns() {
-  return {"scene",
-          "view",
-          "light",
-          "algorithm",
-          "texels",
-          "status",
-          "light_x",
-          "light_y",
-          "light_z",
-          "gamma_deg",
-          "elevation_deg",
-          "image_w",
-          "image_h",
-          "visible_pixels",
-          "partitions",
-          "texels_allocated",
-          "atlas_w",
-          "atlas_h",
-          "atlas_bytes",
-          "storage_factor",
-          "eye_s",
-          "truth_s",
-          "plan_s",
-          "transform_s",
-          "raster_s",
-          "lookup_s",
-          "metrics_s",
-          "raster_lookup_s",
-          "triangles_sent",
-          "triangles_culled",
-          "triangles_set_up",
-          "tile_entries",
-          "texels_tested",
-          "texels_covered",
-          "depth_dram_bytes",
-          "lookup_dram_bytes",
-          "dram_bytes",
-          "mismatch_fraction",
-          "mismatch_pixels",
-          "false_lit",
-          "false_shadow",
-          "near_edge",
-          "away_from_edge",
-          "beyond_one_texel",
-          "weighted_mismatch",
-          "terminator_pixels",
-          "terminator_mismatches",
-          "m_a_max",
-          "m_a_mean",
-          "m_a_p95",
-          "m_d_max",
-          "m_d_mean",
-          "m_d_p95",
-          "m_d_persp_max",
-          "m_d_persp_mean",
-          "m_d_persp_p95",
-          "projection_max",
-          "projection_mean",
-          "projection_p95",
-          "degenerate_pixels",
-          "outside_map_pixels",
-          "excluded_edge_on",
-          "excluded_facing_away",
-          "excluded_undefined",
-          "message"};
+  std::vector<std::string> columns = {"scene",
+                                      "view",
+                                      "light",
+                                      "algorithm",
+                                      "texels",
+                                      "status",
+                                      "light_x",
+                                      "light_y",
+                                      "light_z",
+                                      "gamma_deg",
+                                      "azimuth_deg",
+                                      "elevation_deg",
+                                      "image_w",
+                                      "image_h",
+                                      "visible_pixels",
+                                      "partitions",
+                                      "texels_allocated",
+                                      "atlas_w",
+                                      "atlas_h",
+                                      "atlas_bytes",
+                                      "storage_factor",
+                                      "eye_s",
+                                      "truth_s",
+                                      "plan_s",
+                                      "transform_s",
+                                      "raster_s",
+                                      "lookup_s",
+                                      "metrics_s",
+                                      "raster_lookup_s",
+                                      "triangles_sent",
+                                      "triangles_culled",
+                                      "triangles_set_up",
+                                      "tile_entries",
+                                      "texels_tested",
+                                      "texels_covered",
+                                      "depth_dram_bytes",
+                                      "lookup_dram_bytes",
+                                      "dram_bytes",
+                                      "mismatch_fraction",
+                                      "mismatch_pixels",
+                                      "false_lit",
+                                      "false_shadow",
+                                      "near_edge",
+                                      "away_from_edge",
+                                      "beyond_one_texel",
+                                      "weighted_mismatch",
+                                      "terminator_pixels",
+                                      "terminator_mismatches",
+                                      "hw_error_fraction",
+                                      "hw_error_pixels",
+                                      "hw_error_near_edge",
+                                      "hw_error_away_from_edge",
+                                      "hw_error_beyond_one_texel",
+                                      "exp_table_bits",
+                                      "row_table_bits",
+                                      "m_a_max",
+                                      "m_a_mean",
+                                      "m_a_p95",
+                                      "m_d_max",
+                                      "m_d_mean",
+                                      "m_d_p95",
+                                      "m_d_persp_max",
+                                      "m_d_persp_mean",
+                                      "m_d_persp_p95",
+                                      "projection_max",
+                                      "projection_mean",
+                                      "projection_p95",
+                                      "degenerate_pixels",
+                                      "outside_map_pixels",
+                                      "excluded_edge_on",
+                                      "excluded_facing_away",
+                                      "excluded_undefined",
+                                      "message"};
+  for (const std::string& key : config::run_config_keys()) columns.push_back(key);
+  return columns;
 }
 
 std::vector<std::string> histogram_columns() {
@@ -391,6 +433,37 @@ int histogram_bin(double v) {
   return std::clamp(b, 1, kHistogramBins - 1);
 }
 
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+struct LightRunKeys {
+  std::vector<std::string> key;  // scene, view, light, algorithm, texels
+  std::string identity;
+};
+
+// The reference lookup of the last run, reused by the next if it has the same reference: runs
+// of a light differ by algorithm, budget and run keys, and every run key but the precision keys
+// the reference replaces changes the plan or the lookup. A light's variants are consecutive.
+struct ReferenceCache {
+  std::string identity;
+  ShadowMaps maps;
+  std::vector<uint8_t> lit;
+};
+
+std::string reference_identity(const std::string& algorithm, uint64_t texels,
+                               const config::ExperimentConfig& run) {
+  config::ExperimentConfig r = run;
+  r.shadow.raster = reference_raster_config(run.shadow.raster);
+  std::string id = algorithm + "|" + std::to_string(texels);
+  for (const std::string& key : config::run_config_keys()) id += "|" + config::get_config(r, key);
+  return id;
+}
+
+}  // namespace
+
 SweepSummary run_sweep(const SweepConfig& c,
                        const std::function<void(const SweepProgress&)>& progress) {
   validate_config(c);
@@ -398,35 +471,60 @@ SweepSummary run_sweep(const SweepConfig& c,
   fs::create_directories(c.out);
   const FolderLock folder_lock(c.out);
   check_manifest(c);
+  const std::vector<Variant> points = variants(c);
+  const std::vector<std::string> config_keys = config::run_config_keys();
+  const std::vector<std::string> columns = run_columns();
 
   CsvAppender runs, hists;
-  const CsvTable done_rows = runs.open(c.out / "runs.csv", run_columns());
+  const CsvTable done_rows = runs.open(c.out / "runs.csv", columns);
   hists.open(c.out / "histograms.csv", histogram_columns());
-  std::map<std::string, std::string> finished;  // key -> status
-  for (const auto& r : done_rows.rows) finished[row_key(r[0], r[1], r[2], r[3], r[4])] = r[5];
+  std::map<std::string, std::string> finished;  // identity -> status
+  {
+    std::vector<size_t> config_columns;
+    for (const std::string& key : config_keys)
+      config_columns.push_back(done_rows.require(key, "runs.csv"));
+    for (const auto& r : done_rows.rows) {
+      std::vector<std::string> values;
+      for (size_t col : config_columns) values.push_back(r[col]);
+      finished[run_identity(row_key(r[0], r[1], r[2], r[3], r[4]), values)] = r[5];
+    }
+  }
   const uint64_t max_texels = *std::max_element(c.texels.begin(), c.texels.end());
   const size_t max_texels_index = size_t(
       std::distance(c.texels.begin(), std::find(c.texels.begin(), c.texels.end(), max_texels)));
 
-  const std::vector<Vec3> random_lights = hemisphere_lights(c.seed, c.lights);
-  std::vector<LightJob> jobs;
   SweepSummary summary;
+  // Keys that only matter to logarithmic maps, varied next to linear algorithms: said once.
+  for (const VariedKey& v : c.vary) {
+    if (v.values.size() < 2 || !config::find_config_key(v.key)->log_maps_only) continue;
+    std::string linear;
+    for (const std::string& a : c.algorithms)
+      if (!logarithmic_algorithm(a)) linear += (linear.empty() ? "" : ", ") + a;
+    if (!linear.empty())
+      summary.notes.push_back(v.key + " cannot affect " + linear +
+                              " (linear maps): their rows differ only in the key's column");
+  }
+
+  const std::vector<Vec3> sampled_lights = stratified_lights(c.seed, c.lights, c.light_sphere);
+  std::vector<LightJob> jobs;
   for (size_t ci = 0; ci < c.cases.size(); ++ci) {
     const SweepCase& sc = c.cases[ci];
     const int count = c.lights > 0 ? c.lights : int(c.gammas_deg.size());
-    const auto key = [&](int l, size_t a, size_t t) {
-      return row_key(sc.scene_label, sc.view_label, std::to_string(l), c.algorithms[a],
-                     std::to_string(c.texels[t]));
+    const auto identity = [&](int l, size_t a, size_t t, size_t v) {
+      return run_identity(row_key(sc.scene_label, sc.view_label, std::to_string(l), c.algorithms[a],
+                                  std::to_string(c.texels[t])),
+                          points[v].values);
     };
-    // The images of light 0 hold every algorithm at the largest budget in one report.json. A
-    // sweep killed during light 0 has some of those rows but not their images, and one that
-    // adds algorithms lacks theirs: then light 0's largest-budget runs are all rendered again
-    // (the finished ones only for the images), or report.json would miss algorithms.
+    // The images of light 0 hold every algorithm at the largest budget (and the first value of
+    // every varied key) in one report.json. A sweep killed during light 0 has some of those rows
+    // but not their images, and one that adds algorithms lacks theirs: then light 0's
+    // largest-budget runs are all rendered again (the finished ones only for the images), or
+    // report.json would miss algorithms.
     bool redo_images = false;
     if (c.images && count > 0) {
       const std::set<std::string> have = algorithms_with_images(images_dir(c, sc), max_texels);
       for (size_t a = 0; a < c.algorithms.size(); ++a) {
-        const auto it = finished.find(key(0, a, max_texels_index));
+        const auto it = finished.find(identity(0, a, max_texels_index, 0));
         // A failed run has no images; an unfinished one is rendered anyway.
         if (it == finished.end() || (it->second == "ok" && !have.count(c.algorithms[a])))
           redo_images = true;
@@ -437,21 +535,23 @@ SweepSummary run_sweep(const SweepConfig& c,
       job.case_index = ci;
       job.light = l;
       job.to_light = c.lights > 0
-                         ? random_lights[size_t(l)]
+                         ? sampled_lights[size_t(l)]
                          : light_from_gamma(sc.view, c.gammas_deg[size_t(l)], c.azimuth_deg);
+      // The variants innermost: runs that differ only in hardware keys share one reference.
       for (size_t a = 0; a < c.algorithms.size(); ++a)
-        for (size_t t = 0; t < c.texels.size(); ++t) {
-          ++summary.rows;
-          const auto it = finished.find(key(l, a, t));
-          if (it == finished.end()) {
-            job.runs.push_back({a, t, true});
-            continue;
+        for (size_t t = 0; t < c.texels.size(); ++t)
+          for (size_t v = 0; v < points.size(); ++v) {
+            ++summary.rows;
+            const auto it = finished.find(identity(l, a, t, v));
+            if (it == finished.end()) {
+              job.runs.push_back({a, t, v, true});
+              continue;
+            }
+            ++summary.skipped;
+            if (it->second != "ok") ++summary.failed_in_all;
+            if (l == 0 && v == 0 && redo_images && t == max_texels_index && it->second == "ok")
+              job.runs.push_back({a, t, v, false});
           }
-          ++summary.skipped;
-          if (it->second != "ok") ++summary.failed_in_all;
-          if (l == 0 && redo_images && t == max_texels_index && it->second == "ok")
-            job.runs.push_back({a, t, false});
-        }
       if (!job.runs.empty()) jobs.push_back(std::move(job));
     }
   }
@@ -468,28 +568,34 @@ SweepSummary run_sweep(const SweepConfig& c,
   prog.skipped = summary.skipped;
   prog.total = summary.rows - summary.skipped;
   size_t failed = 0;
+  StageSeconds stages;
   const auto report_done = [&](bool ok) {
     const std::lock_guard<std::mutex> lock(progress_mutex);
     ++prog.done;
     if (!ok) ++failed;
-    prog.elapsed_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    prog.elapsed_s = seconds_since(start);
     if (progress) progress(prog);
   };
   if (progress) progress(prog);
 
   const auto run_job = [&](const LightJob& job) {
     const SweepCase& sc = c.cases[job.case_index];
+    StageSeconds spent;
     Light light;
     light.kind = LightKind::directional;
     light.direction = -glm::normalize(job.to_light);
     const EyeFrame eye = trace_eye_frame(*casters.at(sc.scene), sc.view, light);
+    spent.eye += eye.seconds.eye;
+    spent.truth += eye.seconds.truth;
+    ReferenceCache references;
     std::vector<std::string> algos_for_images;
     std::vector<AlgorithmFrame> frames_for_images;
     for (const LightRun& lr : job.runs) {
       const std::string& algo = c.algorithms[lr.algorithm];
-      ShadowSettings settings = c.settings;
+      const Variant& point = points[lr.variant];
+      ShadowSettings settings = point.config.shadow;
       settings.texels = c.texels[lr.texels];
+      const MemoryModelConfig memory{point.config.compression, point.config.memory};
       const std::vector<std::string> key = {sc.scene_label, sc.view_label,
                                             std::to_string(job.light), algo,
                                             std::to_string(settings.texels)};
@@ -502,27 +608,63 @@ SweepSummary run_sweep(const SweepConfig& c,
         add(num(d.y));
         add(num(d.z));
         add(num(gamma_deg_of(sc.view, job.to_light)));
+        add(num(azimuth_deg_of(sc.view, job.to_light)));
         add(num(std::asin(std::clamp(job.to_light.y, -1.0, 1.0)) * 180 / std::numbers::pi));
         add(num(uint64_t(sc.view.width)));
         add(num(uint64_t(sc.view.height)));
         add(num(eye.visible_pixels));
       };
+      const auto config_fields = [&] {
+        for (const std::string& v : point.values) add(v);
+      };
       std::string message;
       std::optional<AlgorithmFrame> frame;
+      std::optional<HwErrorStats> hw_error;
       if (eye.visible_pixels == 0) {
         message = "the view sees no geometry";
       } else {
         try {
-          frame = render_algorithm(algo, *sc.scene, eye, settings);
-          // Only the lookup inside render_algorithm reads the depth maps (dram_bytes draws its
-          // own): the images frames would otherwise keep 4 bytes per texel per algorithm.
+          frame = render_algorithm(algo, *sc.scene, eye, settings, c.dram ? &memory : nullptr,
+                                   c.hw_error && lr.write_row);
+          const Timings& t = frame->seconds;
+          spent.plan += t.plan;
+          spent.transform += t.transform;
+          spent.raster += t.raster;
+          spent.lookup += t.lookup;
+          spent.compare += t.metrics;
+          spent.memory += t.memory;
+          if (c.hw_error && lr.write_row) {
+            const auto t0 = std::chrono::steady_clock::now();
+            ShadowSettings ref = settings;
+            ref.raster = reference_raster_config(settings.raster);
+            if (is_reference_raster_config(settings.raster)) {
+              // The run is its own reference: every answer agrees.
+              hw_error = HwErrorStats{};
+              for (uint8_t v : frame->lit) hw_error->pixels += v != kNoHit;
+            } else {
+              const std::string id = reference_identity(algo, settings.texels, point.config);
+              if (references.identity != id) {
+                references.maps = rasterize_maps(*sc.scene, frame->plan, ref.raster);
+                references.lit =
+                    shadow_lookup(eye, ref, *frame, references.maps, nullptr, &frame->geometry);
+                references.identity = id;
+              }
+              hw_error = hardware_error(eye, ref, *frame, references.maps, references.lit);
+            }
+            spent.hw_error += seconds_since(t0);
+          }
+          // Only the lookups read the depth maps and the pixels' geometry: the images frames
+          // would otherwise keep 4 bytes per texel and about 100 bytes per pixel per algorithm.
           frame->maps = {};
+          frame->geometry = {};
         } catch (const InputError& e) {
           message = e.what();
         }
       }
+      const auto t_output = std::chrono::steady_clock::now();
       light_fields();
-      const bool images = c.images && job.light == 0 && settings.texels == max_texels;
+      const bool images =
+          c.images && job.light == 0 && settings.texels == max_texels && lr.variant == 0;
       if (!lr.write_row) {
         // Rendered again for the images only; its row and histograms are in the folder.
         if (frame) {
@@ -533,18 +675,23 @@ SweepSummary run_sweep(const SweepConfig& c,
       }
       if (!frame) {
         row[5] = "failed";
-        while (row.size() + 1 < run_columns().size()) add("");
+        while (row.size() + 1 + config_keys.size() < columns.size()) add("");
         add(csv_field(message));
+        config_fields();
         runs.append(row);
         report_done(false);
         continue;
       }
       const AlgorithmFrame& f = *frame;
-      uint64_t allocated = 0, sent = 0, culled = 0;
-      for (const Partition& p : f.plan.partitions)
+      uint64_t allocated = 0, sent = 0, culled = 0, row_bits = 0;
+      for (size_t k = 0; k < f.plan.partitions.size(); ++k) {
+        const Partition& p = f.plan.partitions[k];
         allocated += uint64_t(p.res_s) * uint64_t(p.res_t);
+      }
       for (uint64_t v : f.triangles_sent) sent += v;
       for (uint64_t v : f.triangles_culled) culled += v;
+      for (size_t k = 0; k < f.row_p_bits.size(); ++k)
+        row_bits += uint64_t(f.plan.partitions[k].res_t) * uint64_t(f.row_p_bits[k]);
       add(num(uint64_t(f.plan.partitions.size())));
       add(num(allocated));
       add(num(uint64_t(f.plan.atlas_width)));
@@ -561,11 +708,10 @@ SweepSummary run_sweep(const SweepConfig& c,
       add(num(counter(f.counters, "binner.tile_entries")));
       add(num(counter(f.counters, "traversal.texels_tested")));
       add(num(counter(f.counters, "traversal.texels_covered")));
-      if (c.dram) {
-        const DramBytes b = dram_bytes(*sc.scene, eye, f, settings);
-        add(num(b.depth));
-        add(num(b.lookup));
-        add(num(b.depth + b.lookup));
+      if (f.memory_modelled) {
+        add(num(f.depth_dram_bytes));
+        add(num(f.lookup_dram_bytes));
+        add(num(f.depth_dram_bytes + f.lookup_dram_bytes));
       } else {
         add("");
         add("");
@@ -582,11 +728,22 @@ SweepSummary run_sweep(const SweepConfig& c,
       add(num(f.weighted.fraction));
       add(num(f.weighted.terminator_pixels));
       add(num(f.weighted.terminator_mismatches));
-      for (const ErrorStats* s :
+      if (hw_error) {
+        add(num(hw_error->fraction()));
+        add(num(hw_error->differing));
+        add(num(hw_error->near_edge));
+        add(num(hw_error->away_from_edge));
+        add(num(hw_error->beyond_one_texel));
+      } else {
+        for (int k = 0; k < 5; ++k) add("");
+      }
+      add(exp_table_bits(algo, settings.raster));
+      add(num(row_bits));
+      for (const ErrorStats* st :
            {&f.m_a_stats, &f.m_d_stats, &f.persp_d_stats, &f.projection_stats}) {
-        add(num(s->max));
-        add(num(s->mean));
-        add(num(s->p95));
+        add(num(st->max));
+        add(num(st->mean));
+        add(num(st->p95));
       }
       add(num(f.degenerate_pixels));
       add(num(f.outside_map_pixels));
@@ -594,17 +751,21 @@ SweepSummary run_sweep(const SweepConfig& c,
       add(num(f.excluded.facing_away));
       add(num(f.excluded.undefined));
       add(f.refinement_complete ? "" : "edge refinement incomplete (ray budget)");
+      config_fields();
       // Histograms first: a row in runs.csv is what marks the run finished, so a histogram
       // without its row (a kill in between) is simply written again on resume.
-      hists.append(histogram_line(key, "m_a", f.m_a, f.pixel_class));
-      hists.append(histogram_line(key, "m_d", f.m_d, f.pixel_class));
+      const std::vector<std::string> hist_key = {key[0], key[1], key[2], key[3], key[4]};
+      hists.append(histogram_line(hist_key, "m_a", f.m_a, f.pixel_class));
+      hists.append(histogram_line(hist_key, "m_d", f.m_d, f.pixel_class));
       runs.append(row);
+      spent.output += seconds_since(t_output);
       if (images) {
         algos_for_images.push_back(algo);
         frames_for_images.push_back(std::move(*frame));
       }
       report_done(true);
     }
+    const auto t_images = std::chrono::steady_clock::now();
     if (!frames_for_images.empty()) {
       const fs::path dir = images_dir(c, sc);
       for (size_t i = 0; i < frames_for_images.size(); ++i)
@@ -613,8 +774,12 @@ SweepSummary run_sweep(const SweepConfig& c,
       RunDescription run;
       run.scene = sc.scene_label;
       run.triangles = sc.scene->triangle_count();
-      run.settings = c.settings;
+      run.settings = points.front().config.shadow;
       run.settings.texels = max_texels;
+      config::ExperimentConfig shown = points.front().config;
+      shown.shadow.texels = max_texels;
+      shown.algorithms = algos_for_images;
+      run.configuration_json = config::config_json(shown);
       for (const std::string& w : summarize_warnings(sc.scene->warnings))
         run.warnings.push_back("scene " + sc.scene_label + ": " + w);
       for (size_t i = 0; i < frames_for_images.size(); ++i)
@@ -624,6 +789,19 @@ SweepSummary run_sweep(const SweepConfig& c,
       write_text_atomically(dir / "report.json",
                             report_json(run, eye, algos_for_images, frames_for_images));
     }
+    spent.output += seconds_since(t_images);
+    const std::lock_guard<std::mutex> lock(progress_mutex);
+    for (auto [sum, part] : {std::pair{&stages.eye, spent.eye},
+                             {&stages.truth, spent.truth},
+                             {&stages.plan, spent.plan},
+                             {&stages.transform, spent.transform},
+                             {&stages.raster, spent.raster},
+                             {&stages.lookup, spent.lookup},
+                             {&stages.compare, spent.compare},
+                             {&stages.hw_error, spent.hw_error},
+                             {&stages.memory, spent.memory},
+                             {&stages.output, spent.output}})
+      *sum += part;
   };
 
   if (c.jobs == 1) {
@@ -637,22 +815,26 @@ SweepSummary run_sweep(const SweepConfig& c,
   summary.failed = failed;
   summary.failed_in_all += failed;
 
+  const auto t_summaries = std::chrono::steady_clock::now();
   // S against gamma for these algorithms and the first view's frustum (analysis, no scene).
   {
     const View& v = c.cases.front().view;
     std::vector<std::string> names = c.algorithms;
     names.insert(names.begin(), analysis::kBoundName);
     try {
-      const auto points = analysis::compute_curve(names, v.far / v.near,
-                                                  v.fov_y * 180 / std::numbers::pi, 90, 0, false);
-      write_text_atomically(c.out / "curve.csv", analysis::curve_csv(points));
+      const auto points_s = analysis::compute_curve(names, v.far / v.near,
+                                                    v.fov_y * 180 / std::numbers::pi, 90, 0, false);
+      write_text_atomically(c.out / "curve.csv", analysis::curve_csv(points_s));
     } catch (const InputError& e) {
       std::fprintf(stderr, "logpsm sweep: curve.csv not written: %s\n", e.what());
     }
   }
   write_cdf_csv(c.out);
   write_sweep_plots(c.out, c.out / "plots");
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stages.output += seconds_since(t_summaries);
+  summary.seconds = seconds_since(start);
+  stages.total = summary.seconds;
+  summary.stages = stages;
   return summary;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Speed-against-error sweeps (docs/sweeps.md): every (scene/view, light, algorithm, texel
 // budget) rendered against Embree truth, one CSV row per run, resumable.
+#include "config/experiment.h"
 #include "render/frame.h"
 
 #include <cstdint>
@@ -19,17 +20,40 @@ struct SweepCase {
   View view;
 };
 
+// One key varied by a sweep (`--vary key=v1,v2`), a run or hardware key of the configuration
+// registry; its values as text.
+struct VariedKey {
+  std::string key;
+  std::vector<std::string> values;
+};
+
+// What a sweep spends its time on (printed when it ends): summed over the runs of this
+// invocation, in seconds. eye and truth are counted once per light.
+struct StageSeconds {
+  double eye = 0, truth = 0, plan = 0, transform = 0, raster = 0, lookup = 0, compare = 0,
+         hw_error = 0, memory = 0, output = 0, total = 0;
+};
+
 struct SweepConfig {
   std::vector<SweepCase> cases;
   std::vector<std::string> algorithms;
   std::vector<uint64_t> texels;  // budgets per algorithm
-  // Lights: `lights` directions uniform on the upper hemisphere from `seed` (sampling.h), or
-  // one light per value of `gammas_deg` at `azimuth_deg` relative to each case's view.
+  // Lights: `lights` directions stratified over the upper hemisphere (or the whole sphere with
+  // light_sphere) from `seed` (sampling.h), or one light per value of `gammas_deg` at
+  // `azimuth_deg` relative to each case's view.
   int lights = 0;
   uint64_t seed = 1;
+  bool light_sphere = false;
   std::vector<double> gammas_deg;
   double azimuth_deg = 0;
-  ShadowSettings settings;  // texels is overwritten per run
+  ShadowSettings settings;   // texels is overwritten per run
+  MemoryModelConfig memory;  // depth compressor and memory of the memory model
+  // Keys varied in a cross product with everything else; each is a CSV column like every run
+  // key. A run's configuration is settings and memory with its values of the varied keys.
+  std::vector<VariedKey> vary;
+  // The hardware-induced error per run: the plan rasterized again in the reference
+  // configuration (render/frame.h, reference_raster_config) and both lookups compared.
+  bool hw_error = true;
   // Lights rendered at the same time. 1: one light after the other, each using every core
   // through the library's own parallelism (TBB inside the ray caster and the rasterizer).
   int jobs = 1;
@@ -51,9 +75,14 @@ struct SweepSummary {
   size_t failed = 0;         // of the rows run now
   size_t failed_in_all = 0;  // of every row of the sweep (those found in runs.csv too)
   double seconds = 0;
+  StageSeconds stages;
+  // Once per varied key that cannot change some algorithms' results (exp keys with linear
+  // maps): "exp.entries cannot affect standard, p (linear maps)".
+  std::vector<std::string> notes;
 };
 
-// The CSV columns of runs.csv, in order (docs/sweeps.md describes each).
+// The CSV columns of runs.csv, in order (docs/sweeps.md describes each): the measurements, then
+// `message`, then one column per run key of the configuration registry (run_config_keys()).
 std::vector<std::string> run_columns();
 std::vector<std::string> histogram_columns();
 

@@ -245,26 +245,26 @@ refuse in_exp_entries_text "--exp-entries (sets exp.entries) = \"1e3\": not an i
 refuse in_exp_mode "--exp-mode (sets exp.mode)" -- "${r[@]}" --exp-mode cubic
 refuse in_depth_bits "--depth-bits (sets depth.bits) = 16 bits: must be 24 or 32" -- "${r[@]}" --depth-bits 16
 refuse in_threads_neg "--threads (sets raster.threads) = -1 threads: must be in [0, 1024]" -- "${r[@]}" --threads -1
-refuse in_bias_constant_nan "--bias-constant = nan: not a finite number; must be in [0, 1048576] depth LSBs" -- "${r[@]}" --bias-constant nan
-refuse in_bias_slope_nan "--bias-slope = nan: not a finite number; must be in [0, 64]" -- "${r[@]}" --bias-slope nan
-refuse in_bias_slope_neg "--bias-slope = -0.1: must be in [0, 64]" -- "${r[@]}" --bias-slope -0.1
-refuse in_alpha_nan "--alpha = nan: not a finite number; must be in (0, 1)" -- "${r[@]}" --alpha nan
-refuse in_alpha_1 "--alpha = 1: must be in (0, 1)" -- "${r[@]}" --alpha 1
-refuse in_gamma_nan "--gamma (light.gamma): nan is not finite; must be in [0, 180] degrees" -- "${r[@]}" --gamma nan
-refuse in_gamma_200 "--gamma (light.gamma): 200 must be in [0, 180] degrees" -- "${r[@]}" --gamma 200
-refuse in_azimuth_inf "--azimuth (light.azimuth): inf is not finite" -- "${r[@]}" --gamma 30 --azimuth inf
-refuse in_fov_nan "--fov (camera.fov): nan is not finite; must be in (0, 180) degrees" -- "${r[@]}" --fov nan
-refuse in_fov_180 "--fov (camera.fov): 180 must be in (0, 180) degrees" -- "${r[@]}" --fov 180
-refuse in_near_neg "--near (camera.near): -1 must be > 0" -- "${r[@]}" --near -1
-refuse in_far_nan "--far (camera.far): nan is not finite; must be > 0" -- "${r[@]}" --far nan
-refuse in_fn_1 "--fn (camera.fn): 1 must be > 1" -- "${r[@]}" --fn 1
-refuse in_camera_pos_nan "--camera-pos: \"nan,0,0\" is not three finite numbers" -- "${r[@]}" --camera-pos nan,0,0
+refuse in_bias_constant_nan "--bias-constant (sets shadow.bias_constant) = \"nan\": not a finite number (LSB, [0, 2^20])" -- "${r[@]}" --bias-constant nan
+refuse in_bias_slope_nan "--bias-slope (sets shadow.bias_slope) = \"nan\": not a finite number (1, [0, 64])" -- "${r[@]}" --bias-slope nan
+refuse in_bias_slope_neg "--bias-slope (sets shadow.bias_slope) = \"-0.1\": out of range (1, [0, 64])" -- "${r[@]}" --bias-slope -0.1
+refuse in_alpha_nan "--alpha (sets shadow.alpha) = \"nan\": not a finite number (1, (0, 1))" -- "${r[@]}" --alpha nan
+refuse in_alpha_1 "--alpha (sets shadow.alpha) = \"1\": out of range (1, (0, 1))" -- "${r[@]}" --alpha 1
+refuse in_gamma_nan "--gamma (sets light.gamma) = \"nan\": not a finite number (degrees, [0, 180], empty = the view's)" -- "${r[@]}" --gamma nan
+refuse in_gamma_200 "--gamma (sets light.gamma) = \"200\": out of range (degrees, [0, 180], empty = the view's)" -- "${r[@]}" --gamma 200
+refuse in_azimuth_inf "--azimuth (sets light.azimuth) = \"inf\": not a finite number (degrees, finite, empty = the view's (60))" -- "${r[@]}" --gamma 30 --azimuth inf
+refuse in_fov_nan "--fov (sets view.fov) = \"nan\": not a finite number (degrees, (0, 180), empty = the view's)" -- "${r[@]}" --fov nan
+refuse in_fov_180 "--fov (sets view.fov) = \"180\": out of range (degrees, (0, 180), empty = the view's)" -- "${r[@]}" --fov 180
+refuse in_near_neg "--near (sets view.near) = \"-1\": out of range (m, > 0, empty = the view's)" -- "${r[@]}" --near -1
+refuse in_far_nan "--far (sets view.far) = \"nan\": not a finite number (m, > 0, empty = the view's)" -- "${r[@]}" --far nan
+refuse in_fn_1 "--fn (sets view.far_over_near) = \"1\": out of range (1, > 1, empty = the view's)" -- "${r[@]}" --fn 1
+refuse in_camera_pos_nan "--camera-pos (sets camera.position) = \"nan,0,0\": not three finite numbers X,Y,Z (m, X,Y,Z finite)" -- "${r[@]}" --camera-pos nan,0,0
 refuse in_camera_dir_zero "--camera-dir (camera.direction): [0, 0, 0] is a zero vector" -- "${r[@]}" --camera-dir 0,0,0
 refuse in_light_dir_zero "--light-dir (light.direction): [0, 0, 0] is a zero vector" -- "${r[@]}" --light-dir 0,0,0
-refuse in_texels_0 "--texels = '0': not a positive whole number or WxH (N or WxH texels, 1..2^28" -- "${r0[@]}" --texels 0 --algo logp
-refuse in_seed_neg "--seed = -1: must be a whole number in [0, 18446744073709551615]" -- "${r[@]}" --seed -1
-refuse in_image_0 "--image = '0x24': not a positive whole number WxH (width and height in 1..16384 pixels)" -- "$bin" render --scene town --image 0x24 --texels 64x64 --algo logp
-refuse in_algo_twice "--algo names standard twice" -- "${r0[@]}" --texels 64x64 --algo standard,standard
+refuse in_texels_0 "--texels (sets shadow.texels) = \"0\": out of range (texels, N or WxH, 1..2^28 texels)" -- "${r0[@]}" --texels 0 --algo logp
+refuse in_seed_neg "--seed (sets scene.seed) = \"-1\": not an integer ([0, 2^64-1])" -- "${r[@]}" --seed -1
+refuse in_image_0 "--image (sets view.image) = \"0\": out of range (pixels, WxH, 1..16384 each, empty = the view's)" -- "$bin" render --scene town --image 0x24 --texels 64x64 --algo logp
+refuse in_algo_twice "--algo (sets run.algorithms) names standard twice" -- "${r0[@]}" --texels 64x64 --algo standard,standard
 refuse in_algo_zp0 "--algo: 'zp0': K = 0 z-partitions, must be in 1..64" -- "${r0[@]}" --texels 64x64 --algo zp0
 refuse in_algo_zp65 "--algo: 'zp65+logp': K = 65 z-partitions, must be in 1..64" -- "${r0[@]}" --texels 64x64 --algo zp65+logp
 # A view file's values, checked before the scene is loaded, named by their keys.
@@ -276,9 +276,9 @@ refuse in_view_inf "gamma_inf.json: light.gamma: a number is out of the range of
 h0=("$bin" hw --scene town --image 32x24 --texels 64x64)
 h=("${h0[@]}" --algo logp)
 echo '{"exp": {"bits": 53}}' >"$work/bits53.json"
-refuse in_hw_set "hw config: exp.entries = 0 entries: must be in [1, 2^20]" -- "${h[@]}" --set exp.entries=0
-refuse in_hw_config "bits53.json: hw config: exp.bits = 53 bits: must be in [4, 52]" -- "${h[@]}" --hw-config "$work/bits53.json"
-refuse in_hw_alpha "--alpha = nan: not a finite number; must be in (0, 1)" -- "${h[@]}" --alpha nan
+refuse in_hw_set "config: exp.entries = 0 entries: must be in [1, 2^20]" -- "${h[@]}" --set exp.entries=0
+refuse in_hw_config "bits53.json: config: exp.bits = 53 bits: must be in [4, 52]" -- "${h[@]}" --hw-config "$work/bits53.json"
+refuse in_hw_alpha "--alpha (sets shadow.alpha) = \"nan\": not a finite number (1, (0, 1))" -- "${h[@]}" --alpha nan
 refuse in_hw_algo "--algo: 'zp0': K = 0 z-partitions, must be in 1..64" -- "${h0[@]}" --algo zp0
 env LOGPSM_MEMORY_LIMIT_GB=0.02 "$bin" hw sweep --scene town --image 32x24 --texels 64x64 --param exp.entries=0,16 --csv "$work/hw_sweep.csv" >/dev/null 2>"$work/hw_sweep.err"
 status=$?
@@ -286,13 +286,13 @@ if [ $status = 2 ] && [ "$(wc -l <"$work/hw_sweep.err")" = 1 ] && grep -qF "hw c
 # sweep
 sw0=("$bin" sweep --scene town --image 32x24 --texels 64x64)
 sw=("${sw0[@]}" --algo logp)
-refuse in_sweep_gamma_nan "--gamma = nan: not a finite number; must be in [0, 180] degrees" -- "${sw[@]}" --gamma 30,nan
+refuse in_sweep_gamma_nan "--gamma (sets lights.gammas) = \"nan\": not a finite number (degrees, each in [0, 180])" -- "${sw[@]}" --gamma 30,nan
 refuse in_sweep_lights_0 "--lights = 0: must be in [1, 100000] light directions" -- "${sw[@]}" --lights 0
-refuse in_sweep_alpha "--alpha = nan: not a finite number" -- "${sw[@]}" --lights 1 --alpha nan
+refuse in_sweep_alpha "--alpha (sets shadow.alpha) = \"nan\": not a finite number (1, (0, 1))" -- "${sw[@]}" --lights 1 --alpha nan
 refuse in_sweep_threads "--threads (sets raster.threads) = -1 threads: must be in [0, 1024]" -- "${sw[@]}" --lights 1 --threads -1
-refuse in_sweep_jobs "--jobs = 0: must be in [1, 256]" -- "${sw[@]}" --lights 1 --jobs 0
-refuse in_sweep_azimuth "--azimuth = nan: not a finite number" -- "${sw[@]}" --gamma 30 --azimuth nan
-refuse in_sweep_algo "--algo names logp twice" -- "${sw0[@]}" --algo logp,logp --lights 1
+refuse in_sweep_jobs "--jobs = 0: must be a whole number in [1, 256] lights at once" -- "${sw[@]}" --lights 1 --jobs 0
+refuse in_sweep_azimuth "--azimuth (sets light.azimuth) = \"nan\": not a finite number (degrees, finite, empty = the view's (60))" -- "${sw[@]}" --gamma 30 --azimuth nan
+refuse in_sweep_algo "--algo (sets run.algorithms) names logp twice" -- "${sw0[@]}" --algo logp,logp --lights 1
 # analyze and bench (bench has no --out: run by hand).
 refuse in_analyze_fn "--fn = nan: not a finite number; must be in (1, 1e+12]" -- "$bin" analyze table4 --fn nan
 refuse in_analyze_gamma "--gamma = nan: not a finite number; must be in [0, 180] degrees" -- "$bin" analyze face --gamma nan

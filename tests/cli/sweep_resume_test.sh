@@ -5,8 +5,8 @@
 # some rows are in runs.csv (the row count is polled, so the kill lands mid-way however fast the
 # machine is), then rerun with the same command into the same folder. Checked against the
 # uninterrupted run: one row per key, none missing; every column but the timings equal; the last
-# histogram of every run, cdf.csv and curve.csv equal; the printed totals and table (without
-# its timing column) equal; the same image files, byte for byte.
+# histogram of every run, cdf.csv and curve.csv equal; the printed totals and table equal; the
+# same image files, byte for byte.
 # Usage: sweep_resume_test.sh LOGPSM_BINARY
 set -uo pipefail
 bin="$1"
@@ -109,17 +109,18 @@ for f in files(ref):
     elif not filecmp.cmp(os.path.join(ref, f), os.path.join(out, f), shallow=False):
         problems.append(f"{f} differs")
 
-# The printed totals: "N runs in all", failures in all, and the table without "r+l s".
+# The printed totals: "N runs in all", failures in all, and the table of the distributions over
+# the lights (it has no timing column: it is compared whole).
 def summary(path):
     text = open(path).read().splitlines()
     first = re.search(r"(\d+) runs in all", text[0])
     failed = re.search(r"(\d+) of them failed", text[0])
-    body = [l.split() for l in text[1:] if l and not l.startswith("wrote")]
-    # Data rows: scene view algorithm texels lights weighted% mismatch% max_m_d "r+l s" atlas
-    # DRAM.
-    if any(len(r) != 11 for r in body[1:]): problems.append("unexpected table layout")
-    return (first and first.group(1), failed and failed.group(1),
-            [body[0]] + [r[:8] + r[9:] for r in body[1:]])
+    body = [l.split() for l in text[1:]
+            if l and not l.startswith(("wrote", "time per stage", "note:"))]
+    header = [i for i, r in enumerate(body) if r[:3] == ["scene", "view", "algorithm"]]
+    if len(header) != 1 or len(body) - header[0] - 1 != 8:
+        problems.append("unexpected table layout: want a header and 8 rows")
+    return (first and first.group(1), failed and failed.group(1), body)
 ref_summary = summary(ref_stdout)
 if None in ref_summary[:2] or len(ref_summary[2]) < 2:
     problems.append("the reference summary lacks its totals")

@@ -8,6 +8,7 @@
 #include "hwmodel/binner.h"
 #include "hwmodel/raster.h"
 #include "hwmodel/setup.h"
+#include "log_warp.h"
 
 #include <gtest/gtest.h>
 
@@ -22,10 +23,7 @@ namespace {
 
 using namespace logpsm::hw;
 
-Warp log_warp(double far_over_near) {  // Eq. 75 with k = f/n - 1
-  const double k = far_over_near - 1.0;
-  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
-}
+using test_warps::log_warp;
 
 // Rows j with P_min <= rows[j] <= P_max, by a scan: [row0, row1], empty when row0 > row1.
 void scan_rows(const std::vector<int64_t>& rows, int64_t P_min, int64_t P_max, int64_t& row0,

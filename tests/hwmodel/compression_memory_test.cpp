@@ -6,6 +6,7 @@
 #include "hwmodel/memory_model.h"
 #include "hwmodel/raster.h"
 #include "hwmodel/trace.h"
+#include "log_warp.h"
 
 #include <gtest/gtest.h>
 
@@ -16,10 +17,7 @@
 namespace logpsm::hw {
 namespace {
 
-Warp log_warp(double far_over_near) {
-  const double k = far_over_near - 1.0;
-  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
-}
+using test_warps::log_warp;
 
 // One large triangle with depth rising steeply along p: every written tile holds the triangle
 // alone or the triangle and the clear value.

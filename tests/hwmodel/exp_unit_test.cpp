@@ -3,6 +3,7 @@
 #include "hwmodel/exp_unit.h"
 #include "hwmodel/hw_config.h"
 #include "hwmodel/raster.h"
+#include "log_warp.h"
 
 #include <gtest/gtest.h>
 
@@ -17,10 +18,7 @@ namespace logpsm::hw {
 namespace {
 
 // Single-map LogP of the paper (Eq. 75) with k = f/n - 1: c1 = -k/(1+k), c0 = -1/log1p(k).
-Warp log_warp(double far_over_near) {
-  const double k = far_over_near - 1.0;
-  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
-}
+using test_warps::log_warp;
 
 double max_p_error(const ExpUnitConfig& config, const Warp& warp, int samples) {
   const auto unit = make_exp_unit(config);

@@ -4,6 +4,7 @@
 // implied by the table's row error.
 #include "hwmodel/exp_unit.h"
 #include "hwmodel/raster.h"
+#include "log_warp.h"
 
 #include <gtest/gtest.h>
 
@@ -20,10 +21,7 @@
 namespace logpsm::hw {
 namespace {
 
-Warp log_warp(double far_over_near) {
-  const double k = far_over_near - 1.0;
-  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
-}
+using test_warps::log_warp;
 
 // A vertex exactly on the fixed-point grid (S, P): s = S / s_scale and p = P / p_scale are
 // exact in double (both scales are powers of two for power-of-two maps), so snapping returns

@@ -4,6 +4,7 @@
 #include "hwmodel/binner.h"
 #include "hwmodel/exp_unit.h"
 #include "hwmodel/trace.h"
+#include "log_warp.h"
 
 #include <gtest/gtest.h>
 
@@ -22,10 +23,7 @@ namespace logpsm::hw {
 namespace {
 
 // Eq. 75 for the single-map LogP with k = f/n - 1: c1 = -k/(1+k), c0 = -1/log1p(k).
-Warp log_warp(double far_over_near) {
-  const double k = far_over_near - 1.0;
-  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
-}
+using test_warps::log_warp;
 
 // Random triangles in (s, t): a centre anywhere in [-0.2, 1.2]^2, vertices within `size` map
 // units, mapped to p through the exact inverse warp (so log and linear cover similar texels);

@@ -22,6 +22,7 @@
 #include "hwmodel/clipper.h"
 #include "hwmodel/raster.h"
 #include "hwmodel/setup.h"
+#include "log_warp.h"
 
 #include <gtest/gtest.h>
 
@@ -158,10 +159,7 @@ TEST(ClipperLanes, EightAtOnceEqualTheScalarClipAndSnap) {
   EXPECT_GT(left, 20000);
 }
 
-Warp log_warp(double far_over_near) {  // Eq. 75 with k = f/n - 1
-  const double k = far_over_near - 1.0;
-  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
-}
+using test_warps::log_warp;
 
 // Eight snapped triangles drawn from the cases of the file comment.
 SnappedLanes random_snapped(std::mt19937_64& rng, const MapLayout& layout) {

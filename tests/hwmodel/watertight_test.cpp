@@ -10,6 +10,7 @@
 // (min S) and top (min P) sides are owned, its right and bottom sides are not (raster.h).
 #include "hwmodel/exp_unit.h"
 #include "hwmodel/raster.h"
+#include "log_warp.h"
 
 #include <gtest/gtest.h>
 
@@ -25,10 +26,7 @@ namespace logpsm::hw {
 namespace {
 
 // Eq. 75 for the single-map LogP with k = f/n - 1: c1 = -k/(1+k), c0 = -1/log1p(k).
-Warp log_warp(double far_over_near) {
-  const double k = far_over_near - 1.0;
-  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
-}
+using test_warps::log_warp;
 
 constexpr int kWidth = 200;  // not a multiple of any tile size: partial tiles at the border
 constexpr int kHeight = 136;

@@ -259,6 +259,31 @@ TEST_F(IoTest, PngIsWrittenAndReadsBack) {
   EXPECT_EQ(read, rgb);
 }
 
+// Noise does not compress: its data spans several IDAT chunks (the writer cuts them at 1 MiB),
+// and flat runs and one-pixel rows must read back as well.
+TEST_F(IoTest, PngReadsBackAcrossSeveralDataChunks) {
+  for (const auto& [w, h] : {std::pair{1024, 1000}, std::pair{1, 1}, std::pair{3000, 1}}) {
+    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+    std::vector<uint8_t> rgb(size_t(w) * size_t(h) * 3);
+    uint32_t state = 12345;
+    for (size_t i = 0; i < rgb.size(); ++i) {
+      state = state * 1664525u + 1013904223u;
+      // Noise in the top half, flat colour below.
+      rgb[i] = i < rgb.size() / 2 ? uint8_t(state >> 24) : uint8_t(i % 3 * 100);
+    }
+    const fs::path path = dir_ / "noise.png";
+    write_png_rgb(path, w, h, rgb);
+    int rw = 0, rh = 0, components = 0;
+    uint8_t* pixels = stbi_load(path.c_str(), &rw, &rh, &components, 3);
+    ASSERT_NE(pixels, nullptr) << stbi_failure_reason();
+    EXPECT_EQ(rw, w);
+    EXPECT_EQ(rh, h);
+    const std::vector<uint8_t> read(pixels, pixels + rgb.size());
+    stbi_image_free(pixels);
+    EXPECT_EQ(read, rgb);
+  }
+}
+
 TEST_F(IoTest, PngRejectsSizeMismatch) {
   std::vector<uint8_t> rgb(5 * 3 * 3 - 1);
   EXPECT_THROW(write_png_rgb(dir_ / "p.png", 5, 3, rgb), InputError);

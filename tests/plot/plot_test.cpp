@@ -132,6 +132,34 @@ TEST(Raster, CircleAndRectangles) {
   EXPECT_EQ(im.at(140, 162), kWhite);
 }
 
+// A polygon covers each pixel by the area of the polygon inside it, times its opacity: whole
+// pixels inside, half a pixel along an edge through pixel centres, the blend of an opacity.
+// The L below is concave: its notch stays background, and the coverage sums to its area.
+TEST(Raster, PolygonCoverageIsItsAreaInEachPixel) {
+  PlotCanvas c = blank(40, 40);
+  // An L of area 10 x 20 + 10 x 10 = 300 units at scale 1: x in [2, 22], y in [2, 22] minus the
+  // square x in [12, 22], y in [2, 12]; its left edge at x = 2, its bottom at y = 22.
+  c.add(Polygon{{{2, 2}, {12, 2}, {12, 12}, {22, 12}, {22, 22}, {2, 22}}, kBlack, 1});
+  // A translucent square, its left edge through the middle of device column 30.
+  c.add(Polygon{{{30.5, 2}, {38, 2}, {38, 10}, {30.5, 10}}, kRed, 0.5});
+  const RgbImage im = rasterize(c, 1);
+  EXPECT_EQ(im.at(5, 5), kBlack);    // the L's upright
+  EXPECT_EQ(im.at(20, 20), kBlack);  // its foot
+  EXPECT_EQ(im.at(17, 7), kWhite);   // the notch
+  EXPECT_EQ(im.at(1, 10), kWhite);   // left of it
+  EXPECT_EQ(im.at(10, 22), kWhite);  // below it
+  double covered = 0;                // 1 - brightness, summed over the L's box
+  for (int y = 0; y < 25; ++y)
+    for (int x = 0; x < 25; ++x) covered += 1 - im.at(x, y).r / 255.0;
+  EXPECT_NEAR(covered, 300, 0.5);
+  // Opacity 0.5 over white: halfway to red; the column its edge halves: a quarter.
+  const Colour half = im.at(34, 5), quarter = im.at(30, 5);
+  EXPECT_NEAR(half.r, (255 + 0xd6) / 2.0, 1);
+  EXPECT_NEAR(half.g, (255 + 0x27) / 2.0, 1);
+  EXPECT_NEAR(quarter.g, 255 - (255 - 0x27) / 4.0, 1);
+  EXPECT_EQ(im.at(29, 5), kWhite);
+}
+
 TEST(Raster, ShapesOutsideTheImageAreClipped) {
   PlotCanvas c = blank(40, 40);
   c.add(Line{{-100, 20}, {1e6, 20}, kRed, 4});
@@ -224,6 +252,18 @@ TEST(Canvas, SvgHasOneElementPerShape) {
   EXPECT_EQ(to_svg(c, {.xml_prolog = true}).rfind("<?xml", 0), 0u);
 }
 
+TEST(Canvas, PolygonIsOneElementWithItsOpacity) {
+  PlotCanvas c = blank(100, 50);
+  c.add(Polygon{{{1, 2}, {10, 2}, {10, 20.25}}, kRed, 0.25});
+  const std::string svg = to_svg(c);
+  EXPECT_NE(svg.find("<polygon fill=\"#d62728\" fill-opacity=\"0.25\" points=\"1,2 10,2 "
+                     "10,20.25\"/>"),
+            std::string::npos)
+      << svg;
+  c.shapes[0] = Polygon{{{1, 2}, {10, 2}, {10, 20}}, kRed, 1.5};
+  EXPECT_THROW(to_svg(c), std::invalid_argument);  // an opacity above 1
+}
+
 TEST(Canvas, NonFiniteCoordinatesAreRejected) {
   PlotCanvas c = blank(100, 50);
   c.add(Line{{0, 0}, {10, 10}});
@@ -273,6 +313,33 @@ TEST(XYPlot, DecadeAxisAndFixedRange) {
     EXPECT_NE(svg.find(tick), std::string::npos) << tick;
   EXPECT_EQ(svg.find(">1e5<"), std::string::npos);
   EXPECT_EQ(svg.find(">210<"), std::string::npos);
+}
+
+// A categorical x axis labels one tick per name; a band is a polygon under the line, and the
+// y axis covers it; per-series styles.
+TEST(XYPlot, CategoriesBandsAndSeriesStyles) {
+  XYPlot p;
+  p.x_categories = {"exact", "table", "table_lerp"};
+  XYSeries s{"logp", {0, 1, 2}, {1, 2, 3}, {}};
+  s.band_lo = {1.5, 2.5, 3.5};
+  s.band_hi = {2, 3, 40};  // above every y: the axis must reach it
+  XYSeries dots{"designs", {0, 2}, {1, 1}, {}};
+  dots.lines = false;
+  dots.colour = rgb(0x00ff00);
+  dots.marker_radius = 6;
+  const std::string svg = to_svg(xy_plot(p, {s, dots}));
+  for (const char* label : {">exact<", ">table<", ">table_lerp<", ">40<"})
+    EXPECT_NE(svg.find(label), std::string::npos) << label;
+  EXPECT_NE(svg.find("<polygon fill=\"#1f77b4\" fill-opacity=\"0.18\""), std::string::npos);
+  EXPECT_LT(svg.find("<polygon"), svg.find("<polyline fill=\"none\" stroke=\"#1f77b4\" "
+                                           "stroke-width=\"1.8\""));
+  EXPECT_NE(svg.find("r=\"6\" fill=\"#00ff00\""), std::string::npos);
+  EXPECT_EQ(svg.find("stroke=\"#00ff00\" stroke-width=\"1.8\""), std::string::npos);  // no line
+  // A point without band values interrupts the band: two points either side give no polygon.
+  XYSeries gap{"gap", {0, 1, 2}, {1, 2, 3}, {}};
+  gap.band_lo = {1, NAN, 3};
+  gap.band_hi = {2, NAN, 4};
+  EXPECT_EQ(to_svg(xy_plot(p, {gap})).find("<polygon"), std::string::npos);
 }
 
 class PlotFileTest : public ::testing::Test {

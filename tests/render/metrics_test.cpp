@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <vector>
 
@@ -56,6 +57,51 @@ TEST(ImageJacobian, MatchesFiniteDifferences) {
     EXPECT_NEAR(j.di[axis], fd.x, 1e-5 * (1 + std::abs(fd.x)));
     EXPECT_NEAR(j.dj[axis], fd.y, 1e-5 * (1 + std::abs(fd.y)));
   }
+}
+
+// The lookup computes a point's map position, texel metrics and receiver plane in one call; each
+// value must be the one the separate functions give, bit for bit (the sweep's results must not
+// depend on which form computed them).
+TEST(LookupGeometry, EqualsTheSeparateFunctionsBitForBit) {
+  const View v = test_view();
+  const ImageProjection image(v);
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  size_t points = 0;
+  for (const char* algo : {"standard", "p", "logp", "zp3+logp", "fpcs+logp"}) {
+    SCOPED_TRACE(algo);
+    const ShadowPlan plan = test_plan(v, algo, 70, 20);
+    for (const Partition& part : plan.partitions) {
+      const Vec3 to_light = -glm::normalize(part.projection.light.direction);
+      for (int k = 0; k < 200; ++k) {
+        // Ground and walls at many depths, some edge-on or facing away.
+        const double u = (k % 20) / 19.0, w = (k / 20) / 9.0;
+        const Vec3 x(-30 + 60 * u, 5 * w, -2 - 400 * w * w);
+        const Vec3 n = k % 3 == 0   ? Vec3(0, 1, 0)
+                       : k % 3 == 1 ? Vec3(1, 0, 0)
+                                    : glm::normalize(Vec3(0.3, 0.1, 1));
+        const LookupGeometry g = lookup_geometry(part, v, image, x, n, to_light);
+        const MapPoint m = part.map(x);
+        const TexelMetrics tm = texel_metrics(part, v, x, n, to_light);
+        const ReceiverPlane rp = receiver_plane(part, x, n);
+        const ImageJacobian a = image_jacobian(v, x), b = image_jacobian(image, x);
+        for (int c = 0; c < 3; ++c) {
+          EXPECT_TRUE(same(a.di[c], b.di[c]) && same(a.dj[c], b.dj[c]));
+        }
+        EXPECT_TRUE(same(g.map.s, m.s) && same(g.map.p, m.p) && same(g.map.t, m.t) &&
+                    same(g.map.z, m.z) && g.map.in_front == m.in_front);
+        EXPECT_TRUE(
+            same(g.metrics.m_a, tm.m_a) && same(g.metrics.m_d, tm.m_d) &&
+            same(g.metrics.persp_s, tm.persp_s) && same(g.metrics.persp_t, tm.persp_t) &&
+            same(g.metrics.persp_d, tm.persp_d) && same(g.metrics.projection, tm.projection) &&
+            same(g.metrics.depth_slope, tm.depth_slope) && g.metrics.degenerate == tm.degenerate);
+        EXPECT_TRUE(same(g.plane.s0, rp.s0) && same(g.plane.p0, rp.p0) && same(g.plane.z0, rp.z0) &&
+                    same(g.plane.dz_ds, rp.dz_ds) && same(g.plane.dz_dp, rp.dz_dp) &&
+                    g.plane.valid == rp.valid);
+        ++points;
+      }
+    }
+  }
+  EXPECT_GT(points, 1000u);
 }
 
 // Eqs. 83 and 85 computed independently: map a small square of plane coordinates around the

@@ -1,4 +1,4 @@
-// The one-texel probe behind `mismatch.beyond_one_texel` (render/frame.cpp, refine_mismatches):
+// The one-texel probe behind `mismatch.beyond_one_texel` (render/refine.cpp, refine_mismatches):
 // its points must be where the map actually sampled, and its shadow rays must be cast as the
 // truth's are. Both went wrong in the hard cases of docs/robustness.md (findings F1, F2, F4).
 #include "common/ground_view.h"

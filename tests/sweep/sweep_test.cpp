@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -38,17 +39,38 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-TEST(HemisphereLights, DeterministicAndPrefixStable) {
-  const auto a = hemisphere_lights(42, 100), b = hemisphere_lights(42, 100);
-  const auto c = hemisphere_lights(43, 100), d = hemisphere_lights(42, 10);
+TEST(StratifiedLights, DeterministicOneLightPerBand) {
+  const auto a = stratified_lights(42, 100), b = stratified_lights(42, 100);
+  const auto c = stratified_lights(43, 100);
   ASSERT_EQ(a.size(), 100u);
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i], b[i]);
     EXPECT_NEAR(glm::length(a[i]), 1.0, 1e-12);
     EXPECT_GT(a[i].y, 0.0);
+    // Light i lies in the i-th of 100 equal-solid-angle bands: y in (1 - (i+1)/100, 1 - i/100].
+    EXPECT_LE(a[i].y, 1.0 - double(i) / 100 + 1e-12);
+    EXPECT_GT(a[i].y, 1.0 - double(i + 1) / 100 - 1e-12);
   }
-  for (size_t i = 0; i < d.size(); ++i) EXPECT_EQ(a[i], d[i]);  // adding lights keeps the first
   EXPECT_NE(a[0], c[0]);
+  // The whole sphere: band i of 2/100 in y, half of the lights below the horizon.
+  const auto s = stratified_lights(42, 100, true);
+  int below = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    EXPECT_LE(s[i].y, 1.0 - 2.0 * double(i) / 100 + 1e-12);
+    EXPECT_GT(s[i].y, 1.0 - 2.0 * double(i + 1) / 100 - 1e-12);
+    below += s[i].y < 0;
+  }
+  EXPECT_EQ(below, 50);
+}
+
+TEST(StratifiedLights, AzimuthInvertsTheViewConvention) {
+  View v;
+  v.eye = {0, 0, 0};
+  v.forward = glm::normalize(Vec3(1, -0.3, 0.2));
+  v.up = {0, 1, 0};
+  for (double az : {-170.0, -90.0, -10.0, 0.0, 45.0, 90.0, 179.0})
+    EXPECT_NEAR(azimuth_deg_of(v, light_from_gamma(v, 60, az)), az, 1e-9) << az;
+  EXPECT_NEAR(gamma_deg_of(v, light_from_gamma(v, 60, 45)), 60, 1e-9);
 }
 
 // Uniform in solid angle on the upper hemisphere: y uniform on (0, 1], azimuth uniform, so the
@@ -57,9 +79,9 @@ TEST(HemisphereLights, DeterministicAndPrefixStable) {
 // Tolerance: 5 standard deviations for the means; chi-square below the 0.999 quantile
 // (27.9 for 9 degrees of freedom, 24.3 for 7). A fixed seed makes the test deterministic; the
 // bounds are what a correct sampler passes with probability > 0.99 for any seed.
-TEST(HemisphereLights, UniformOnTheHemisphere) {
+TEST(StratifiedLights, UniformOnTheHemisphere) {
   const int n = 40000;
-  const auto v = hemisphere_lights(7, n);
+  const auto v = stratified_lights(7, n);
   double mx = 0, my = 0, mz = 0;
   std::vector<double> bands(10, 0), sectors(8, 0);
   for (const Vec3& d : v) {
@@ -261,6 +283,72 @@ TEST(Sweep, BadConfigurationsAreInputErrors) {
   c = small_config(scene, d);
   c.texels = {4096, 16384, 4096};
   EXPECT_THROW(run_sweep(c), InputError);
+  fs::remove_all(d);
+}
+
+// A varied key is a column, changes the results where it can and only there: the exp unit's
+// table size changes logarithmic maps, never the standard (linear) ones. The hardware-induced
+// error is exactly 0 in the reference configuration and positive for a coarse exp unit.
+TEST(Sweep, VariedKeysAreColumnsAndHwErrorSeparatesTheHardware) {
+  const Scene scene = make_town(1);
+  const fs::path d = fresh_dir("vary");
+  SweepConfig c = small_config(scene, d);
+  c.cases.front().scene_label = "town";
+  c.cases.front().view = default_view("town");
+  c.cases.front().view.width = c.cases.front().view.height = 96;
+  c.texels = {65536};
+  c.lights = 0;
+  c.gammas_deg = {60, 120};
+  c.images = false;
+  c.dram = false;
+  // The reference precision everywhere but the exp unit, whose mode and table size vary:
+  // exact is the reference itself; table with 2 entries of 6 bits is coarse.
+  c.settings.raster.depth_bits = 32;
+  c.settings.raster.subtexel_bits = 16;
+  c.vary = {{"exp.mode", {"exact", "table"}}, {"exp.entries", {"2", "256"}}};
+  c.settings.raster.exp.output_bits = 6;
+  const SweepSummary s = run_sweep(c);
+  EXPECT_EQ(s.rows, 2u * 2u * 2u * 2u);  // lights x algorithms x modes x entries
+  // exp.mode and exp.entries cannot affect standard: each said once.
+  ASSERT_EQ(s.notes.size(), 2u);
+  const CsvTable t = read_csv(d / "runs.csv");
+  const size_t mode = t.require("exp.mode", "runs.csv"), entries = t.require("exp.entries", "r");
+  const size_t algo = t.require("algorithm", "r"), light = t.require("light", "r");
+  const size_t hw = t.require("hw_error_fraction", "r"), covered = t.require("texels_covered", "r");
+  const size_t mismatch = t.require("mismatch_pixels", "r");
+  std::map<std::string, std::string> answer;  // (light, algorithm, mode, entries) -> results
+  bool coarse_positive = false;
+  for (const auto& r : t.rows) {
+    ASSERT_EQ(r[t.require("status", "r")], "ok");
+    if (r[mode] == "exact") {
+      EXPECT_EQ(r[hw], "0") << "the reference has no hardware error";
+    }
+    if (r[algo] == "logp" && r[mode] == "table" && r[entries] == "2")
+      coarse_positive |= std::stod(r[hw]) > 0;
+    if (r[algo] == "standard") {
+      EXPECT_EQ(r[hw], "0") << "linear maps use no exp unit";
+    }
+    answer[r[light] + r[algo] + r[mode] + r[entries]] = r[covered] + "," + r[mismatch];
+  }
+  EXPECT_TRUE(coarse_positive);
+  for (const std::string l : {"0", "1"}) {
+    // exp.entries changes nothing for the standard maps and nothing in exact mode.
+    EXPECT_EQ(answer[l + "standardtable2"], answer[l + "standardtable256"]);
+    EXPECT_EQ(answer[l + "logpexact2"], answer[l + "logpexact256"]);
+  }
+  // ... and changes the coarse logarithmic maps of some light.
+  EXPECT_TRUE(answer["0logptable2"] != answer["0logptable256"] ||
+              answer["1logptable2"] != answer["1logptable256"]);
+  // Bad --vary: a key twice, an unknown key, a sweep axis, a value out of range.
+  SweepConfig bad = c;
+  bad.vary = {{"exp.entries", {"2"}}, {"exp.entries", {"4"}}};
+  EXPECT_THROW(validate_sweep_settings(bad), InputError);
+  bad.vary = {{"exp.entires", {"2"}}};
+  EXPECT_THROW(validate_sweep_settings(bad), InputError);
+  bad.vary = {{"shadow.texels", {"4096"}}};
+  EXPECT_THROW(validate_sweep_settings(bad), InputError);
+  bad.vary = {{"exp.bits", {"99"}}};
+  EXPECT_THROW(validate_sweep_settings(bad), InputError);
   fs::remove_all(d);
 }
 
