@@ -22,13 +22,14 @@ CommandHandle add_bench_command(CLI::App& cli) {
   cmd->add_flag("--quick", o->quick, "a short run (fewer repetitions, smaller workloads)");
   cmd->add_option(
       "--workload", o->workload,
-      "run one workload: fill-rate, map-traffic, scene-map, log-ratio, lookup, truth, exp-unit, "
-      "render");
+      "run one workload: fill-rate, map-traffic, scene-map, counted-path, log-ratio, lookup, "
+      "truth, exp-unit, render");
   cmd->add_option("--scene", o->scene,
-                  "scene-map, log-ratio, lookup, truth: town, plane-poles, "
+                  "scene-map, counted-path, log-ratio, lookup, truth: town, plane-poles, "
                   "street or FILE.glb");
   cmd->add_option("--light-dir", o->light_dir, "scene-map: the direction the light travels X,Y,Z");
-  cmd->add_option("--res", o->res, "scene-map, log-ratio: map sizes (e.g. 2048 4096)");
+  cmd->add_option("--res", o->res,
+                  "scene-map, counted-path, log-ratio: map sizes (e.g. 2048 4096)");
   cmd->add_option("--threads", o->threads, "thread counts (e.g. 1 2)");
   cmd->add_option("--leg", o->legs, "fill-rate: triangle legs in texels");
   cmd->add_option("--mode", o->mode, "fill-rate: linear or log (default both)");

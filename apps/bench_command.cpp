@@ -354,6 +354,57 @@ Json scene_map(const BenchOptions& o, const Loop& loop) {
   return rows;
 }
 
+// The counted path against the functional one on the same orthographic map (scene-map's set-up),
+// measured side by side: functional (counters off), counted (the functional traversal plus the
+// hierarchy's corner-test events, RasterConfig::CounterSource::events: what `render` and `sweep`
+// run when they do not trace), the hierarchy's walk (CounterSource::walk) and the traced walk
+// (the memory model's input). One thread unless --threads says otherwise, at --res (2048).
+Json counted_path(const BenchOptions& o, const Loop& loop) {
+  const std::vector<int> res = o.res.empty() ? std::vector<int>{2048} : o.res;
+  const std::vector<int> threads = o.threads.empty() ? std::vector<int>{1} : o.threads;
+  Json rows = Json::array();
+  for (const std::string& name : bench_scenes(o)) {
+    const LoadedScene s = load(name);
+    const std::vector<hw::ClipTriangle> tris =
+        orthographic_triangles(s.rs.scene, s.rs.light.direction);
+    for (const int r : res) {
+      if (r < 16 || r > 16384)
+        throw InputError("--res: " + std::to_string(r) + " is not in 16..16384");
+      for (const int th : threads) {
+        const hw::MapTarget target{r, r, {}};
+        const auto time_draw = [&](bool counted, hw::RasterConfig::CounterSource source,
+                                   bool traced) {
+          hw::RasterConfig config = timed_config(o, th);
+          config.count_events = counted;
+          config.counter_source = source;
+          hw::ShadowMapRasterizer raster(config, target);
+          if (traced) raster.set_tracing(true, 8);
+          return time_loop(
+                     loop, [&] { raster.clear(); }, [&] { raster.draw(tris); }, 0.3 * loop.min_time)
+              .median;
+        };
+        using Source = hw::RasterConfig::CounterSource;
+        const double functional = time_draw(false, Source::events, false);
+        const double counted = time_draw(true, Source::events, false);
+        const double walk = time_draw(true, Source::walk, false);
+        const double traced = time_draw(true, Source::walk, true);
+        rows.push_back({{"scene", s.label},
+                        {"res", r},
+                        {"threads", th},
+                        {"triangles", tris.size()},
+                        {"functional_s", functional},
+                        {"counted_s", counted},
+                        {"walk_s", walk},
+                        {"traced_s", traced},
+                        {"counted_over_functional", counted / functional},
+                        {"walk_over_functional", walk / functional},
+                        {"traced_over_functional", traced / functional}});
+      }
+    }
+  }
+  return rows;
+}
+
 // Log rasterization against linear at equal work: the LogP plan of the scene's default frame
 // rasterized logarithmically, and the same map on the linear rasterizer with only the vertices
 // warped (t = W(p) per vertex after clipping at w = 1e-3; straight edges, the same texels up to
@@ -709,6 +760,17 @@ std::vector<Target> targets(const Json& w) {
     t.push_back({"engine 2048^2 orthographic map, 1 thread (llvmpipe ~105 ms)", "<= 50 ms",
                  fmt("%.1f ms", ms), verdict(ms <= 50)});
   }
+  if (w.contains("counted_path"))
+    for (const Json& r : w["counted_path"]) {
+      const double v = r["counted_over_functional"];
+      t.push_back({"counted / functional raster time, " + r["scene"].get<std::string>() + " " +
+                       std::to_string(r["res"].get<int>()) + "^2, " +
+                       std::to_string(r["threads"].get<int>()) + " thread(s)",
+                   "<= 1.30",
+                   fmt("%.3f", v) + fmt(" (walk %.2f,", r["walk_over_functional"].get<double>()) +
+                       fmt(" traced walk %.2f)", r["traced_over_functional"].get<double>()),
+                   verdict(v <= 1.30)});
+    }
   if (w.contains("truth"))
     for (const Json& r : w["truth"]) {
       const double v = r["truth_over_raw"];
@@ -753,6 +815,17 @@ void print_tables(const Json& doc) {
       std::printf("%-22s %6d %7d %9zu %10.2f %9.3f\n", r["scene"].get<std::string>().c_str(),
                   r["res"].get<int>(), r["threads"].get<int>(), r["triangles"].get<size_t>(),
                   r["median_s"].get<double>() * 1e3, r["mtris_per_s"].get<double>());
+  }
+  if (w.contains("counted_path")) {
+    std::printf("\ncounted path against functional (same orthographic map, side by side)\n");
+    std::printf("%-22s %6s %7s %10s %10s %10s %10s %9s\n", "scene", "res", "threads", "funct ms",
+                "counted ms", "walk ms", "traced ms", "cnt/fun");
+    for (const Json& r : w["counted_path"])
+      std::printf("%-22s %6d %7d %10.2f %10.2f %10.2f %10.2f %9.3f\n",
+                  r["scene"].get<std::string>().c_str(), r["res"].get<int>(),
+                  r["threads"].get<int>(), r["functional_s"].get<double>() * 1e3,
+                  r["counted_s"].get<double>() * 1e3, r["walk_s"].get<double>() * 1e3,
+                  r["traced_s"].get<double>() * 1e3, r["counted_over_functional"].get<double>());
   }
   if (w.contains("log_ratio")) {
     std::printf(
@@ -827,13 +900,14 @@ int run_bench(const BenchOptions& o) {
   if (o.min_time_s >= 0) loop.min_time = o.min_time_s;
   for (const int t : o.threads)
     if (t < 1 || t > 256) throw InputError("--threads: " + std::to_string(t) + " is not in 1..256");
-  const std::vector<std::string> all = {"fill-rate", "map-traffic", "scene-map", "log-ratio",
-                                        "lookup",    "truth",       "exp-unit",  "render"};
+  const std::vector<std::string> all = {"fill-rate",    "map-traffic", "scene-map",
+                                        "counted-path", "log-ratio",   "lookup",
+                                        "truth",        "exp-unit",    "render"};
   if (!o.workload.empty() && std::find(all.begin(), all.end(), o.workload) == all.end())
     throw InputError(
         "--workload: '" + o.workload +
-        "' is not one of fill-rate, map-traffic, scene-map, log-ratio, lookup, truth, exp-unit, "
-        "render");
+        "' is not one of fill-rate, map-traffic, scene-map, counted-path, log-ratio, lookup, "
+        "truth, exp-unit, render");
   const auto want = [&](const char* w) { return o.workload.empty() || o.workload == w; };
   BenchOptions quick_o = o;
   if (o.quick && o.workload.empty()) {
@@ -853,23 +927,35 @@ int run_bench(const BenchOptions& o) {
   if (want("fill-rate")) w["fill_rate"] = fill_rate(quick_o, loop);
   if (want("map-traffic")) w["map_traffic"] = map_traffic(quick_o, loop);
   if (want("scene-map")) w["scene_map"] = scene_map(quick_o, loop);
+  if (want("counted-path")) w["counted_path"] = counted_path(quick_o, loop);
   if (want("log-ratio")) w["log_ratio"] = log_ratio(quick_o, loop);
   if (want("lookup")) w["lookup"] = lookup(quick_o, loop);
   if (want("truth")) w["truth"] = truth(quick_o, loop);
   if (want("exp-unit")) w["exp_unit"] = exp_unit(quick_o, loop);
   if (want("render")) w["render"] = render_frame(loop);
+  // The headlines are read before they are added: doc's keys live in a vector (ordered_json), so
+  // adding one may move "workloads" and `w` with it.
+  Json log_headline, counted_headline;
   // The headline ratio: the largest-map, single-thread log/linear of the first scene.
   if (w.contains("log_ratio") && !w["log_ratio"].empty()) {
-    double ratio = w["log_ratio"][0]["log_over_linear"];
+    log_headline = w["log_ratio"][0]["log_over_linear"];
     for (const Json& r : w["log_ratio"])
       if (r["scene"] == w["log_ratio"][0]["scene"] && r["threads"] == 1)
-        ratio = r["log_over_linear"];
-    doc["log_over_linear"] = ratio;
-  } else if (want("log-ratio")) {
-    doc["log_over_linear"] = nullptr;
+        log_headline = r["log_over_linear"];
   }
+  // The counted path's headline: the engine model's 2048^2 map on one thread when it was measured,
+  // else the first row.
+  if (w.contains("counted_path") && !w["counted_path"].empty()) {
+    counted_headline = w["counted_path"][0]["counted_over_functional"];
+    for (const Json& r : w["counted_path"])
+      if (r["res"] == 2048 && r["threads"] == 1 &&
+          r["scene"].get<std::string>().find("2CylinderEngine") != std::string::npos)
+        counted_headline = r["counted_over_functional"];
+  }
+  if (!log_headline.is_null() || want("log-ratio")) doc["log_over_linear"] = log_headline;
+  if (!counted_headline.is_null()) doc["counted_over_functional"] = counted_headline;
   Json tj = Json::array();
-  for (const Target& t : targets(w))
+  for (const Target& t : targets(doc["workloads"]))
     tj.push_back(
         {{"what", t.what}, {"target", t.target}, {"measured", t.measured}, {"verdict", t.verdict}});
   doc["targets"] = tj;

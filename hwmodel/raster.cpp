@@ -10,6 +10,7 @@
 #include "hwmodel/setup_lanes.h"
 #include "hwmodel/trace.h"
 #include "hwmodel/traversal.h"
+#include "hwmodel/traversal_events.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
@@ -88,8 +89,9 @@ struct ShadowMapRasterizer::Impl {
   // clip_and_snap8; setup_lanes.h): with the widest kernel only, so that RasterConfig::kernel =
   // baseline or avx2 runs (and times) the scalar setup.
   bool clip_lanes = false;
-  // The functional traversal's bins (binner.h, functional_bin_size): the counted and traced draws
-  // bin at the model's tiles, the others at these.
+  // The functional traversal's bins (binner.h, functional_bin_size): the traced draws, those that
+  // count coverage and those that walk the hierarchy for its counters bin at the model's tiles,
+  // the others at these.
   BinSize functional_bins;
   std::unique_ptr<ExpUnit> exp_unit;  // log maps only
   std::vector<int64_t> rows;          // P_j
@@ -253,9 +255,13 @@ struct ShadowMapRasterizer::Impl {
       pass_boxes.resize(triangles.size());
       for (size_t k = 0; k < triangles.size(); ++k) pass_boxes[k] = texel_box(triangles[k]);
     }
-    // Counters, coverage and traces describe the model's tiles; otherwise only the map is
-    // observable, which the larger functional bins give the same (binner.h).
-    const bool functional = !config.count_events && !count_coverage && !trace;
+    // Coverage and traces describe the model's tiles, and so do the counters of a walk of the
+    // hierarchy; otherwise only the map and the texels covered and passed are observable, which
+    // the larger functional bins give the same (binner.h). The hierarchy's counters then come
+    // from its corner tests (traversal_events.h).
+    const bool walks_hierarchy =
+        config.count_events && config.counter_source == RasterConfig::CounterSource::walk;
+    const bool functional = !walks_hierarchy && !count_coverage && !trace;
     const BinSize bin = functional ? functional_bins : model_bins(layout);
     bin_triangles(layout, bin, std::span(pass_boxes.data(), triangles.size()), bins, bin_counts);
     const auto traverse_start = Clock::now();
@@ -265,6 +271,7 @@ struct ShadowMapRasterizer::Impl {
     traversal_target.coverage = count_coverage ? coverage.data() : nullptr;
     traversal_target.depth_max = double(depth.max_value());
     traversal_target.count_events = config.count_events;
+    traversal_target.walk_hierarchy = !functional;
     traversal_target.model_tile_size = layout.tile_size;
     traversal_target.bin = bin;
     traversal_target.kernel = config.kernel;
@@ -317,12 +324,32 @@ struct ShadowMapRasterizer::Impl {
           per_thread.local().add(local);
         });
     per_thread.combine_each([&](const TraversalCounts& c) { traversal_counts.add(c); });
+    if (functional && config.count_events) count_hierarchy(triangles);
     stage_seconds.traversal += seconds_between(traverse_start, Clock::now());
     if (trace) {  // bins in row-major order, this pass after the previous ones
       for (const auto& list : bin_accesses) {
         trace->tile_accesses.insert(trace->tile_accesses.end(), list.begin(), list.end());
       }
     }
+  }
+
+  // The hierarchy's counters of a functional draw: every (triangle, model tile) pair of the
+  // triangles' texel boxes, as the binner at the model's tiles lists them, through the corner
+  // tests of traversal_events.h. The counts are sums, so the pairs go in any order.
+  void count_hierarchy(std::span<const SetupTriangle> triangles) {
+    tbb::combinable<TraversalCounts> per_thread;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, triangles.size(), 256),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        TraversalCounts& counts = per_thread.local();
+                        for (size_t k = r.begin(); k != r.end(); ++k) {
+                          const TexelBox box = pass_boxes[k];
+                          if (box.empty()) continue;
+                          count_hierarchy_events(layout, traversal_rows.data(), triangles[k],
+                                                 TexelRect{box.col0, box.col1, box.row0, box.row1},
+                                                 counts);
+                        }
+                      });
+    per_thread.combine_each([&](const TraversalCounts& c) { traversal_counts.add(c); });
   }
 
   void draw(std::span<const ClipTriangle> input) {

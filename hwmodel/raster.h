@@ -78,6 +78,14 @@ struct RasterConfig {
   // whose classes the counters describe. Same texels, same depths, bit for bit
   // (docs/hardware-model.md, "Functional traversal").
   bool count_events = true;
+  // Added (simulator, not model): how a counted draw that is neither traced nor counting coverage
+  // gets the hierarchy's counters. `events`: the functional traversal draws the map and counts the
+  // texels covered and passed, and the per-level classes and texels tested come from the
+  // hierarchy's corner tests alone (hwmodel/traversal_events.h), at close to the functional speed.
+  // `walk`: the classified hierarchy is walked texel by texel. Same map and same counters, bit
+  // for bit, either way (tests/hwmodel/raster_test.cpp).
+  enum class CounterSource { events, walk };
+  CounterSource counter_source = CounterSource::events;
   // Added (simulator, not model): the traversal kernel's instruction set. `automatic` picks the
   // widest this machine runs (AVX-512, else AVX2, on x86-64 with GCC); `avx2` stops at AVX2 and
   // `baseline` forces the portable copy, so that tests can check the copies bit for bit against

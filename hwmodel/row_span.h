@@ -120,10 +120,12 @@ template <bool kWide>
   return _mm256_add_epi64(low, _mm256_slli_epi64(high, 31));
 }
 // r_k of the four rows and the rounded bound n (ceil for a left edge, floor for a right one).
-template <bool kWide>
+// kRounding is a template argument because _mm256_round_pd takes an immediate, which an
+// unoptimised build does not propagate from a function argument.
+template <bool kWide, int kRounding>
 [[gnu::target("avx2")]] inline void row_span_bound4(const RowSpanEdge& edge, const __m256i& rows,
-                                                    const RowSpan4Constants& c, int rounding,
-                                                    __m256i& e, __m256i& n) {
+                                                    const RowSpan4Constants& c, __m256i& e,
+                                                    __m256i& n) {
   // B P as B P_lo + (B P_hi) 2^31 with P = P_hi 2^31 + P_lo: two exact 32 x 32 -> 64 products
   // (log maps' row positions exceed 2^31).
   const __m256i B = _mm256_set1_epi64x(edge.B);
@@ -141,7 +143,7 @@ template <bool kWide>
   const __m256d ed = _mm256_sub_pd(_mm256_castsi256_pd(_mm256_add_epi64(e, c.magic_i)), c.magic_d);
   __m256d x = _mm256_mul_pd(ed, _mm256_set1_pd(-edge.inverse_a));
   x = _mm256_min_pd(_mm256_max_pd(x, c.x_lo), c.x_hi);
-  x = _mm256_round_pd(x, rounding | _MM_FROUND_NO_EXC);
+  x = _mm256_round_pd(x, kRounding | _MM_FROUND_NO_EXC);
   n = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(x, c.magic_d)), c.magic_i);
 }
 
@@ -166,7 +168,7 @@ template <bool kWide>
   for (int a = 0; a < edges.n_left; ++a) {  // n - 1 + [A (n - 1) + e < 0] + [A n + e < 0]
     const RowSpanEdge& edge = edges.left[a];
     __m256i e, n;
-    row_span_bound4<kWide>(edge, rows, c, _MM_FROUND_TO_POS_INF, e, n);
+    row_span_bound4<kWide, _MM_FROUND_TO_POS_INF>(edge, rows, c, e, n);
     const __m256i A = _mm256_set1_epi64x(edge.A);
     const __m256i at_n = _mm256_add_epi64(times_column<kWide>(edge, n), e);
     const __m256i at_before = _mm256_sub_epi64(at_n, A);
@@ -178,7 +180,7 @@ template <bool kWide>
   for (int a = 0; a < edges.n_right; ++a) {  // n + 1 - [A (n + 1) + e < 0] - [A n + e < 0]
     const RowSpanEdge& edge = edges.right[a];
     __m256i e, n;
-    row_span_bound4<kWide>(edge, rows, c, _MM_FROUND_TO_NEG_INF, e, n);
+    row_span_bound4<kWide, _MM_FROUND_TO_NEG_INF>(edge, rows, c, e, n);
     const __m256i A = _mm256_set1_epi64x(edge.A);
     const __m256i at_n = _mm256_add_epi64(times_column<kWide>(edge, n), e);
     const __m256i at_after = _mm256_add_epi64(at_n, A);

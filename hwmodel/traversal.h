@@ -53,6 +53,10 @@ struct TraversalTarget {
   uint32_t* coverage = nullptr;  // optional per-texel coverage counts (nullptr: off)
   double depth_max = 0;          // DepthMap::max_value()
   bool count_events = true;      // false: the traversal counters stay 0 (RasterConfig)
+  // With count_events: true walks the classified hierarchy, which counts its own events; false
+  // walks the functional traversal, which counts only the texels covered and passed, and leaves
+  // the hierarchy's counters to traversal_events.h (RasterConfig::counter_source).
+  bool walk_hierarchy = true;
   // The model's tile size T, for which setup checked SetupTriangle::steps32 (32-bit edge lanes
   // over at most T columns); the functional traversal's bins may be larger (binner.h).
   int model_tile_size = 64;

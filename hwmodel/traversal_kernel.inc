@@ -11,10 +11,12 @@ using I64x8 = int64_t __attribute__((vector_size(8 * kLanes)));
 using U64x8 = uint64_t __attribute__((vector_size(8 * kLanes)));
 
 // Walks one triangle through one bin. kInstrumented adds coverage counting and the tracing of
-// trace.h (writer ids, tile accesses), each when its buffer is given; kCounted keeps the
-// traversal counters (texels and per-level classes). The plain instantiations compile the rest
-// away.
-template <bool kInstrumented, bool kCounted>
+// trace.h (writer ids, tile accesses), each when its buffer is given; kCounted walks the
+// classified hierarchy and keeps its counters (per-level classes, texels tested); kTexelCounts
+// keeps the texels covered and passed, which the functional walk counts too when the hierarchy's
+// counters come from its corner tests alone (traversal_events.h). The plain instantiations
+// compile the rest away.
+template <bool kInstrumented, bool kCounted, bool kTexelCounts = kCounted>
 class TriangleWalker {
  public:
   TriangleWalker(const MapLayout& layout, const int64_t* rows, const TraversalTarget& target,
@@ -35,6 +37,19 @@ class TriangleWalker {
   }
 
   void walk(const SetupTriangle& tri, uint32_t writer, Rect bin_rect) {
+    if constexpr (kTexelCounts) {
+      covered_acc_ = I32x8{};
+      passed_acc_ = I32x8{};
+    }
+    walk_rect(tri, writer, bin_rect);
+    if constexpr (kTexelCounts) {
+      counts_.texels_covered += uint64_t(-reduce(covered_acc_));
+      counts_.depth_passed += uint64_t(-reduce(passed_acc_));
+    }
+  }
+
+ private:
+  void walk_rect(const SetupTriangle& tri, uint32_t writer, Rect bin_rect) {
     tri_ = &tri;
     steps32_ = steps32(tri, target_.model_tile_size);
     writer_ = writer;
@@ -42,10 +57,6 @@ class TriangleWalker {
     if (walk_id_ == 0) {  // wrapped: forget every row stamp
       std::fill(std::begin(row_stamp_), std::end(row_stamp_), 0u);
       walk_id_ = 1;
-    }
-    if constexpr (kCounted) {
-      covered_acc_ = I32x8{};
-      passed_acc_ = I32x8{};
     }
     // Per-lane steps of this triangle, once per walk: dZi lane (64-bit, modulo 2^64) and A_k lane
     // (32-bit when the budget holds; the functional path tests edges per row, not per lane).
@@ -61,8 +72,9 @@ class TriangleWalker {
     for (int k = 0; k < 3; ++k) row_offset_[k] = tri.A[k] * layout_.s_half + tri.C[k];
 #ifdef LOGPSM_HW_AVX512_ROW
     // The AVX-512 copy's functional walk sets up only what its rows use (no AVX2 lanes, no row
-    // stamps), except for rectangles inside one 4x4 sub-block (the AVX2 4x4 kernel, below).
-    if constexpr (!kCounted) {
+    // stamps), except for rectangles inside one 4x4 sub-block (the AVX2 4x4 kernel, below). Its
+    // row kernels do not count texels: a functional walk that does takes the AVX2 paths.
+    if constexpr (!kCounted && !kTexelCounts) {
       if (functional_walk_avx512(bin_rect)) return;
     }
 #endif
@@ -114,13 +126,8 @@ class TriangleWalker {
     } else {
       visit(bin_rect, 0);
     }
-    if constexpr (kCounted) {
-      counts_.texels_covered += uint64_t(-reduce(covered_acc_));
-      counts_.depth_passed += uint64_t(-reduce(passed_acc_));
-    }
   }
 
- private:
   // Whether the functional walk tests the rectangle per lane, row by row: at most two chunks wide
   // and a block high (one or two chunks per row cost less than the row's span), in 32-bit lanes,
   // so at most the model's tile wide (traversal.cpp, "32-bit stepping": the functional bins may
@@ -304,15 +311,18 @@ class TriangleWalker {
     }
 #ifdef LOGPSM_HW_AVX512_ROW
     // Eight rows at a time (row_span.h, covered_columns8: no range conditions).
-    if (j1 - j0 >= 3) {
-      if (depth_in_range_) {
-        span_rows_avx512<false>(edges, r, j0, j1);
-      } else {
-        span_rows_avx512<true>(edges, r, j0, j1);
+    if constexpr (!kTexelCounts) {
+      if (j1 - j0 >= 3) {
+        if (depth_in_range_) {
+          span_rows_avx512<false>(edges, r, j0, j1);
+        } else {
+          span_rows_avx512<true>(edges, r, j0, j1);
+        }
+        return;
       }
-      return;
     }
-#elif defined(LOGPSM_HW_AVX2_ROW)
+#endif
+#if defined(LOGPSM_HW_AVX2_ROW)
     // Four rows at a time when the lanes' ranges hold (row_span.h, covered_columns4).
     const RowSpanLanes lanes =
         j1 - j0 >= 3 ? covered_columns4_fits(edges, rows_[j0], rows_[j1], sb, r.c0, r.c1)
@@ -754,7 +764,7 @@ class TriangleWalker {
         if (start + k <= hi) p[k] = merged[k];
       }
     }
-    if constexpr (kCounted) {
+    if constexpr (kTexelCounts) {
       covered_acc_ += mask;
       passed_acc_ += pass;
     }
@@ -882,12 +892,12 @@ class TriangleWalker {
       _mm_storeu_si128(reinterpret_cast<__m128i*>(pa), _mm256_castsi256_si128(merged));
       if (has_b)
         _mm_storeu_si128(reinterpret_cast<__m128i*>(pb), _mm256_extracti128_si256(merged, 1));
-      if constexpr (kCounted) {
+      if constexpr (kTexelCounts) {
         covered = _mm256_sub_epi32(covered, mask);
         passed = _mm256_sub_epi32(passed, pass);
       }
     }
-    if constexpr (kCounted) {
+    if constexpr (kTexelCounts) {
       covered_acc_ -= I32x8(covered);
       passed_acc_ -= I32x8(passed);
     }
@@ -977,7 +987,7 @@ class TriangleWalker {
       const __m256i not_less = _mm256_cmpeq_epi32(_mm256_min_epu32(q, old), old);
       const __m256i pass = _mm256_andnot_si256(not_less, mask);
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm256_blendv_epi8(old, q, pass));
-      if constexpr (kCounted) {
+      if constexpr (kTexelCounts) {
         covered = _mm256_sub_epi32(covered, mask);
         passed = _mm256_sub_epi32(passed, pass);
       }
@@ -989,7 +999,7 @@ class TriangleWalker {
       z_lo = _mm256_add_epi64(z_lo, z_chunk_);
       z_hi = _mm256_add_epi64(z_hi, z_chunk_);
     }
-    if constexpr (kCounted) {
+    if constexpr (kTexelCounts) {
       covered_acc_ -= I32x8(covered);
       passed_acc_ -= I32x8(passed);
     }
@@ -1039,14 +1049,14 @@ class TriangleWalker {
       }
       const __mmask16 pass = clamp ? depth_chunk16<true>(p, mask, z_lo, z_hi, constants)
                                    : depth_chunk16<false>(p, mask, z_lo, z_hi, constants);
-      if constexpr (kCounted) {
+      if constexpr (kTexelCounts) {
         covered += uint64_t(std::popcount(unsigned(mask)));
         passed += uint64_t(std::popcount(unsigned(pass)));
       }
       z_lo = _mm512_add_epi64(z_lo, z16_chunk_);
       z_hi = _mm512_add_epi64(z_hi, z16_chunk_);
     }
-    if constexpr (kCounted) {
+    if constexpr (kTexelCounts) {
       counts_.texels_covered += covered;
       counts_.depth_passed += passed;
     }
@@ -1083,7 +1093,7 @@ class TriangleWalker {
     const __m256i not_less = _mm256_cmpeq_epi32(_mm256_min_epu32(q, old), old);
     const __m256i pass = _mm256_andnot_si256(not_less, mask);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm256_blendv_epi8(old, q, pass));
-    if constexpr (kCounted) {
+    if constexpr (kTexelCounts) {
       covered_acc_ += I32x8(mask);  // -1 per covered lane, as in chunk()
       passed_acc_ += I32x8(pass);
     }
@@ -1175,7 +1185,7 @@ class TriangleWalker {
   uint32_t stamp_ = 0;
 };
 
-template <bool kInstrumented, bool kCounted>
+template <bool kInstrumented, bool kCounted, bool kTexelCounts = kCounted>
 inline void traverse_tile_impl(const MapLayout& layout, const int64_t* rows,
                                std::span<const SetupTriangle> triangles,
                                std::span<const uint32_t> entries, int tile_x, int tile_y,
@@ -1186,8 +1196,8 @@ inline void traverse_tile_impl(const MapLayout& layout, const int64_t* rows,
   const int bin_col1 = std::min(bin_col0 + bin.width, layout.width) - 1;
   const int bin_row0 = tile_y * bin.height;
   const int bin_row1 = std::min(bin_row0 + bin.height, layout.height) - 1;
-  TriangleWalker<kInstrumented, kCounted> walker(layout, rows, target, counts, scratch, accesses,
-                                                 bin_col0, bin_col1, bin_row0);
+  TriangleWalker<kInstrumented, kCounted, kTexelCounts> walker(
+      layout, rows, target, counts, scratch, accesses, bin_col0, bin_col1, bin_row0);
   // A bin's entries point all over the set-up triangles (a random-position workload leaves no
   // locality at all): each would wait for DRAM, so the triangles a few entries ahead are
   // prefetched (every cache line of a SetupTriangle).
@@ -1221,9 +1231,12 @@ inline void traverse_tile_any(const MapLayout& layout, const int64_t* rows,
   if (target.writer != nullptr || target.coverage != nullptr) {
     traverse_tile_impl<true, true>(layout, rows, triangles, entries, tile_x, tile_y, target, counts,
                                    scratch, accesses);
-  } else if (target.count_events) {
+  } else if (target.count_events && target.walk_hierarchy) {
     traverse_tile_impl<false, true>(layout, rows, triangles, entries, tile_x, tile_y, target,
                                     counts, scratch, nullptr);
+  } else if (target.count_events) {  // the hierarchy's counters come from traversal_events.h
+    traverse_tile_impl<false, false, true>(layout, rows, triangles, entries, tile_x, tile_y,
+                                           target, counts, scratch, nullptr);
   } else {
     traverse_tile_impl<false, false>(layout, rows, triangles, entries, tile_x, tile_y, target,
                                      counts, scratch, nullptr);

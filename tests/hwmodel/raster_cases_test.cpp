@@ -166,6 +166,7 @@ TEST(RasterPiglit, SmallTrianglesAroundATexelCentre) {
     RasterConfig config;
     config.exp.mode = ExpMode::exact;
     config.count_events = counted;
+    config.counter_source = RasterConfig::CounterSource::walk;  // the hierarchy itself
     const MapTarget target{16, 16, warp};
     ShadowMapRasterizer raster(config, target);
     const int64_t one = int64_t(raster.s_scale()) / 16;  // 256 sub-texel steps
@@ -225,6 +226,7 @@ TEST(RasterExtreme, RangeLimitsSliversAndHugeDepthsMatchTheReference) {
     RasterConfig config;
     config.exp.mode = ExpMode::exact;
     config.count_events = counted;
+    config.counter_source = RasterConfig::CounterSource::walk;  // the hierarchy itself
     config.depth_bits = fn == 1e3 ? 32 : 24;
     const MapTarget target{256, 256, fn > 0 ? log_warp(fn) : Warp{}};
     ShadowMapRasterizer raster(config, target);
@@ -261,6 +263,7 @@ TEST(RasterExtreme, RangeLimitsSliversAndHugeDepthsMatchTheReference) {
     config.subtexel_bits = 16;
     config.exp.mode = ExpMode::exact;
     config.count_events = counted;
+    config.counter_source = RasterConfig::CounterSource::walk;  // the hierarchy itself
     const MapTarget target{8192, 64, log_warp(1e5)};
     ShadowMapRasterizer raster(config, target);
     const std::vector<ClipTriangle> tris = {

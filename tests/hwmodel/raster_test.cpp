@@ -500,6 +500,9 @@ RasterConfig kernel_config(RasterConfig::Kernel kernel, bool counted, bool biase
   RasterConfig config;
   config.kernel = kernel;
   config.count_events = counted;
+  // A counted draw here walks the hierarchy: it is the reference the functional traversal is
+  // compared with (CornerTestEventsEqualTheHierarchysWalk checks the corner-test counters).
+  config.counter_source = RasterConfig::CounterSource::walk;
   config.depth_bits = 32;
   if (biased) {
     config.slope_bias = 0.6;
@@ -674,6 +677,85 @@ TEST(RasterFunctional, LargerBinsGiveTheModelsMapAndCounts) {
         EXPECT_GT(count_covered(depth), target.width * target.height / 4);
         for (const char* path : {"binner.tile_entries", "binner.triangles_binned"}) {
           EXPECT_EQ(counted_counters.find(path)->value, counters.find(path)->value) << path;
+        }
+      }
+    }
+  }
+}
+
+// Every counter of a counter tree, by path ("traversal.texels_tested"), for a whole-tree
+// comparison.
+void flatten_counters(const CounterGroup& group, const std::string& prefix,
+                      std::vector<std::pair<std::string, uint64_t>>& out) {
+  for (const Counter& c : group.counters) out.emplace_back(prefix + c.name, c.value);
+  for (const CounterGroup& child : group.children) {
+    flatten_counters(child, prefix + child.name + ".", out);
+  }
+}
+
+// A counted draw takes the functional traversal and the hierarchy's corner tests
+// (RasterConfig::CounterSource::events, traversal_events.h) unless told to walk the hierarchy.
+// Both must give the same map and every counter the same, whatever the tile hierarchy (levels
+// that equal their parent are skipped; direct paths below a block), the kernel copy, the bias and
+// the threads: the walk is the reference, so a counter the corner tests miscount fails here.
+TEST(RasterCounters, CornerTestEventsEqualTheHierarchysWalk) {
+  struct Hierarchy {
+    int tile, block, sub_block;
+  };
+  const std::vector<Hierarchy> hierarchies = {{64, 16, 4}, {8, 8, 4},    {16, 16, 16},
+                                              {32, 8, 8},  {128, 32, 4}, {16, 4, 4}};
+  for (const MapTarget& target : {MapTarget{300, 200, Warp{}}, MapTarget{70, 133, log_warp(1e3)},
+                                  MapTarget{6, 90, Warp{}}, MapTarget{512, 512, log_warp(1e4)}}) {
+    auto soup = random_soup(target.warp, 1500, 0.08, 67u);
+    const auto large = random_soup(target.warp, 40, 0.7, 71u);
+    soup.insert(soup.end(), large.begin(), large.end());
+    const auto thin = slivers(1500, 73u);
+    soup.insert(soup.end(), thin.begin(), thin.end());
+    if (target.warp.logarithmic) {
+      const auto far = far_end_triangles(target.warp, target.width, target.height, 1500, 79u);
+      soup.insert(soup.end(), far.begin(), far.end());
+    }
+    for (const Hierarchy& h : hierarchies) {
+      for (const bool biased : {false, true}) {
+        for (const RasterConfig::Kernel kernel :
+             {RasterConfig::Kernel::baseline, RasterConfig::Kernel::automatic}) {
+          auto run = [&](RasterConfig::CounterSource source, int threads) {
+            RasterConfig config = kernel_config(kernel, true, biased);
+            config.counter_source = source;
+            config.tile_size = h.tile;
+            config.block_size = h.block;
+            config.sub_block_size = h.sub_block;
+            config.threads = threads;
+            ShadowMapRasterizer raster(config, target);
+            raster.draw(soup);
+            std::vector<std::pair<std::string, uint64_t>> counters;
+            flatten_counters(raster.counters(), "", counters);
+            return std::make_pair(raster.depth(), counters);
+          };
+          const auto [walk_depth, walk_counters] = run(RasterConfig::CounterSource::walk, 1);
+          const std::string where = std::to_string(target.width) + "x" +
+                                    std::to_string(target.height) + " tile " +
+                                    std::to_string(h.tile) + "/" + std::to_string(h.block) + "/" +
+                                    std::to_string(h.sub_block) + " biased " +
+                                    std::to_string(biased) + " " + kernel_instruction_set(kernel);
+          for (const int threads : {1, 2}) {
+            const auto [depth, counters] = run(RasterConfig::CounterSource::events, threads);
+            EXPECT_EQ(count_differences(walk_depth, depth), 0) << where;
+            ASSERT_EQ(counters.size(), walk_counters.size()) << where;
+            for (size_t k = 0; k < counters.size(); ++k) {
+              EXPECT_EQ(counters[k], walk_counters[k]) << where << " threads " << threads;
+            }
+          }
+          // Not vacuous: the soup reaches every class and the texel tests of partial leaves.
+          const auto value = [&](const std::string& path) {
+            for (const auto& [name, v] : walk_counters) {
+              if (name == path) return v;
+            }
+            return uint64_t{0};
+          };
+          EXPECT_GT(value("traversal.texels_tested"), 0u) << where;
+          EXPECT_GT(value("traversal.texels_covered"), 0u) << where;
+          EXPECT_GT(value("depth.passed"), 0u) << where;
         }
       }
     }
