@@ -81,7 +81,9 @@ MapRun run_map(const hw::HwConfig& config, std::span<const hw::ClipTriangle> tri
       hw::compress_depth_map(raster, config.compression.tile_size, config.compression.compressor,
                              config.memory.burst_bytes, &run.tile_bytes);
     }
-    run.traffic = hw::simulate_depth_traffic(*raster.trace(), run.tile_bytes, config.memory);
+    run.traffic =
+        hw::simulate_depth_traffic(*raster.trace(), hw::depth_replay_inputs(raster, config.raster),
+                                   config.compression, config.memory);
     const hw::RasterTrace& trace = *raster.trace();
     run.tiles_x = trace.tiles_x;
     run.tiles_y = trace.tiles_y;
@@ -114,6 +116,31 @@ Json compression_json(const hw::CompressionReport& r) {
   return j;
 }
 
+Json traffic_json(const hw::DepthTrafficReport& t) {
+  return {{"replay", hw::to_string(t.order)},
+          {"traced_accesses", t.traced_accesses},
+          {"tile_accesses", t.tile_accesses},
+          {"hits", t.hits},
+          {"misses", t.misses},
+          {"fills_from_clear", t.fills_from_clear},
+          {"write_backs", t.write_backs},
+          {"clean_evictions", t.clean_evictions},
+          {"clear_bytes", t.clear_bytes},
+          {"read_bytes", t.read_bytes},
+          {"write_bytes", t.write_bytes},
+          {"total_bytes", t.total_bytes()},
+          {"texels", t.texels},
+          {"covered_texels", t.covered_texels},
+          {"texels_covered", t.texels_covered},
+          {"overdraw", t.overdraw()},
+          {"depth_tests", t.depth_tests},
+          {"depth_passes", t.depth_passes},
+          {"hiz_culled_accesses", t.hiz_culled_accesses},
+          {"hiz_culled_tests", t.hiz_culled_tests},
+          {"hiz_accepted_accesses", t.hiz_accepted_accesses},
+          {"hiz_saved_bytes", t.hiz_saved_bytes}};
+}
+
 Json map_json(const MapRun& run) {
   Json j;
   j["rasterized_logarithmically"] = run.rasterized_log;
@@ -121,15 +148,7 @@ Json map_json(const MapRun& run) {
   j["counters"] = counters_json(run.counters);
   for (const hw::CompressionReport& r : run.compression)
     j["compression"].push_back(compression_json(r));
-  j["depth_traffic"] = {{"tile_accesses", run.traffic.tile_accesses},
-                        {"hits", run.traffic.hits},
-                        {"misses", run.traffic.misses},
-                        {"fills_from_clear", run.traffic.fills_from_clear},
-                        {"write_backs", run.traffic.write_backs},
-                        {"clear_bytes", run.traffic.clear_bytes},
-                        {"read_bytes", run.traffic.read_bytes},
-                        {"write_bytes", run.traffic.write_bytes},
-                        {"total_bytes", run.traffic.total_bytes()}};
+  j["depth_traffic"] = traffic_json(run.traffic);
   j["storage"] = {{"raw_bytes", run.storage.raw_bytes},
                   {"metadata_bytes", run.storage.metadata_bytes},
                   {"compressed_bytes", run.storage.compressed_bytes}};
@@ -165,14 +184,8 @@ struct Side {  // one column of the report: linear or log, summed over partition
         }
       }
     }
-    traffic.tile_accesses += run.traffic.tile_accesses;
-    traffic.hits += run.traffic.hits;
-    traffic.misses += run.traffic.misses;
-    traffic.fills_from_clear += run.traffic.fills_from_clear;
-    traffic.write_backs += run.traffic.write_backs;
-    traffic.clear_bytes += run.traffic.clear_bytes;
-    traffic.read_bytes += run.traffic.read_bytes;
-    traffic.write_bytes += run.traffic.write_bytes;
+    traffic.order = run.traffic.order;
+    traffic.add(run.traffic);
     storage.raw_bytes += run.storage.raw_bytes;
     storage.metadata_bytes += run.storage.metadata_bytes;
     storage.compressed_bytes += run.storage.compressed_bytes;
@@ -221,6 +234,13 @@ void print_rows(const char* title, const MapRun* lin, const MapRun* log, const S
   bytes_row("DRAM depth write bytes (compressed)", tl.write_bytes, tg.write_bytes);
   bytes_row("tile cache hits", tl.hits, tg.hits);
   bytes_row("tile cache misses", tl.misses, tg.misses);
+  bytes_row("tile cache write-backs", tl.write_backs, tg.write_backs);
+  bytes_row("depth tests (after Hi-Z)", tl.depth_tests, tg.depth_tests);
+  bytes_row("depth test passes (writes)", tl.depth_passes, tg.depth_passes);
+  bytes_row("Hi-Z culled depth tests", tl.hiz_culled_tests, tg.hiz_culled_tests);
+  bytes_row("Hi-Z culled tile accesses", tl.hiz_culled_accesses, tg.hiz_culled_accesses);
+  std::printf("  %-48s %16.3f %16.3f\n", "overdraw (covered per texel covered)", tl.overdraw(),
+              tg.overdraw());
   const hw::StorageReport& sl = lin ? lin->storage : slin->storage;
   const hw::StorageReport& sg = log ? log->storage : slog->storage;
   bytes_row("storage raw bytes", sl.raw_bytes, sg.raw_bytes);
@@ -353,6 +373,7 @@ int run_hw(const HwOptions& o) {
     t["counters"] = counters_json(side->counters);
     for (const auto& r : side->compression) t["compression"].push_back(compression_json(r));
     t["depth_dram_bytes"] = side->traffic.total_bytes();
+    t["depth_traffic"] = traffic_json(side->traffic);
     t["storage_raw_bytes"] = side->storage.raw_bytes;
     t["texture_cache"] = {{"fetches", side->texture.fetches},
                           {"hits", side->texture.hits},

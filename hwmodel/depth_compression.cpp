@@ -42,6 +42,57 @@ double CompressionReport::fraction_compressed(const std::string& mode) const {
   return m == nullptr || written == 0 ? 0.0 : double(m->tiles_compressed) / double(written);
 }
 
+uint32_t stored_tile_bytes(uint64_t chosen_bits, uint64_t raw_bits, int width, int height,
+                           int burst_bytes) {
+  // Stored in whole bursts: ceil(bits / (8 burst)) bursts. Raw tiles are stored at 4 bytes per
+  // texel (D24X8 / D32 layout), so raw = n^2 4 bytes whatever depth_bits is.
+  const uint64_t burst_bits = uint64_t(burst_bytes) * 8;
+  const uint64_t raw_bytes = uint64_t(width) * uint64_t(height) * 4;
+  const uint64_t stored = chosen_bits >= raw_bits
+                              ? raw_bytes
+                              : (chosen_bits + burst_bits - 1) / burst_bits * uint64_t(burst_bytes);
+  return uint32_t(std::min(stored, raw_bytes));
+}
+
+StoredTileSizer::StoredTileSizer(DepthCompressorKind kind, int burst_bytes)
+    : kind_(kind), burst_bytes_(burst_bytes) {
+  if (burst_bytes < 1) throw std::invalid_argument("depth compression: burst_bytes must be >= 1");
+  for (DepthCompressionMode m : kDepthCompressionModes)
+    compressors_.push_back(make_depth_compressor(m));
+}
+
+uint32_t StoredTileSizer::bytes(const DepthTile& tile) const {
+  bool cleared = true;
+  for (int j = 0; j < tile.height && cleared; ++j) {
+    for (int i = 0; i < tile.width && cleared; ++i) cleared = tile.at(i, j) == tile.clear_value;
+  }
+  if (cleared) return 0;
+  // Only the modes the kind combines are encoded (indices of kDepthCompressionModes).
+  const auto bits = [&](int mode) { return compressors_[size_t(mode)]->encode(tile).bits; };
+  const uint64_t raw = tile.raw_bits();
+  uint64_t chosen = raw;
+  switch (kind_) {
+    case DepthCompressorKind::raw:
+      break;
+    case DepthCompressorKind::plane_st:
+      chosen = bits(1);
+      break;
+    case DepthCompressorKind::plane_sy:
+      chosen = bits(2);
+      break;
+    case DepthCompressorKind::ddpcm:
+      chosen = bits(3);
+      break;
+    case DepthCompressorKind::linear_gpu:
+      chosen = std::min(bits(1), bits(3));
+      break;
+    case DepthCompressorKind::warp_aware:
+      chosen = std::min(bits(2), bits(3));
+      break;
+  }
+  return stored_tile_bytes(chosen, raw, tile.width, tile.height, burst_bytes_);
+}
+
 CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile_size,
                                      DepthCompressorKind memory_compressor, int burst_bytes,
                                      std::vector<uint32_t>* tile_bytes) {
@@ -144,15 +195,8 @@ CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile
             chosen = warp_aware;
             break;
         }
-        // Stored in whole bursts: ceil(bits / (8 burst)) bursts. Raw tiles are stored at 4
-        // bytes per texel (D24X8 / D32 layout), so raw = n^2 4 bytes whatever depth_bits is.
-        const uint64_t burst_bits = uint64_t(burst_bytes) * 8;
-        const uint64_t raw_bytes = uint64_t(tile.width) * uint64_t(tile.height) * 4;
-        const uint64_t stored =
-            chosen >= bits[0] ? raw_bytes
-                              : (chosen + burst_bits - 1) / burst_bits * uint64_t(burst_bytes);
         (*tile_bytes)[size_t(ty) * size_t(tiles_x) + size_t(tx)] =
-            uint32_t(std::min(stored, raw_bytes));
+            stored_tile_bytes(chosen, bits[0], tile.width, tile.height, burst_bytes);
       }
     }
   });

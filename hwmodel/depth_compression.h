@@ -84,6 +84,25 @@ struct CompressionReport {
   double fraction_compressed(const std::string& mode) const;  // of written tiles
 };
 
+// The stored size in bytes of a tile whose smallest encoding under the write-back compressor
+// needs `chosen_bits` (raw_bits: the raw encoding's): whole bursts, and raw tiles at 4 bytes per
+// texel (the D24X8 / D32 layout), never more than raw.
+uint32_t stored_tile_bytes(uint64_t chosen_bits, uint64_t raw_bits, int width, int height,
+                           int burst_bytes);
+
+// The write-back compressor of the memory model as one object: the stored size of a tile's
+// current content (0 for a tile in the cleared state), as compress_depth_map's tile_bytes.
+class StoredTileSizer {
+ public:
+  StoredTileSizer(DepthCompressorKind kind, int burst_bytes);
+  uint32_t bytes(const DepthTile& tile) const;
+
+ private:
+  DepthCompressorKind kind_;
+  int burst_bytes_;
+  std::vector<std::unique_ptr<DepthCompressor>> compressors_;  // kDepthCompressionModes order
+};
+
 // Compresses every tile of the rasterizer's map (tracing must have been on for the plane
 // modes; without a trace they compress nothing). Also fills, when given, the stored size of
 // every tile in bytes under `memory_compressor` rounded up to whole bursts (0 for cleared

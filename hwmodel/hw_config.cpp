@@ -214,6 +214,34 @@ const std::vector<Field>& fields() {
     f.push_back(int_field("memory.tile_cache_bytes", "bytes", ">= one tile, <= 2^30",
                           "depth tile cache (holds uncompressed tiles)", &HwConfig::memory,
                           &M::tile_cache_bytes));
+    f.push_back(Field{"memory.replay", "choice", "", "binned | immediate",
+                      "order of the depth tile accesses through the tile cache: bin by bin, or "
+                      "triangle by triangle in submission order (immediate mode)",
+                      [](HwConfig& c, const std::string& v) {
+                        if (v == "binned") {
+                          c.memory.replay = ReplayOrder::binned;
+                        } else if (v == "immediate") {
+                          c.memory.replay = ReplayOrder::immediate;
+                        } else {
+                          bad_value("memory.replay", v, "expected binned or immediate");
+                        }
+                      },
+                      [](const HwConfig& c) { return std::string(to_string(c.memory.replay)); }});
+    f.push_back(Field{
+        "hiz.enabled", "boolean", "", "true | false",
+        "Hi-Z unit: cull accesses whose depth is >= the Hi-Z tile's maximum stored depth",
+        [](HwConfig& c, const std::string& v) {
+          c.memory.hiz.enabled = parse_bool("hiz.enabled", v);
+        },
+        [](const HwConfig& c) { return std::string(c.memory.hiz.enabled ? "true" : "false"); }});
+    f.push_back(Field{"hiz.tile_size", "integer", "texels", "power of two in [4, 64]",
+                      "Hi-Z tile (minimum and maximum stored depth per tile)",
+                      [](HwConfig& c, const std::string& v) {
+                        const int64_t x = parse_int("hiz.tile_size", v);
+                        if (x < 0 || x > 1 << 20) bad_value("hiz.tile_size", v, "out of range");
+                        c.memory.hiz.tile_size = int(x);
+                      },
+                      [](const HwConfig& c) { return std::to_string(c.memory.hiz.tile_size); }});
     f.push_back(int_field("memory.burst_bytes", "bytes", "power of two in [8, 256]", "DRAM burst",
                           &HwConfig::memory, &M::burst_bytes));
     f.push_back(Field{
@@ -308,6 +336,16 @@ const char* to_string(ExpMode mode) {
   return "?";
 }
 
+const char* to_string(ReplayOrder order) {
+  switch (order) {
+    case ReplayOrder::binned:
+      return "binned";
+    case ReplayOrder::immediate:
+      return "immediate";
+  }
+  return "?";
+}
+
 std::vector<HwConfigKey> hw_config_keys() {
   std::vector<HwConfigKey> keys;
   const HwConfig defaults;
@@ -376,6 +414,8 @@ void validate(const HwConfig& c) {
   check(m.tile_cache_bytes >= tile_bytes && m.tile_cache_bytes <= (uint64_t{1} << 30),
         "memory.tile_cache_bytes", s(m.tile_cache_bytes), "bytes",
         "must hold at least one depth tile (" + s(tile_bytes) + " bytes) and be <= 2^30");
+  check(power_of_two_in(m.hiz.tile_size, 4, 64), "hiz.tile_size", s(m.hiz.tile_size), "texels",
+        "must be a power of two in [4, 64]");
   check(power_of_two_in(m.burst_bytes, 8, 256), "memory.burst_bytes", s(m.burst_bytes), "bytes",
         "must be a power of two in [8, 256]");
   check(m.texture_line_bytes == 16 || m.texture_line_bytes == 64 || m.texture_line_bytes == 256,

@@ -30,7 +30,22 @@ struct CompressionConfig {
   int tile_size = 8;  // depth tile of the memory model, texels per side (4, 8, 16)
 };
 
+// The order in which the memory model replays the trace's (triangle, depth tile) accesses
+// (memory_model.h): bin by bin as the tiled rasterizer runs (binned), or triangle by triangle in
+// submission order, each triangle's tiles in raster order, as an immediate-mode one would.
+enum class ReplayOrder { binned, immediate };
+
+// The Hi-Z unit of the memory model: per Hi-Z tile the minimum and maximum stored depth, on
+// chip; an access whose depths over its covered texels of a Hi-Z tile are all >= that tile's
+// maximum fails every LESS test there and is culled before the tile cache.
+struct HiZConfig {
+  bool enabled = false;
+  int tile_size = 8;  // texels per side, power of two in [4, 64]
+};
+
 struct MemoryConfig {
+  ReplayOrder replay = ReplayOrder::binned;
+  HiZConfig hiz;
   uint64_t tile_cache_bytes = 64 * 1024;     // on-chip depth tile cache (uncompressed tiles)
   int burst_bytes = 32;                      // DRAM transfers are whole bursts
   bool fast_clear = true;                    // clear = per-tile metadata, no DRAM writes
@@ -89,5 +104,6 @@ std::string hw_config_json(const HwConfig& config);
 
 const char* to_string(DepthCompressorKind kind);
 const char* to_string(ExpMode mode);
+const char* to_string(ReplayOrder order);
 
 }  // namespace logpsm::hw

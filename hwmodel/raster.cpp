@@ -319,8 +319,17 @@ struct ShadowMapRasterizer::Impl {
     per_thread.combine_each([&](const TraversalCounts& c) { traversal_counts.add(c); });
     stage_seconds.traversal += seconds_between(traverse_start, Clock::now());
     if (trace) {  // bins in row-major order, this pass after the previous ones
+      const size_t record = size_t(access_record_words(trace->access_tile_size));
+      const size_t words = size_t(access_coverage_words(trace->access_tile_size));
       for (const auto& list : bin_accesses) {
-        trace->tile_accesses.insert(trace->tile_accesses.end(), list.begin(), list.end());
+        for (size_t r = 0; r + record <= list.size(); r += record) {  // trace.h's record
+          trace->tile_accesses.push_back(list[r]);
+          trace->access_writers.push_back(list[r + 1]);
+          for (size_t w = 0; w < words; ++w) {
+            trace->access_coverage.push_back(uint64_t(list[r + 2 + 2 * w]) |
+                                             uint64_t(list[r + 3 + 2 * w]) << 32);
+          }
+        }
       }
     }
   }

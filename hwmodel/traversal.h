@@ -69,9 +69,11 @@ struct TraversalTarget {
   int access_tiles_x = 0;
 };
 
-// Per-thread scratch of the traversal (tile-access stamps when tracing).
+// Per-thread scratch of the traversal (tile-access stamps when tracing, and per stamped tile
+// the position of its record in the bin's access list).
 struct TraversalScratch {
   std::vector<uint32_t> stamp;
+  std::vector<size_t> record;
   uint32_t next_stamp = 0;
 };
 
@@ -90,7 +92,8 @@ inline constexpr int kTraversalRowPadding = 8;
 // Processes bin (tile_x, tile_y) of size target.bin for the triangles listed in `entries`
 // (submission order);
 // `rows` is the row table followed by kTraversalRowPadding more entries.
-// With tracing, appends the bin's depth-tile accesses to `accesses` (trace.h).
+// With tracing, appends the bin's depth-tile access records to `accesses` (trace.h,
+// access_record_words).
 void traverse_tile(const MapLayout& layout, const int64_t* rows,
                    std::span<const SetupTriangle> triangles, std::span<const uint32_t> entries,
                    int tile_x, int tile_y, const TraversalTarget& target, TraversalCounts& counts,

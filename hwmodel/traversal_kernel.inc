@@ -1091,7 +1091,8 @@ class TriangleWalker {
 #endif
 
   // Tile-access tracing: a stamp per depth tile of the bin, fresh per (triangle, bin), so each
-  // tile is recorded once per triangle in the order first touched.
+  // tile is recorded once per triangle in the order first touched, with the triangle's covered
+  // texels of the tile (the record of trace.h, access_record_words).
   void begin_access_stamps() {
     const int shift = target_.access_tile_shift;
     tile_x0_ = bin_col0_ >> shift;
@@ -1099,6 +1100,7 @@ class TriangleWalker {
     stamp_stride_ = std::max(1, layout_.tile_size >> shift);
     const size_t needed = size_t(stamp_stride_) * size_t(stamp_stride_);
     if (scratch_.stamp.size() < needed) scratch_.stamp.assign(needed, 0);
+    if (scratch_.record.size() < needed) scratch_.record.assign(needed, 0);
     if (++scratch_.next_stamp == 0) {  // wrapped: forget every stamp
       std::fill(scratch_.stamp.begin(), scratch_.stamp.end(), 0);
       scratch_.next_stamp = 1;
@@ -1108,11 +1110,18 @@ class TriangleWalker {
   void touch(int i, int j) {
     const int shift = target_.access_tile_shift;
     const int tx = i >> shift, ty = j >> shift;
-    uint32_t& s =
-        scratch_.stamp[size_t(ty - tile_y0_) * size_t(stamp_stride_) + size_t(tx - tile_x0_)];
-    if (s == stamp_) return;
-    s = stamp_;
-    accesses_->push_back(uint32_t(ty) * uint32_t(target_.access_tiles_x) + uint32_t(tx));
+    const size_t slot = size_t(ty - tile_y0_) * size_t(stamp_stride_) + size_t(tx - tile_x0_);
+    uint32_t& s = scratch_.stamp[slot];
+    if (s != stamp_) {  // the triangle's first texel in this tile: a new record (trace.h)
+      s = stamp_;
+      scratch_.record[slot] = accesses_->size();
+      accesses_->push_back(uint32_t(ty) * uint32_t(target_.access_tiles_x) + uint32_t(tx));
+      accesses_->push_back(writer_);
+      accesses_->resize(accesses_->size() + size_t(access_record_words(1 << shift) - 2), 0u);
+    }
+    const int in_tile = (1 << shift) - 1;
+    const unsigned bit = (unsigned(j & in_tile) << shift) | unsigned(i & in_tile);
+    (*accesses_)[scratch_.record[slot] + 2 + bit / 32] |= 1u << (bit % 32);
   }
 
   static constexpr int kMaxBin = kMaxBinRows;  // >= every model tile size (<= 128)

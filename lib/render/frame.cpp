@@ -199,11 +199,11 @@ ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,
                                                                  : 0);
     out.seconds_raster += clock.lap();
     if (memory) {
-      std::vector<uint32_t> tile_bytes;
-      hw::compress_depth_map(raster, memory->compression.tile_size, memory->compression.compressor,
-                             memory->memory.burst_bytes, &tile_bytes);
-      out.depth_dram_bytes +=
-          hw::simulate_depth_traffic(*raster.trace(), tile_bytes, memory->memory).total_bytes();
+      const hw::DepthTrafficReport traffic = hw::simulate_depth_traffic(
+          *raster.trace(), hw::depth_replay_inputs(raster, raster_config), memory->compression,
+          memory->memory);
+      out.depth_traffic.add(traffic);
+      out.depth_dram_bytes += traffic.total_bytes();
       out.memory_modelled = true;
       out.seconds_memory += clock.lap();  // the model's bookkeeping is not raster time
     }
@@ -474,6 +474,7 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   for (size_t i = 1; i < out.partition_counters.size(); ++i)
     out.counters.accumulate(out.partition_counters[i]);
   out.depth_dram_bytes = maps.depth_dram_bytes;
+  out.depth_traffic = maps.depth_traffic;
   out.memory_modelled = maps.memory_modelled;
 
   std::vector<PixelGeometry> geometry;

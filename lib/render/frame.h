@@ -7,6 +7,7 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpedantic"
 #include "hwmodel/hw_config.h"
+#include "hwmodel/memory_model.h"
 #include "hwmodel/raster.h"
 #pragma GCC diagnostic pop
 #include "param/plan.h"
@@ -132,6 +133,7 @@ struct AlgorithmFrame {
   // trace, and the lookup's texel fetches through the texture cache, in DRAM bytes.
   bool memory_modelled = false;
   uint64_t depth_dram_bytes = 0, lookup_dram_bytes = 0;
+  hw::DepthTrafficReport depth_traffic;  // summed over partitions (memory_model.h)
   // Per pixel, when render_algorithm was asked to keep it: map position and receiver plane.
   std::vector<PixelGeometry> geometry;
   Timings seconds;
@@ -169,6 +171,7 @@ struct ShadowMaps {
   std::vector<int> row_p_bits;
   bool memory_modelled = false;
   uint64_t depth_dram_bytes = 0;
+  hw::DepthTrafficReport depth_traffic;  // summed over partitions (memory_model.h)
   double seconds_transform = 0, seconds_raster = 0, seconds_memory = 0;
 };
 ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,

@@ -283,6 +283,31 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
           {"metrics", f.seconds.metrics}}},
         {"counters", to_json(f.counters)},
     });
+    if (f.memory_modelled) {  // the memory model's counts (hwmodel/memory_model.h)
+      const hw::DepthTrafficReport& d = f.depth_traffic;
+      algos.back()["memory"] = {{"replay", hw::to_string(d.order)},
+                                {"depth_dram_bytes", f.depth_dram_bytes},
+                                {"lookup_dram_bytes", f.lookup_dram_bytes},
+                                {"depth_read_bytes", d.read_bytes},
+                                {"depth_write_bytes", d.write_bytes},
+                                {"depth_clear_bytes", d.clear_bytes},
+                                {"tile_cache",
+                                 {{"accesses", d.tile_accesses},
+                                  {"hits", d.hits},
+                                  {"misses", d.misses},
+                                  {"write_backs", d.write_backs}}},
+                                {"overdraw",
+                                 {{"covered_texels", d.covered_texels},
+                                  {"texels_covered", d.texels_covered},
+                                  {"per_texel", finite(d.overdraw())},
+                                  {"depth_tests", d.depth_tests},
+                                  {"depth_passes", d.depth_passes}}},
+                                {"hiz",
+                                 {{"culled_accesses", d.hiz_culled_accesses},
+                                  {"culled_tests", d.hiz_culled_tests},
+                                  {"accepted_accesses", d.hiz_accepted_accesses},
+                                  {"saved_bytes", d.hiz_saved_bytes}}}};
+    }
   }
   j["algorithms"] = algos;
   j["warnings"] = run.warnings;

@@ -379,6 +379,13 @@ std::vector<std::string> run_columns() {
                                       "depth_dram_bytes",
                                       "lookup_dram_bytes",
                                       "dram_bytes",
+                                      "tile_cache_accesses",
+                                      "tile_cache_misses",
+                                      "depth_tests",
+                                      "depth_passes",
+                                      "overdraw",
+                                      "hiz_culled_tests",
+                                      "hiz_saved_bytes",
                                       "mismatch_fraction",
                                       "mismatch_pixels",
                                       "false_lit",
@@ -712,10 +719,14 @@ SweepSummary run_sweep(const SweepConfig& c,
         add(num(f.depth_dram_bytes));
         add(num(f.lookup_dram_bytes));
         add(num(f.depth_dram_bytes + f.lookup_dram_bytes));
+        const hw::DepthTrafficReport& d = f.depth_traffic;  // memory_model.h
+        for (const uint64_t v : {d.tile_accesses, d.misses, d.depth_tests, d.depth_passes})
+          add(num(v));
+        add(num(d.overdraw()));
+        add(num(d.hiz_culled_tests));
+        add(std::to_string(d.hiz_saved_bytes));
       } else {
-        add("");
-        add("");
-        add("");
+        for (int k = 0; k < 10; ++k) add("");
       }
       const MismatchStats& m = f.mismatch;
       add(num(m.fraction()));

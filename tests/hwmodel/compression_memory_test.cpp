@@ -1,6 +1,7 @@
-// Depth compression (one interface, four models) and the memory model: planar tiles compress in
-// plane mode, log-rasterized planes compress in (s, Y) mode but mostly not in (s, t) mode, every
-// encoding round-trips, and the cache arithmetic on hand-computed sequences.
+// Depth compression (one interface, four models) and the memory model's texture cache and
+// storage: planar tiles compress in plane mode, log-rasterized planes compress in (s, Y) mode but
+// mostly not in (s, t) mode, every encoding round-trips, and the texture cache arithmetic on a
+// hand-computed sequence. The depth tile cache's replay is tested in memory_replay_test.cpp.
 #include "hwmodel/depth_compression.h"
 #include "hwmodel/exp_unit.h"
 #include "hwmodel/memory_model.h"
@@ -135,44 +136,6 @@ TEST(DepthCompression, DdpcmBitsByHand) {
   EXPECT_EQ(e.bits, 64u * 24u);
 }
 
-RasterTrace two_tile_trace() {
-  RasterTrace t;
-  t.access_tile_size = 8;
-  t.tiles_x = 2;
-  t.tiles_y = 1;
-  t.tile_accesses = {0, 1, 0, 1, 0};
-  return t;
-}
-
-// Hand-computed: tile 0 stores 32 bytes compressed, tile 1 256 (raw, 8x8x4).
-TEST(MemoryModel, TileCacheArithmetic) {
-  const RasterTrace trace = two_tile_trace();
-  const std::vector<uint32_t> bytes = {32, 256};
-  MemoryConfig one_tile;
-  one_tile.tile_cache_bytes = 256;  // one uncompressed 8x8 tile
-  DepthTrafficReport r = simulate_depth_traffic(trace, bytes, one_tile);
-  // Misses 0 (clear), 1 (clear; evict 0: w32), 0 (r32; evict 1: w256), 1 (r256; evict 0: w32),
-  // 0 (r32; evict 1: w256), flush 0 (w32).
-  EXPECT_EQ(r.misses, 5u);
-  EXPECT_EQ(r.hits, 0u);
-  EXPECT_EQ(r.fills_from_clear, 2u);
-  EXPECT_EQ(r.read_bytes, 32u + 256u + 32u);
-  EXPECT_EQ(r.write_bytes, 32u + 256u + 32u + 256u + 32u);
-  EXPECT_EQ(r.clear_bytes, 0u);
-  MemoryConfig two_tiles = one_tile;
-  two_tiles.tile_cache_bytes = 512;
-  r = simulate_depth_traffic(trace, bytes, two_tiles);
-  EXPECT_EQ(r.misses, 2u);
-  EXPECT_EQ(r.hits, 3u);
-  EXPECT_EQ(r.read_bytes, 0u);
-  EXPECT_EQ(r.write_bytes, 32u + 256u);
-  two_tiles.fast_clear = false;  // clear writes both tiles raw, fills read them raw
-  r = simulate_depth_traffic(trace, bytes, two_tiles);
-  EXPECT_EQ(r.clear_bytes, 512u);
-  EXPECT_EQ(r.read_bytes, 512u);
-  EXPECT_EQ(r.total_bytes(), 512u + 512u + 288u);
-}
-
 // One set of two 64-byte lines (4x4 texels each): LRU by hand.
 TEST(MemoryModel, TextureCacheArithmetic) {
   MemoryConfig config;
@@ -195,36 +158,6 @@ TEST(MemoryModel, TextureCacheArithmetic) {
   EXPECT_EQ(s.raw_bytes, 24u * 8u * 4u);
   EXPECT_EQ(s.metadata_bytes, 2u);  // 3 tiles x 4 bits, rounded up
   EXPECT_EQ(s.compressed_bytes, 288u);
-}
-
-// The trace's accesses follow the bins: with a cache of one bin's tiles every written tile is
-// filled and written back exactly once (the condition under which write-back sizes are exact).
-TEST(MemoryModel, BinOrderGivesOneWriteBackPerTile) {
-  RasterConfig config;
-  ShadowMapRasterizer raster(config, MapTarget{256, 256, log_warp(1e2)});
-  raster.set_tracing(true, 8);
-  raster.clear();
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<ClipTriangle> soup(2000);
-  for (ClipTriangle& t : soup) {
-    const double cs = u(rng), cp = u(rng);
-    for (ClipVertex& v : t.v)
-      v = {cs + 0.05 * (u(rng) - 0.5), cp + 0.05 * (u(rng) - 0.5), u(rng), 1};
-  }
-  raster.draw(soup);
-  std::vector<uint32_t> tile_bytes;
-  compress_depth_map(raster, 8, DepthCompressorKind::warp_aware, 32, &tile_bytes);
-  MemoryConfig memory;
-  memory.tile_cache_bytes = 64 * 64 * 4;  // one 64x64 bin
-  const DepthTrafficReport r = simulate_depth_traffic(*raster.trace(), tile_bytes, memory);
-  uint64_t touched = 0;
-  std::vector<uint8_t> seen(tile_bytes.size(), 0);
-  for (uint32_t t : raster.trace()->tile_accesses) touched += seen[t]++ == 0;
-  EXPECT_EQ(r.misses, touched);
-  EXPECT_EQ(r.write_backs, touched);
-  EXPECT_EQ(r.read_bytes, 0u);  // fast clear, each tile filled once from the cleared state
-  EXPECT_GT(r.hits, r.misses);
 }
 
 }  // namespace
