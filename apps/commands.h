@@ -34,6 +34,7 @@ struct RenderOptions {
   config::ExperimentConfig configuration;  // the resolved form, for report.json
   std::filesystem::path out;
   bool quiet = false;
+  bool memory_model = false;  // the memory model per algorithm (report.json "memory")
 };
 
 int run_render(const RenderOptions& options);

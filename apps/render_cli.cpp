@@ -14,7 +14,8 @@
 namespace logpsm::app {
 
 namespace {
-// Every flag but --out and --quiet is an alias of a configuration key (config/experiment.h).
+// Every flag but --out, --quiet and --memory-model is an alias of a configuration key
+// (config/experiment.h).
 struct RenderFlags {
   SceneFlags scene;
   ConfigFlags config;
@@ -76,6 +77,9 @@ CommandHandle add_render_command(CLI::App& cli) {
                      key_help("threads, 0 = all cores, [0, 1024]", "raster.threads"));
   render->add_option("--out", f->out, "output folder")->required();
   render->add_flag("--quiet", ro.quiet, "no summary table or warnings");
+  render->add_flag("--memory-model", ro.memory_model,
+                   "run the memory model (depth and lookup DRAM traffic, overdraw, Hi-Z) into "
+                   "report.json, with the configuration's depth.*, memory.* and hiz.* keys");
   return {render, [f]() {
             const auto flag = [](bool given, const char* value) {
               return given ? std::optional<std::string>(value) : std::nullopt;

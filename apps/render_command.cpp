@@ -141,8 +141,10 @@ int run_render(const RenderOptions& o) {
   // Every algorithm is rendered before anything is written, so a bad input found late (a view
   // that contains none of the scene, say) leaves no partial output behind.
   std::vector<AlgorithmFrame> frames;
+  const MemoryModelConfig memory{o.configuration.compression, o.configuration.memory};
   for (const std::string& algo : o.algorithms) {
-    frames.push_back(render_algorithm(algo, rs.scene, eye, o.settings));
+    frames.push_back(
+        render_algorithm(algo, rs.scene, eye, o.settings, o.memory_model ? &memory : nullptr));
     // The depth maps served the lookup inside render_algorithm and nothing after it reads them:
     // kept until every algorithm is written they would cost 4 bytes per texel per algorithm.
     frames.back().maps = {};

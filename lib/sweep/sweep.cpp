@@ -719,12 +719,13 @@ SweepSummary run_sweep(const SweepConfig& c,
         add(num(f.depth_dram_bytes));
         add(num(f.lookup_dram_bytes));
         add(num(f.depth_dram_bytes + f.lookup_dram_bytes));
-        const hw::DepthTrafficReport& d = f.depth_traffic;  // memory_model.h
-        for (const uint64_t v : {d.tile_accesses, d.misses, d.depth_tests, d.depth_passes})
+        const hw::DepthTrafficReport& traffic = f.depth_traffic;  // memory_model.h
+        for (const uint64_t v :
+             {traffic.tile_accesses, traffic.misses, traffic.depth_tests, traffic.depth_passes})
           add(num(v));
-        add(num(d.overdraw()));
-        add(num(d.hiz_culled_tests));
-        add(std::to_string(d.hiz_saved_bytes));
+        add(num(traffic.overdraw()));
+        add(num(traffic.hiz_culled_tests));
+        add(std::to_string(traffic.hiz_saved_bytes));
       } else {
         for (int k = 0; k < 10; ++k) add("");
       }
