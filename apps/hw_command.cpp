@@ -10,6 +10,7 @@
 #include "hwmodel/depth_compression.h"
 #include "hwmodel/memory_model.h"
 #include "hwmodel/raster.h"
+#include "hwmodel/timing.h"
 #include "hwmodel/trace.h"
 #include "io/atomic_file.h"
 #include "io/exr.h"
@@ -47,6 +48,11 @@ struct MapRun {
   // of the depth unit, from the trace's access stream (memory model runs only).
   std::vector<uint32_t> tile_visits;
   int tiles_x = 0, tiles_y = 0;
+  // The timing model (hwmodel/timing.h) on this map's counters and, with the memory model, its
+  // tile-cache accesses and DRAM bytes; and what this design's rows cost.
+  hw::TimingInput timing_input;
+  hw::TimingReport timing;
+  hw::DesignCost cost;
 };
 
 // Rasterizes one map twice: untraced for the raster time, then traced (and with coverage
@@ -90,6 +96,15 @@ MapRun run_map(const hw::HwConfig& config, std::span<const hw::ClipTriangle> tri
     run.storage =
         hw::map_storage(target.width, target.height, config.compression.tile_size, run.tile_bytes);
   }
+  hw::TimingInput timing = hw::timing_input(run.counters);
+  if (memory_model) {
+    timing.memory_modelled = true;
+    timing.tile_cache_accesses = run.traffic.tile_accesses;
+    timing.dram_bytes = run.traffic.total_bytes();
+  }
+  run.timing_input = timing;
+  run.timing = hw::map_timing(timing, config.timing);
+  run.cost = hw::design_cost(config.raster, target, run.counters);
   return run;
 }
 
@@ -114,7 +129,7 @@ Json compression_json(const hw::CompressionReport& r) {
   return j;
 }
 
-Json map_json(const MapRun& run) {
+Json map_json(const MapRun& run, const hw::TimingConfig& timing_config) {
   Json j;
   j["rasterized_logarithmically"] = run.rasterized_log;
   j["raster_seconds"] = run.raster_seconds;
@@ -133,6 +148,8 @@ Json map_json(const MapRun& run) {
   j["storage"] = {{"raw_bytes", run.storage.raw_bytes},
                   {"metadata_bytes", run.storage.metadata_bytes},
                   {"compressed_bytes", run.storage.compressed_bytes}};
+  j["timing"] = Json::parse(hw::timing_json(run.timing, timing_config));
+  j["cost"] = Json::parse(hw::design_cost_json(run.cost));
   return j;
 }
 
@@ -148,8 +165,14 @@ struct Side {  // one column of the report: linear or log, summed over partition
   hw::StorageReport storage;
   hw::TextureCacheReport texture;
   double raster_seconds = 0;
+  std::vector<hw::TimingInput> timing_inputs;  // per partition, in order
+  std::vector<hw::TimingReport> map_timings;
+  hw::DesignCost cost;
   void add(const MapRun& run) {
     counters.accumulate(run.counters);
+    timing_inputs.push_back(run.timing_input);
+    map_timings.push_back(run.timing);
+    hw::accumulate(cost, run.cost);
     if (compression.empty()) {
       compression = run.compression;
     } else {
@@ -180,8 +203,22 @@ struct Side {  // one column of the report: linear or log, summed over partition
   }
 };
 
+void print_timing_rows(const hw::TimingReport& tl, const hw::TimingReport& tg) {
+  for (int u = 0; u < hw::kTimingUnits; ++u) {
+    const std::string label = std::string("cycles ") + hw::to_string(hw::TimingUnit(u));
+    std::printf("  %-48s %16llu %16llu\n", label.c_str(), (unsigned long long)tl.cycles[size_t(u)],
+                (unsigned long long)tg.cycles[size_t(u)]);
+  }
+  std::printf("  %-48s %16llu %16llu\n", "cycles total", (unsigned long long)tl.total_cycles,
+              (unsigned long long)tg.total_cycles);
+  std::printf("  %-48s %16s %16s\n", "bottleneck", hw::to_string(tl.bottleneck),
+              hw::to_string(tg.bottleneck));
+  std::printf("  %-48s %16.1f %16.1f\n", "maps per second (at timing.clock_mhz)",
+              tl.maps_per_second, tg.maps_per_second);
+}
+
 void print_rows(const char* title, const MapRun* lin, const MapRun* log, const Side* slin,
-                const Side* slog) {
+                const Side* slog, const hw::TimingConfig& timing) {
   std::printf("%s\n", title);
   std::printf("  %-48s %16s %16s\n", "", "linear", "log");
   const hw::CounterGroup& cl = lin ? lin->counters : slin->counters;
@@ -229,6 +266,61 @@ void print_rows(const char* title, const MapRun* lin, const MapRun* log, const S
   std::printf("  %-48s %16.2f %16.2f\n", "raster ms (untraced)",
               1e3 * (lin ? lin->raster_seconds : slin->raster_seconds),
               1e3 * (log ? log->raster_seconds : slog->raster_seconds));
+  print_timing_rows(lin ? lin->timing : hw::frame_timing(slin->map_timings, timing),
+                    log ? log->timing : hw::frame_timing(slog->map_timings, timing));
+}
+
+// The frame's maps under one exp schedule, whatever timing.exp_schedule says.
+hw::TimingReport side_timing(const Side& side, hw::TimingConfig timing, hw::ExpSchedule schedule) {
+  timing.exp_schedule = schedule;
+  std::vector<hw::TimingReport> maps;
+  for (const hw::TimingInput& in : side.timing_inputs) maps.push_back(hw::map_timing(in, timing));
+  return hw::frame_timing(maps, timing);
+}
+
+// What going logarithmic costs, the frame's maps (docs/hardware-model.md, "What going
+// logarithmic costs"): state, datapath widths, events and cycles under both exp schedules.
+void print_cost(const Side& lin, const Side& log, const hw::TimingConfig& timing) {
+  std::printf("cost of going logarithmic (all partitions)\n");
+  std::printf("  %-48s %16s %16s\n", "", "linear", "log");
+  const auto row = [](const char* name, uint64_t a, uint64_t b) {
+    std::printf("  %-48s %16llu %16llu\n", name, (unsigned long long)a, (unsigned long long)b);
+  };
+  const hw::DesignCost& a = lin.cost;
+  const hw::DesignCost& b = log.cost;
+  row("exp table entries (N + 1)", a.exp_table_entries, b.exp_table_entries);
+  row("exp table entry bits (F)", a.exp_table_entry_bits, b.exp_table_entry_bits);
+  row("exp table bits", a.exp_table_bits(), b.exp_table_bits());
+  row("row table entries (rows of the largest map)", a.row_table_entries, b.row_table_entries);
+  row("row table entry bits (pb + 1)", a.row_table_entry_bits, b.row_table_entry_bits);
+  row("row table bits", a.row_table_bits(), b.row_table_bits());
+  row("P fraction bits (log: pb; linear: sb)", uint64_t(a.p_fraction_bits),
+      uint64_t(b.p_fraction_bits));
+  row("edge function bits (E = A S + B P + C)", uint64_t(a.edge_function_bits),
+      uint64_t(b.edge_function_bits));
+  row("edge coefficient bits (B, signed)", uint64_t(a.edge_coefficient_bits),
+      uint64_t(b.edge_coefficient_bits));
+  row("row operand bits (P_j)", uint64_t(a.row_operand_bits), uint64_t(b.row_operand_bits));
+  row("depth stored bits", uint64_t(a.depth_stored_bits), uint64_t(b.depth_stored_bits));
+  row("depth datapath bits", uint64_t(a.depth_datapath_bits), uint64_t(b.depth_datapath_bits));
+  row("exp evaluations, per_map schedule", a.exp_evaluations_per_map, b.exp_evaluations_per_map);
+  row("exp evaluations, per_bin schedule", a.exp_evaluations_per_bin, b.exp_evaluations_per_bin);
+  row("forward log evaluations (setup)", a.forward_logs, b.forward_logs);
+  row("row evaluations (rows of bin entries)", a.row_evaluations, b.row_evaluations);
+  row("row multiplications (log: 3 edge + 1 depth)", a.row_multiplications, b.row_multiplications);
+  row("row additions (linear: 3 edge + 1 depth)", a.row_additions, b.row_additions);
+  row("texel additions (3 per tested, 1 per covered)", a.texel_additions, b.texel_additions);
+  for (const hw::ExpSchedule schedule : {hw::ExpSchedule::per_map, hw::ExpSchedule::per_bin}) {
+    const hw::TimingReport tl = side_timing(lin, timing, schedule);
+    const hw::TimingReport tg = side_timing(log, timing, schedule);
+    const std::string name = std::string("cycles total, exp ") + hw::to_string(schedule);
+    row(name.c_str(), tl.total_cycles, tg.total_cycles);
+    const std::string exp_name = std::string("cycles exp_unit, exp ") + hw::to_string(schedule);
+    row(exp_name.c_str(), tl.unit(hw::TimingUnit::exp_unit), tg.unit(hw::TimingUnit::exp_unit));
+    const std::string bottleneck = std::string("bottleneck, exp ") + hw::to_string(schedule);
+    std::printf("  %-48s %16s %16s\n", bottleneck.c_str(), hw::to_string(tl.bottleneck),
+                hw::to_string(tg.bottleneck));
+  }
 }
 
 struct PlanRun {
@@ -344,8 +436,8 @@ int run_hw(const HwOptions& o) {
     doc["partitions"].push_back({{"label", part.label},
                                  {"width", part.res_s},
                                  {"height", part.res_t},
-                                 {"linear", map_json(linear[k])},
-                                 {"log", map_json(log[k])}});
+                                 {"linear", map_json(linear[k], o.config.timing)},
+                                 {"log", map_json(log[k], o.config.timing)}});
   }
   for (const auto& [name, side] :
        {std::pair<const char*, const Side*>{"linear", &side_linear}, {"log", &side_log}}) {
@@ -359,6 +451,15 @@ int run_hw(const HwOptions& o) {
                           {"misses", side->texture.misses},
                           {"dram_bytes", side->texture.dram_bytes}};
     t["raster_seconds"] = side->raster_seconds;
+    t["timing"] = Json::parse(
+        hw::timing_json(hw::frame_timing(side->map_timings, o.config.timing), o.config.timing));
+    t["cost"] = Json::parse(hw::design_cost_json(side->cost));
+    for (const hw::ExpSchedule schedule : {hw::ExpSchedule::per_map, hw::ExpSchedule::per_bin}) {
+      hw::TimingConfig timing = o.config.timing;
+      timing.exp_schedule = schedule;
+      t["timing_by_exp_schedule"][hw::to_string(schedule)] =
+          Json::parse(hw::timing_json(side_timing(*side, timing, schedule), timing));
+    }
     doc["total"][name] = t;
   }
   doc["atlas"] = {{"width", plan.atlas_width},
@@ -385,9 +486,11 @@ int run_hw(const HwOptions& o) {
     std::snprintf(title, sizeof title, "partition %zu (%s) %dx%d%s", k, part.label.c_str(),
                   part.res_s, part.res_t,
                   log[k].rasterized_log ? "" : " [log side rasterized linearly]");
-    print_rows(title, &linear[k], &log[k], nullptr, nullptr);
+    print_rows(title, &linear[k], &log[k], nullptr, nullptr, o.config.timing);
   }
-  if (plan.partitions.size() > 1) print_rows("total", nullptr, nullptr, &side_linear, &side_log);
+  if (plan.partitions.size() > 1)
+    print_rows("total", nullptr, nullptr, &side_linear, &side_log, o.config.timing);
+  print_cost(side_linear, side_log, o.config.timing);
   if (o.lookup) {
     std::printf("lookup texture cache (%llu B, %d ways, %d B lines)\n",
                 (unsigned long long)o.config.memory.texture_cache_bytes,

@@ -160,6 +160,7 @@ int run_render(const RenderOptions& o) {
   run.settings = o.settings;
   run.warnings = warnings;
   run.configuration_json = config::config_json(o.configuration);
+  run.timing = o.configuration.timing;
   write_text_atomically(o.out / "report.json", report_json(run, eye, o.algorithms, frames));
   // Every file is in place: a killed run's leftovers of these same files can go.
   std::vector<fs::path> written{o.out / "report.json"};

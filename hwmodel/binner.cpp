@@ -187,15 +187,21 @@ void bin_triangles(const MapLayout& layout, BinSize bin, std::span<const TexelBo
   // (Empty slots of the in-place setup, col1 < col0, make no entries and are not triangles.)
   tbb::combinable<uint64_t> binned([] { return uint64_t{0}; });
   tbb::combinable<uint64_t> model_entries([] { return uint64_t{0}; });
+  tbb::combinable<uint64_t> entry_rows([] { return uint64_t{0}; });
   tbb::parallel_for(size_t{0}, slice_count, [&](size_t slice) {
     uint32_t* count = &bins.slice_counts[slice * tile_count];
     const auto [begin, end] = slice_range(slice);
     uint64_t& slice_binned = binned.local();
     uint64_t& slice_model_entries = model_entries.local();
+    uint64_t& slice_entry_rows = entry_rows.local();
     for (size_t index = begin; index < end; ++index) {
       const TexelBox& tri = boxes[index];
       slice_binned += tri.col0 <= tri.col1;
       if (!model) slice_model_entries += tile_entries(tri, model_shift);
+      if (tri.col0 <= tri.col1) {  // each model tile column's rectangles stack to the box's rows
+        slice_entry_rows += uint64_t(tri.row1 - tri.row0 + 1) *
+                            uint64_t((tri.col1 >> model_shift) - (tri.col0 >> model_shift) + 1);
+      }
       const int tx0 = tri.col0 >> shift_x, tx1 = tri.col1 >> shift_x, ty0 = tri.row0 >> shift_y,
                 ty1 = tri.row1 >> shift_y;
       for (int ty = ty0; ty <= ty1; ++ty) {
@@ -233,6 +239,15 @@ void bin_triangles(const MapLayout& layout, BinSize bin, std::span<const TexelBo
   });
   counts.triangles_binned += binned.combine(std::plus<>());
   counts.tile_entries += model ? total : model_entries.combine(std::plus<>());
+  counts.entry_rows += entry_rows.combine(std::plus<>());
+  if (model) {
+    for (size_t t = 0; t < tile_count; ++t) {
+      if (bins.offsets[t + 1] == bins.offsets[t]) continue;
+      const int row0 = int(t / size_t(bins.tiles_x)) * bin.height;
+      ++counts.nonempty_bins;
+      counts.nonempty_bin_rows += uint64_t(std::min(bin.height, layout.height - row0));
+    }
+  }
 }
 
 }  // namespace logpsm::hw

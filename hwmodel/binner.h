@@ -33,6 +33,14 @@ struct BinnerCounts {
   uint64_t triangles_binned = 0;
   uint64_t triangles_without_texels = 0;  // no texel centre in the box (e.g. off the map)
   uint64_t tile_entries = 0;
+  // Rows of the entries' texel rectangles (bin intersected with box), summed: the rows whose edge
+  // values traversal evaluates (the timing model's per-row products, timing.h). Per triangle its
+  // box's rows times the model tiles it spans across.
+  uint64_t entry_rows = 0;
+  // Model bins with at least one entry, per pass, and their rows inside the map: the exp unit's
+  // evaluations when it computes each non-empty bin's rows on the fly (timing.h, ExpSchedule).
+  // Counted with the model's bins only (counters, coverage or tracing on), 0 otherwise.
+  uint64_t nonempty_bins = 0, nonempty_bin_rows = 0;
 };
 
 // Per-tile lists in submission order: the triangles of tile t are

@@ -230,6 +230,59 @@ const std::vector<Field>& fields() {
     f.push_back(int_field("memory.texture_line_bytes", "bytes", "16 | 64 | 256",
                           "texture cache line (2x2, 4x4, 8x8 texels of 4 bytes)", &HwConfig::memory,
                           &M::texture_line_bytes));
+    // The timing model (timing.h): throughputs per clock; defaults and their sources in
+    // docs/hardware-model.md, "Timing model". They never change a map, only cycles.
+    using T = TimingConfig;
+    f.push_back(Field{"timing.clock_mhz", "real", "MHz", "(0, 10^5]",
+                      "clock of every unit, for maps per second",
+                      [](HwConfig& c, const std::string& v) {
+                        c.timing.clock_mhz = parse_double("timing.clock_mhz", v);
+                      },
+                      [](const HwConfig& c) { return format_double(c.timing.clock_mhz); }});
+    f.push_back(int_field("timing.raster_engines", "engines", "[1, 256]",
+                          "traversal engines; the bins are shared evenly among them",
+                          &HwConfig::timing, &T::raster_engines));
+    f.push_back(int_field("timing.texels_per_clock", "texels/clock", "[1, 2^16]",
+                          "texels each engine edge-tests (partial leaves) or emits (covered) "
+                          "per clock",
+                          &HwConfig::timing, &T::texels_per_clock));
+    f.push_back(int_field("timing.clip_triangles_per_clock", "triangles/clock", "[1, 2^16]",
+                          "clipper throughput", &HwConfig::timing, &T::clip_triangles_per_clock));
+    f.push_back(int_field("timing.setup_triangles_per_clock", "triangles/clock", "[1, 2^16]",
+                          "setup throughput (edges, depth plane, texel box)", &HwConfig::timing,
+                          &T::setup_triangles_per_clock));
+    f.push_back(int_field("timing.log_evaluations_per_clock", "evaluations/clock", "[1, 2^16]",
+                          "forward logarithms of setup's texel boxes (log maps, two per triangle)",
+                          &HwConfig::timing, &T::log_evaluations_per_clock));
+    f.push_back(int_field("timing.bin_entries_per_clock", "entries/clock", "[1, 2^16]",
+                          "binner throughput: (triangle, bin) list entries written",
+                          &HwConfig::timing, &T::bin_entries_per_clock));
+    f.push_back(int_field("timing.exp_evaluations_per_clock", "evaluations/clock", "[1, 2^16]",
+                          "exp unit throughput (row positions p_j)", &HwConfig::timing,
+                          &T::exp_evaluations_per_clock));
+    f.push_back(int_field("timing.exp_latency", "cycles", "[0, 2^16]",
+                          "exp unit latency from t_j to p_j", &HwConfig::timing, &T::exp_latency));
+    f.push_back(Field{
+        "timing.exp_schedule", "choice", "", "per_map | per_bin",
+        "exp unit rows once per map at clear (per_map) or per non-empty bin on the fly (per_bin)",
+        [](HwConfig& c, const std::string& v) {
+          if (v == "per_map") {
+            c.timing.exp_schedule = ExpSchedule::per_map;
+          } else if (v == "per_bin") {
+            c.timing.exp_schedule = ExpSchedule::per_bin;
+          } else {
+            bad_value("timing.exp_schedule", v, "expected per_map or per_bin");
+          }
+        },
+        [](const HwConfig& c) { return std::string(to_string(c.timing.exp_schedule)); }});
+    f.push_back(int_field("timing.depth_tests_per_clock", "tests/clock", "[1, 2^16]",
+                          "depth unit throughput", &HwConfig::timing, &T::depth_tests_per_clock));
+    f.push_back(int_field("timing.tile_cache_accesses_per_clock", "accesses/clock", "[1, 2^16]",
+                          "depth tile cache: (triangle, tile) accesses per clock",
+                          &HwConfig::timing, &T::tile_cache_accesses_per_clock));
+    f.push_back(int_field("timing.dram_bytes_per_clock", "bytes/clock", "[1, 2^20]",
+                          "DRAM bandwidth at timing.clock_mhz", &HwConfig::timing,
+                          &T::dram_bytes_per_clock));
     return f;
   }();
   return table;
@@ -387,6 +440,34 @@ void validate(const HwConfig& c) {
             m.texture_cache_bytes % set_bytes == 0,
         "memory.texture_cache_bytes", s(m.texture_cache_bytes), "bytes",
         "must be a multiple of ways * line bytes (" + s(set_bytes) + ") and <= 2^30");
+  const TimingConfig& tm = c.timing;
+  check(tm.clock_mhz > 0 && tm.clock_mhz <= 1e5, "timing.clock_mhz", format_double(tm.clock_mhz),
+        "MHz", "must be in (0, 10^5]");
+  check(tm.raster_engines >= 1 && tm.raster_engines <= 256, "timing.raster_engines",
+        s(tm.raster_engines), "engines", "must be in [1, 256]");
+  const auto rate = [&](int v, const char* key, const char* unit, int most, const char* rule) {
+    check(v >= 1 && v <= most, key, s(v), unit, rule);
+  };
+  rate(tm.texels_per_clock, "timing.texels_per_clock", "texels/clock", 1 << 16,
+       "must be in [1, 2^16]");
+  rate(tm.clip_triangles_per_clock, "timing.clip_triangles_per_clock", "triangles/clock", 1 << 16,
+       "must be in [1, 2^16]");
+  rate(tm.setup_triangles_per_clock, "timing.setup_triangles_per_clock", "triangles/clock", 1 << 16,
+       "must be in [1, 2^16]");
+  rate(tm.log_evaluations_per_clock, "timing.log_evaluations_per_clock", "evaluations/clock",
+       1 << 16, "must be in [1, 2^16]");
+  rate(tm.bin_entries_per_clock, "timing.bin_entries_per_clock", "entries/clock", 1 << 16,
+       "must be in [1, 2^16]");
+  rate(tm.exp_evaluations_per_clock, "timing.exp_evaluations_per_clock", "evaluations/clock",
+       1 << 16, "must be in [1, 2^16]");
+  check(tm.exp_latency >= 0 && tm.exp_latency <= (1 << 16), "timing.exp_latency", s(tm.exp_latency),
+        "cycles", "must be in [0, 2^16]");
+  rate(tm.depth_tests_per_clock, "timing.depth_tests_per_clock", "tests/clock", 1 << 16,
+       "must be in [1, 2^16]");
+  rate(tm.tile_cache_accesses_per_clock, "timing.tile_cache_accesses_per_clock", "accesses/clock",
+       1 << 16, "must be in [1, 2^16]");
+  rate(tm.dram_bytes_per_clock, "timing.dram_bytes_per_clock", "bytes/clock", 1 << 20,
+       "must be in [1, 2^20]");
 }
 
 HwConfig parse_hw_config_json(const std::string& text, const HwConfig& base) {

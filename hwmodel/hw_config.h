@@ -4,6 +4,7 @@
 // out-of-range values are InputErrors naming the key and its unit. Loadable from a JSON file
 // (nested objects or dotted keys) and settable by "key=value" overrides (the CLI's --set).
 #include "hwmodel/raster.h"
+#include "hwmodel/timing.h"
 #include "lib/core/error.h"
 
 #include <cstdint>
@@ -43,6 +44,7 @@ struct HwConfig {
   RasterConfig raster;  // raster.*, setup.*, clipper.*, exp.*, depth.bits
   CompressionConfig compression;
   MemoryConfig memory;
+  TimingConfig timing;  // timing.*: the timing model's throughputs (timing.h)
 };
 
 // The InputError for one key's value (a parse or range error): what() is

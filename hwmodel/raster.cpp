@@ -439,7 +439,13 @@ struct ShadowMapRasterizer::Impl {
         counter("zero_area_dropped", "triangles", "triangles with zero area after snapping",
                 setup_counts.zero_area_dropped),
         counter("triangles_set_up", "triangles", "triangles with edge functions set up",
-                setup_counts.triangles_set_up)};
+                setup_counts.triangles_set_up),
+        // Every set-up triangle's texel box (binner.h, compute_texel_box; setup_lanes.h) starts
+        // the row search of each end of its P box from the warp's logarithm: two per triangle of
+        // a log map, whichever path computed the box.
+        counter("forward_log_evaluations", "evaluations",
+                "logarithms of the warp for the texel boxes (two per set-up triangle of a log map)",
+                layout.logarithmic ? 2 * setup_counts.triangles_set_up : 0)};
     CounterGroup binner{"binner", {}, {}};
     binner.counters = {
         counter("triangles_without_texels", "triangles",
@@ -448,7 +454,16 @@ struct ShadowMapRasterizer::Impl {
         counter("triangles_binned", "triangles", "triangles written to tile lists",
                 bin_counts.triangles_binned),
         counter("tile_entries", "entries", "(triangle, tile) entries in the tile lists",
-                bin_counts.tile_entries)};
+                bin_counts.tile_entries),
+        counter("entry_rows", "rows",
+                "rows of the tile entries' texel rectangles (edge values evaluated per row)",
+                bin_counts.entry_rows),
+        counter("nonempty_bins", "bins",
+                "bins with at least one entry, per pass (model bins only, else 0)",
+                bin_counts.nonempty_bins),
+        counter("nonempty_bin_rows", "rows",
+                "map rows of the non-empty bins, per pass (model bins only, else 0)",
+                bin_counts.nonempty_bin_rows)};
     CounterGroup traversal{"traversal", {}, {}};
     const auto level = [&](const char* prefix, const char* what, const LevelCounts& c) {
       const std::string p = prefix;

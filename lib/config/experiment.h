@@ -49,12 +49,14 @@ struct ExperimentConfig {
   ShadowSettings shadow;  // shadow.* and, in shadow.raster, the rasterizer's hardware keys
   hw::CompressionConfig compression;
   hw::MemoryConfig memory;
+  hw::TimingConfig timing;  // the timing model's keys: cycles only, never a map
 
-  hw::HwConfig hw() const { return {shadow.raster, compression, memory}; }
+  hw::HwConfig hw() const { return {shadow.raster, compression, memory, timing}; }
   void set_hw(const hw::HwConfig& c) {
     shadow.raster = c.raster;
     compression = c.compression;
     memory = c.memory;
+    timing = c.timing;
   }
 };
 

@@ -202,8 +202,11 @@ ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,
       std::vector<uint32_t> tile_bytes;
       hw::compress_depth_map(raster, memory->compression.tile_size, memory->compression.compressor,
                              memory->memory.burst_bytes, &tile_bytes);
-      out.depth_dram_bytes +=
-          hw::simulate_depth_traffic(*raster.trace(), tile_bytes, memory->memory).total_bytes();
+      const hw::DepthTrafficReport traffic =
+          hw::simulate_depth_traffic(*raster.trace(), tile_bytes, memory->memory);
+      out.depth_dram_bytes += traffic.total_bytes();
+      out.partition_tile_accesses.push_back(traffic.tile_accesses);
+      out.partition_depth_dram_bytes.push_back(traffic.total_bytes());
       out.memory_modelled = true;
       out.seconds_memory += clock.lap();  // the model's bookkeeping is not raster time
     }
@@ -474,6 +477,8 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   for (size_t i = 1; i < out.partition_counters.size(); ++i)
     out.counters.accumulate(out.partition_counters[i]);
   out.depth_dram_bytes = maps.depth_dram_bytes;
+  out.partition_tile_accesses = maps.partition_tile_accesses;
+  out.partition_depth_dram_bytes = maps.partition_depth_dram_bytes;
   out.memory_modelled = maps.memory_modelled;
 
   std::vector<PixelGeometry> geometry;

@@ -132,6 +132,9 @@ struct AlgorithmFrame {
   // trace, and the lookup's texel fetches through the texture cache, in DRAM bytes.
   bool memory_modelled = false;
   uint64_t depth_dram_bytes = 0, lookup_dram_bytes = 0;
+  // Per partition, when the memory model ran: (triangle, depth tile) accesses of the tile cache
+  // and depth DRAM bytes, the timing model's memory inputs (hwmodel/timing.h).
+  std::vector<uint64_t> partition_tile_accesses, partition_depth_dram_bytes;
   // Per pixel, when render_algorithm was asked to keep it: map position and receiver plane.
   std::vector<PixelGeometry> geometry;
   Timings seconds;
@@ -169,6 +172,7 @@ struct ShadowMaps {
   std::vector<int> row_p_bits;
   bool memory_modelled = false;
   uint64_t depth_dram_bytes = 0;
+  std::vector<uint64_t> partition_tile_accesses, partition_depth_dram_bytes;  // memory model
   double seconds_transform = 0, seconds_raster = 0, seconds_memory = 0;
 };
 ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,

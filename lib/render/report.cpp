@@ -51,6 +51,26 @@ float visibility_value(uint8_t v) {
 
 }  // namespace
 
+std::vector<hw::TimingReport> partition_timing(const AlgorithmFrame& f,
+                                               const hw::TimingConfig& config) {
+  std::vector<hw::TimingReport> maps;
+  for (size_t i = 0; i < f.partition_counters.size(); ++i) {
+    hw::TimingInput in = hw::timing_input(f.partition_counters[i]);
+    if (f.memory_modelled && i < f.partition_tile_accesses.size() &&
+        i < f.partition_depth_dram_bytes.size()) {
+      in.memory_modelled = true;
+      in.tile_cache_accesses = f.partition_tile_accesses[i];
+      in.dram_bytes = f.partition_depth_dram_bytes[i];
+    }
+    maps.push_back(hw::map_timing(in, config));
+  }
+  return maps;
+}
+
+hw::TimingReport algorithm_timing(const AlgorithmFrame& f, const hw::TimingConfig& config) {
+  return hw::frame_timing(partition_timing(f, config), config);
+}
+
 std::vector<std::string> exr_channel_names() {
   return {"lit.sm",    "lit.truth", "mismatch",      "m_a",
           "m_d",       "persp.s",   "persp.t",       "projection",
@@ -189,6 +209,7 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
   for (size_t a = 0; a < frames.size(); ++a) {
     const AlgorithmFrame& f = frames[a];
     const ShadowPlan& plan = f.plan;
+    const std::vector<hw::TimingReport> timing = partition_timing(f, run.timing);
     json parts = json::array();
     for (size_t i = 0; i < plan.partitions.size(); ++i) {
       const Partition& p = plan.partitions[i];
@@ -214,6 +235,7 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
            {{"triangles_culled", f.triangles_culled[i]},
             {"triangles_rasterized", f.triangles_sent[i]}}},
           {"counters", to_json(f.partition_counters[i])},
+          {"timing", json::parse(hw::timing_json(timing[i], run.timing))},
       });
     }
     const MismatchStats& m = f.mismatch;
@@ -282,6 +304,7 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
           {"lookup", f.seconds.lookup},
           {"metrics", f.seconds.metrics}}},
         {"counters", to_json(f.counters)},
+        {"timing", json::parse(hw::timing_json(hw::frame_timing(timing, run.timing), run.timing))},
     });
   }
   j["algorithms"] = algos;

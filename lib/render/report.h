@@ -4,6 +4,13 @@
 // (temp name + rename).
 #include "render/frame.h"
 
+// hwmodel/timing.h reaches the rasterizer's headers, whose 128-bit products are not ISO C++, so
+// -Wpedantic is silenced for this include only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include "hwmodel/timing.h"
+#pragma GCC diagnostic pop
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -21,7 +28,15 @@ struct RunDescription {
   // The resolved experiment configuration (config::config_json), report.json's
   // "configuration"; empty: none is written.
   std::string configuration_json;
+  hw::TimingConfig timing;  // the timing model's throughputs (report.json's "timing")
 };
+
+// The timing model (hwmodel/timing.h) of each partition's map, from its counters and, when the
+// memory model ran, its tile-cache accesses and depth DRAM bytes.
+std::vector<hw::TimingReport> partition_timing(const AlgorithmFrame& frame,
+                                               const hw::TimingConfig& config);
+// The frame's maps one after the other (hw::frame_timing).
+hw::TimingReport algorithm_timing(const AlgorithmFrame& frame, const hw::TimingConfig& config);
 
 // Texels the plan allocated: the sum of r_s * r_t over its partitions (the budget minus what
 // rounding and the 16384-per-side cap took).

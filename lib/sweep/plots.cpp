@@ -74,15 +74,16 @@ std::vector<RunAggregate> aggregate_runs(const CsvTable& runs) {
             hw = runs.column("hw_error_fraction"), mdx = runs.column("m_d_max"),
             mdm = runs.column("m_d_mean"), mam = runs.column("m_a_mean"),
             rl = runs.column("raster_lookup_s"), ab = runs.column("atlas_bytes"),
-            db = runs.column("dram_bytes"), bt = runs.column("beyond_one_texel"),
-            vp = runs.column("visible_pixels"), li = runs.column("light"),
-            ga = runs.column("gamma_deg"), az = runs.column("azimuth_deg");
+            db = runs.column("dram_bytes"), cy = runs.column("cycles"),
+            bt = runs.column("beyond_one_texel"), vp = runs.column("visible_pixels"),
+            li = runs.column("light"), ga = runs.column("gamma_deg"),
+            az = runs.column("azimuth_deg");
   const std::vector<std::string> keys = config_columns(runs);
   std::vector<size_t> key_index;
   for (const std::string& k : keys) key_index.push_back(size_t(runs.column(k)));
   struct Acc {
     RunAggregate g;
-    std::vector<double> mis, wm, hw, mdx, mdm, mam, rl, ab, db, bt;
+    std::vector<double> mis, wm, hw, mdx, mdm, mam, rl, ab, db, cy, bt;
   };
   std::vector<Acc> accs;
   std::map<std::vector<std::string>, size_t> index;  // scene, view, algorithm, texels, keys
@@ -124,6 +125,7 @@ std::vector<RunAggregate> aggregate_runs(const CsvTable& runs) {
     a.rl.push_back(field_number(field(r, rl)));
     a.ab.push_back(field_number(field(r, ab)));
     a.db.push_back(field_number(field(r, db)));
+    a.cy.push_back(field_number(field(r, cy)));
     const double pixels = field_number(field(r, vp));
     a.bt.push_back(pixels > 0 ? 100 * field_number(field(r, bt)) / pixels : NAN);
     worse(a.g.worst_weighted, w, r, li, ga, az);
@@ -142,6 +144,7 @@ std::vector<RunAggregate> aggregate_runs(const CsvTable& runs) {
     g.m_d_mean_mean = mean(a.mdm);
     g.m_a_mean_mean = mean(a.mam);
     g.raster_lookup_s_median = median(a.rl);
+    g.cycles_median = median(a.cy);
     g.atlas_bytes_mean = mean(a.ab);
     g.dram_bytes_mean = mean(a.db);
     g.beyond_one_texel_mean = mean(a.bt);
@@ -339,6 +342,20 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
            "lights, against raster + lookup seconds." +
                config_note,
            plot::xy_plot(p, series(secs, mdx)));
+      bool cycles = false;
+      for (const RunAggregate& g : agg)
+        cycles = cycles || (g.scene == scene && g.view == view && std::isfinite(g.cycles_median));
+      if (cycles) {
+        p.title = "Hardware cycles against error: " + sv;
+        p.x_label = "hardware cycles of the frame's maps (median over lights)";
+        p.y_label = "shading-weighted mismatch % (mean over lights)";
+        emit("pareto_cycles_" + base + ".svg", p.title,
+             "Shading-weighted mismatch against the timing model's cycles of shadow-map "
+             "generation (every partition's map, one after the other; docs/hardware-model.md, "
+             "\"Timing model\"), the simulated hardware's speed beside the host's seconds above." +
+                 config_note,
+             plot::xy_plot(p, series([](const RunAggregate& g) { return g.cycles_median; }, mis)));
+      }
       p.title = "Error against storage: " + sv;
       p.x_label = "atlas bytes (4 per texel)";
       p.y_label = "shading-weighted mismatch % (mean over lights)";

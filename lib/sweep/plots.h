@@ -36,6 +36,7 @@ struct RunAggregate {
   double m_d_max_median = 0;  // median over lights of the frame's max m_d
   double m_d_mean_mean = 0, m_a_mean_mean = 0;
   double raster_lookup_s_median = 0;  // transform + raster + lookup seconds
+  double cycles_median = 0;  // the timing model's cycles of the frame's maps; NaN without them
   double atlas_bytes_mean = 0;
   double dram_bytes_mean = 0;  // NaN when the sweep ran without the memory model
   double beyond_one_texel_mean = 0;
@@ -75,7 +76,8 @@ struct PlotFile {
 // Writes every plot that the folder's CSVs support into `plots_dir`, each as NAME.svg and
 // NAME.png (plot::write_plot), and returns them in the
 // order a report shows them: per scene and view the Pareto plots (mismatch % and max m_d
-// against raster+lookup seconds), error against storage and against DRAM bytes (these four at
+// against raster+lookup seconds; mismatch % against the timing model's hardware cycles when
+// runs.csv has them), error against storage and against DRAM bytes (these four at
 // the most common configuration when configuration keys vary), then per varied configuration
 // key the weighted mismatch and the hw_error_fraction against the key's values (mean over the
 // lights as the line, a band from p95 to max; docs/reports.md); the error CDFs; then S against

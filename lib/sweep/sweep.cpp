@@ -396,6 +396,9 @@ std::vector<std::string> run_columns() {
                                       "hw_error_beyond_one_texel",
                                       "exp_table_bits",
                                       "row_table_bits",
+                                      "cycles",
+                                      "bottleneck",
+                                      "maps_per_second",
                                       "m_a_max",
                                       "m_a_mean",
                                       "m_a_p95",
@@ -739,6 +742,12 @@ SweepSummary run_sweep(const SweepConfig& c,
       }
       add(exp_table_bits(algo, settings.raster));
       add(num(row_bits));
+      {  // the timing model (hwmodel/timing.h): the frame's maps one after the other
+        const hw::TimingReport timing = algorithm_timing(f, point.config.timing);
+        add(num(timing.total_cycles));
+        add(hw::to_string(timing.bottleneck));
+        add(num(timing.maps_per_second));
+      }
       for (const ErrorStats* st :
            {&f.m_a_stats, &f.m_d_stats, &f.persp_d_stats, &f.projection_stats}) {
         add(num(st->max));
@@ -780,6 +789,7 @@ SweepSummary run_sweep(const SweepConfig& c,
       shown.shadow.texels = max_texels;
       shown.algorithms = algos_for_images;
       run.configuration_json = config::config_json(shown);
+      run.timing = shown.timing;
       for (const std::string& w : summarize_warnings(sc.scene->warnings))
         run.warnings.push_back("scene " + sc.scene_label + ": " + w);
       for (size_t i = 0; i < frames_for_images.size(); ++i)

@@ -280,6 +280,11 @@ refuse in_hw_set "config: exp.entries = 0 entries: must be in [1, 2^20]" -- "${h
 refuse in_hw_config "bits53.json: config: exp.bits = 53 bits: must be in [4, 52]" -- "${h[@]}" --hw-config "$work/bits53.json"
 refuse in_hw_alpha "--alpha (sets shadow.alpha) = \"nan\": not a finite number (1, (0, 1))" -- "${h[@]}" --alpha nan
 refuse in_hw_algo "--algo: 'zp0': K = 0 z-partitions, must be in 1..64" -- "${h0[@]}" --algo zp0
+# The timing model's keys (hwmodel/timing.h) through the same checks.
+refuse in_hw_timing_engines "config: timing.raster_engines = 0 engines: must be in [1, 256]" -- "${h[@]}" --set timing.raster_engines=0
+refuse in_hw_timing_clock "config: timing.clock_mhz = 0 MHz: must be in (0, 10^5]" -- "${h[@]}" --set timing.clock_mhz=0
+refuse in_hw_timing_schedule "timing.exp_schedule = \"per_row\": expected per_map or per_bin" -- "${h[@]}" --set timing.exp_schedule=per_row
+refuse in_render_timing_dram "config: timing.dram_bytes_per_clock = 0 bytes/clock: must be in [1, 2^20]" -- "${r[@]}" --set timing.dram_bytes_per_clock=0
 env LOGPSM_MEMORY_LIMIT_GB=0.02 "$bin" hw sweep --scene town --image 32x24 --texels 64x64 --param exp.entries=0,16 --csv "$work/hw_sweep.csv" >/dev/null 2>"$work/hw_sweep.err"
 status=$?
 if [ $status = 2 ] && [ "$(wc -l <"$work/hw_sweep.err")" = 1 ] && grep -qF "hw config: exp.entries = 0 entries: must be in [1, 2^20]" "$work/hw_sweep.err" && [ ! -e "$work/hw_sweep.csv" ]; then pass; else fail "hw sweep --param exp.entries=0 (status $status)"; fi
@@ -378,5 +383,37 @@ PY
 then pass; else fail "texel cap in report.json (status $status)"; fi
 [ "$(grep -c "16384-texels-per-side cap" "$work/cap.err")" = 2 ] && pass || fail "texel cap warning on stderr: $(cat "$work/cap.err")"
 if python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); a=d["algorithms"][0]; sys.exit(0 if not a["texel_cap"]["cut"] and a["texels_total"] == sum(p["resolution"][0]*p["resolution"][1] for p in a["partitions"]) and d["warnings"] == [] else 1)' "$work/good_plane_poles/report.json"; then pass; else fail "texels_total without the cap"; fi
+# The timing model (docs/hardware-model.md, "Timing model"): report.json has each algorithm's
+# frame cycles; `hw --json` a timing object per side, and timing keys change cycles, never maps.
+if python3 - "$work/good_plane_poles/report.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for a in d["algorithms"]:
+    t = a["timing"]
+    assert t["total_cycles"] > 0 and t["maps_per_second"] > 0, t
+    assert t["bottleneck"] in t["cycles"], t
+    assert t["total_cycles"] == sum(p["timing"]["total_cycles"] for p in a["partitions"]), t
+PY
+then pass; else fail "timing in report.json"; fi
+"$bin" hw --scene town --image 32x24 --texels 128x128 --algo logp --json >"$work/timing_a.json" 2>/dev/null
+"$bin" hw --scene town --image 32x24 --texels 128x128 --algo logp --json --set timing.raster_engines=1 --set timing.exp_schedule=per_bin >"$work/timing_b.json" 2>/dev/null
+if python3 - "$work/timing_a.json" "$work/timing_b.json" <<'PY'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+for pa, pb in zip(a["partitions"], b["partitions"]):
+    for side in ("linear", "log"):
+        for k in ("counters", "compression", "depth_traffic", "storage"):
+            assert pa[side][k] == pb[side][k], (side, k)
+        ta, tb = pa[side]["timing"], pb[side]["timing"]
+        # One engine instead of four: traversal cycles at least three times as many.
+        assert tb["cycles"]["traversal"] >= 3 * ta["cycles"]["traversal"] > 0, (ta, tb)
+    assert pa["linear"]["timing"]["cycles"]["exp_unit"] == 0
+    assert pb["log"]["timing"]["exp_schedule"] == "per_bin"
+t = a["total"]
+assert set(t["log"]["timing_by_exp_schedule"]) == {"per_map", "per_bin"}
+assert t["log"]["cost"]["state_bits"]["exp_table"]["bits"] == 257 * 24
+assert t["linear"]["cost"]["state_bits"]["row_table"]["bits"] == 0
+PY
+then pass; else fail "hw --json timing: keys change cycles, never maps"; fi
 echo "cli: $passed passed, $failed failed"
 [ "$failed" = 0 ]

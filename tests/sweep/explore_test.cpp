@@ -465,6 +465,28 @@ TEST(Explore, TiesGoToTheKeyTextLast) {
   EXPECT_EQ(r.groups[0].front.size(), 3u);  // equal designs do not dominate each other
 }
 
+// The timing model's columns (docs/sweeps.md): `cycles` is a cost like any numeric column,
+// `bottleneck` (unit names) is no metric. Two engines' counts: with timing.raster_engines = 1
+// the frames take 400 and 500 cycles (mean 450), with 4 engines 150 and 250 (mean 200); both
+// meet the budget, so the 4-engine design is the cheapest.
+TEST(Explore, CyclesIsACostColumnAndTheBottleneckNoMetric) {
+  const std::string csv =
+      "scene,view,light,algorithm,texels,status,hw_error_fraction,cycles,bottleneck,"
+      "timing.raster_engines,message\n"
+      "town,default,0,logp,4096,ok,1e-5,400,traversal,1,\n"
+      "town,default,1,logp,4096,ok,2e-5,500,traversal,1,\n"
+      "town,default,0,logp,4096,ok,1e-5,150,depth,4,\n"
+      "town,default,1,logp,4096,ok,2e-5,250,traversal,4,\n";
+  const ExploreResult r =
+      explore(table_of(csv, "cycles"), settings("hw_error_fraction.max<=1e-4", "cycles"));
+  EXPECT_EQ(r.cost_column, "cycles.mean");  // varies within a design: its mean
+  EXPECT_EQ(std::count(r.metrics.begin(), r.metrics.end(), "bottleneck"), 0);
+  ASSERT_TRUE(r.groups[0].cheapest.has_value());
+  const Design& best = r.designs[*r.groups[0].cheapest];
+  EXPECT_EQ(best.values.back(), "4");
+  EXPECT_DOUBLE_EQ(best.cost, 200.0);
+}
+
 TEST(Explore, BudgetGrammar) {
   const std::vector<BudgetCondition> b = parse_budget(
       " hw_error_fraction.p95 <= 1e-4 && weighted_mismatch.mean<0.01, m_d_max.max>=+2,"

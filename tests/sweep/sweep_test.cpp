@@ -211,6 +211,16 @@ TEST(Sweep, WellFormedCsvAndResumeAfterAPartialLineGivesTheSameTotals) {
     EXPECT_GE(mis, 0.0);
     EXPECT_LE(mis, 1.0);
     EXPECT_GT(std::stod(r[t.require("atlas_bytes", "")]), 0.0);
+    // The timing model's columns (hwmodel/timing.h): every map has triangles, so its frame takes
+    // cycles, and the bottleneck names one of the model's units.
+    const double cycles = std::stod(r[t.require("cycles", "")]);
+    EXPECT_GT(cycles, 0.0);
+    EXPECT_GT(std::stod(r[t.require("maps_per_second", "")]), 0.0);
+    const std::string bottleneck = r[t.require("bottleneck", "")];
+    bool known = false;
+    for (int u = 0; u < hw::kTimingUnits; ++u)
+      known = known || bottleneck == hw::to_string(hw::TimingUnit(u));
+    EXPECT_TRUE(known) << bottleneck;
   }
   EXPECT_EQ(keys.size(), 12u);
   const std::string text = slurp(whole / "runs.csv");
@@ -388,6 +398,14 @@ TEST(Report, ReferencesOnlyFilesThatExist) {
   const std::string html = slurp(r.html);
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
+  // runs.csv has the timing model's cycles, so the error against hardware cycles is plotted
+  // beside the error against host seconds (plots.cpp).
+  EXPECT_NE(html.find("Speed against error"), std::string::npos);
+  EXPECT_NE(html.find("Hardware cycles against error"), std::string::npos);
+  bool cycles_plot = false;
+  for (const auto& e : fs::directory_iterator(d / "html" / "plots"))
+    cycles_plot = cycles_plot || e.path().filename().string().rfind("pareto_cycles_", 0) == 0;
+  EXPECT_TRUE(cycles_plot);
   // Every src/href is a data URI, an in-page anchor, or a file next to the page; no network.
   // (A scan for src=" and href=" rather than std::regex, whose GCC 12 headers warn under ASan.)
   std::vector<std::string> targets;
