@@ -33,6 +33,14 @@ struct BinnerCounts {
   uint64_t triangles_binned = 0;
   uint64_t triangles_without_texels = 0;  // no texel centre in the box (e.g. off the map)
   uint64_t tile_entries = 0;
+  // Rows of the entries' texel rectangles (bin intersected with box), summed: the rows whose edge
+  // values traversal evaluates (the timing model's per-row products, timing.h). Per triangle its
+  // box's rows times the model tiles it spans across.
+  uint64_t entry_rows = 0;
+  // Model bins with at least one entry, per pass, and their rows inside the map: the exp unit's
+  // evaluations when it computes each non-empty bin's rows on the fly (timing.h, ExpSchedule).
+  // Counted by bin_triangles with the model's bins, else by count_nonempty_model_bins.
+  uint64_t nonempty_bins = 0, nonempty_bin_rows = 0;
 };
 
 // Per-tile lists in submission order: the triangles of tile t are
@@ -70,6 +78,11 @@ inline BinSize model_bins(const MapLayout& layout) {
 // of layout.tile_size tiles).
 void bin_triangles(const MapLayout& layout, BinSize bin, std::span<const TexelBox> boxes,
                    TileBins& bins, BinnerCounts& counts);
+// The non-empty model bins of `boxes` (one pass) and their rows inside the map, into
+// counts.nonempty_bins and nonempty_bin_rows: what bin_triangles counts when it bins at the
+// model's tiles, for a draw binned at the functional bins whose counters describe the model's.
+void count_nonempty_model_bins(const MapLayout& layout, std::span<const TexelBox> boxes,
+                               BinnerCounts& counts);
 
 // (triangle, tile) pairs of one texel box with tiles of 2^tile_shift texels (0 for an empty box).
 inline uint64_t tile_entries(const TexelBox& box, int tile_shift) {

@@ -204,6 +204,8 @@ ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,
           memory->memory);
       out.depth_traffic.add(traffic);
       out.depth_dram_bytes += traffic.total_bytes();
+      out.partition_tile_accesses.push_back(traffic.tile_accesses);
+      out.partition_depth_dram_bytes.push_back(traffic.total_bytes());
       out.memory_modelled = true;
       out.seconds_memory += clock.lap();  // the model's bookkeeping is not raster time
     }
@@ -475,6 +477,8 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
     out.counters.accumulate(out.partition_counters[i]);
   out.depth_dram_bytes = maps.depth_dram_bytes;
   out.depth_traffic = maps.depth_traffic;
+  out.partition_tile_accesses = maps.partition_tile_accesses;
+  out.partition_depth_dram_bytes = maps.partition_depth_dram_bytes;
   out.memory_modelled = maps.memory_modelled;
 
   std::vector<PixelGeometry> geometry;
