@@ -303,7 +303,7 @@ const std::vector<Field>& fields() {
           }
         },
         [](const HwConfig& c) { return std::string(to_string(c.timing.exp_schedule)); }});
-    f.push_back(int_field("timing.depth_tests_per_clock", "tests/clock", "[1, 2^16]",
+    f.push_back(int_field("timing.depth_tests_per_clock", "depth_tests/clock", "[1, 2^16]",
                           "depth unit throughput", &HwConfig::timing, &T::depth_tests_per_clock));
     f.push_back(int_field("timing.tile_cache_accesses_per_clock", "accesses/clock", "[1, 2^16]",
                           "depth tile cache: (triangle, tile) accesses per clock",
@@ -502,7 +502,7 @@ void validate(const HwConfig& c) {
        1 << 16, "must be in [1, 2^16]");
   check(tm.exp_latency >= 0 && tm.exp_latency <= (1 << 16), "timing.exp_latency", s(tm.exp_latency),
         "cycles", "must be in [0, 2^16]");
-  rate(tm.depth_tests_per_clock, "timing.depth_tests_per_clock", "tests/clock", 1 << 16,
+  rate(tm.depth_tests_per_clock, "timing.depth_tests_per_clock", "depth_tests/clock", 1 << 16,
        "must be in [1, 2^16]");
   rate(tm.tile_cache_accesses_per_clock, "timing.tile_cache_accesses_per_clock", "accesses/clock",
        1 << 16, "must be in [1, 2^16]");
