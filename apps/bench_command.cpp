@@ -4,6 +4,7 @@
 
 #include "cli_common.h"
 #include "core/error.h"
+#include "core/schema.h"
 #include "hwmodel/exp_unit.h"
 #include "hwmodel/raster.h"
 #include "param/plan.h"
@@ -841,6 +842,7 @@ int run_bench(const BenchOptions& o) {
     if (quick_o.res.empty()) quick_o.res = {2048};
   }
   Json doc;
+  doc["format"] = format_json<Json>(kBenchSchema);
   doc["tool"] = "logpsm bench";
   doc["machine"] = {{"hardware_threads", int(std::thread::hardware_concurrency())}};
   doc["quick"] = o.quick;

@@ -7,6 +7,7 @@
 #include "memory_limit.h"
 
 #include "core/error.h"
+#include "core/schema.h"
 #include "hwmodel/depth_compression.h"
 #include "hwmodel/memory_model.h"
 #include "hwmodel/raster.h"
@@ -334,6 +335,7 @@ int run_hw(const HwOptions& o) {
   }
 
   Json doc;
+  doc["format"] = format_json<Json>(kHwSchema);
   doc["scene"] = pr.rs.label;
   doc["algorithm"] = o.algorithm;
   doc["linear_comparison"] = "the same plan with the warp disabled";
@@ -447,6 +449,7 @@ int run_hw_sweep(const HwSweepOptions& o) {
   for (const std::string& w : plan_warnings(o.base.algorithm, pr.plan))
     std::fprintf(stderr, "logpsm: warning: %s\n", w.c_str());
   std::ostringstream csv;
+  csv << csv_schema_line(kHwSweepSchema) << "\n";
   for (const SweepParam& p : o.params) csv << p.key << ",";
   csv << "coverage_mismatches,covered_texels,mismatch_fraction,max_p_error_rows,"
          "max_depth_error_lsb,compression_ratio,dram_bytes,raster_ms\n";

@@ -4,6 +4,7 @@
 #include "cli_common.h"
 
 #include "core/error.h"
+#include "core/version.h"
 
 #include <CLI/CLI.hpp>
 
@@ -14,7 +15,7 @@ int main(int argc, char** argv) {
   using namespace logpsm;
   CLI::App cli{"logpsm: a reference simulator for logarithmic perspective shadow maps"};
   cli.require_subcommand(1);
-  cli.set_version_flag("--version", "logpsm 0.1.0");
+  cli.set_version_flag("--version", tool_version());
 
   std::vector<app::CommandHandle> commands;
   commands.push_back(app::add_render_command(cli));

@@ -19,12 +19,13 @@ namespace {
 struct SweepFlags {
   ConfigFlags config;
   std::optional<std::string> scenes, views, texels, algos, gammas, scene_seed, seed, exp_mode,
-      threads, lights, azimuth, alpha, image, jobs;
+      threads, lights, azimuth, alpha, image, jobs, shard;
   std::vector<std::string> vary;
   bool pseudo_near = false, light_sphere = false, no_dram = false, no_images = false,
        no_hw_error = false;
   std::string out;
   SweepOptions options;
+  MergeOptions merge;
 };
 
 std::vector<sweep::VariedKey> parse_vary(const std::vector<std::string>& flags) {
@@ -90,9 +91,22 @@ CommandHandle add_sweep_command(CLI::App& cli) {
   cmd->add_flag("--no-hw-error", f->no_hw_error,
                 "skip the hardware-induced error (empty hw_error columns)");
   cmd->add_flag("--no-images", f->no_images, "skip the images of light 0");
-  cmd->add_option("--out", f->out, "output folder (a rerun resumes it)")->required();
+  cmd->add_option("--shard", f->shard,
+                  "K/N: only shard K of N (1 <= K <= N), the scene x view x light groups g "
+                  "with g mod N = K - 1; `logpsm sweep merge` joins the N folders");
+  cmd->add_option("--out", f->out, "output folder (a rerun resumes it)");
   cmd->add_flag("--quiet", so.quiet, "no progress bar or summary");
-  return {cmd, [f]() {
+  CLI::App* merge = cmd->add_subcommand(
+      "merge",
+      "merge the --out folders of shards 1/N..N/N into the folder one unsharded sweep "
+      "writes (docs/sweeps.md, \"Shards\")");
+  merge->add_option("DIR", f->merge.shards, "the shards' folders, in any order")->required();
+  merge->add_option("--out", f->merge.out, "the merged folder (new or empty)")->required();
+  merge->add_flag("--quiet", f->merge.quiet, "no summary");
+  cmd->require_subcommand(0, 1);
+  return {cmd, [f, merge]() {
+            if (merge->parsed()) return run_sweep_merge_command(f->merge);
+            if (f->out.empty()) throw InputError("sweep: --out DIR is required");
             const auto flag = [](bool given, const char* value) {
               return given ? std::optional<std::string>(value) : std::nullopt;
             };
@@ -149,6 +163,7 @@ CommandHandle add_sweep_command(CLI::App& cli) {
             sc.images = !f->no_images;
             sc.hw_error = !f->no_hw_error;
             sc.out = f->out;
+            if (f->shard) sc.shard = sweep::parse_shard(*f->shard);
             return run_sweep_command(o);
           }};
 }

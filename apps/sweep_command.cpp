@@ -141,6 +141,20 @@ int run_sweep_command(const SweepOptions& o) {
   return 0;
 }
 
+int run_sweep_merge_command(const MergeOptions& o) {
+  check_output_folder(o.out, "--out");
+  const sweep::MergeSummary s = sweep::merge_shards(o.shards, o.out);
+  remove_stale_temporaries_under(o.out);
+  if (!o.quiet) {
+    std::printf("sweep merge: %zu shards, %zu runs (%zu failed)\n", s.shards, s.rows, s.failed);
+    print_table(o.out);
+    std::printf(
+        "wrote sweep.json, runs.csv, histograms.csv, cdf.csv, curve.csv, plots/*.svg and *.png "
+        "and the images of light 0 in the --out folder\n");
+  }
+  return 0;
+}
+
 int run_report_command(const ReportOptions& o) {
   if (o.from.empty()) throw InputError("report: --from DIR is required");
   if (o.out.empty()) throw InputError("report: --out DIR is required");

@@ -21,6 +21,14 @@ struct SweepOptions {
 };
 int run_sweep_command(const SweepOptions& options);
 
+// `logpsm sweep merge DIR... --out DIR` (docs/sweeps.md, "Shards").
+struct MergeOptions {
+  std::vector<std::filesystem::path> shards;
+  std::filesystem::path out;
+  bool quiet = false;
+};
+int run_sweep_merge_command(const MergeOptions& options);
+
 struct ReportOptions {
   std::filesystem::path from, out;
 };

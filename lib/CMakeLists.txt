@@ -14,6 +14,8 @@ function(logpsm_module name)
 endfunction()
 
 logpsm_module(core)
+# The tool's version comes from project(VERSION) alone (core/version.h).
+target_compile_definitions(logpsm_core PRIVATE LOGPSM_VERSION="${PROJECT_VERSION}")
 logpsm_module(scene PUBLIC logpsm_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 logpsm_module(param PUBLIC logpsm_scene)
 logpsm_module(analysis PUBLIC logpsm_param logpsm_plot PRIVATE TBB::tbb)

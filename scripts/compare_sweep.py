@@ -4,6 +4,8 @@
     scripts/compare_sweep.py BEFORE AFTER [--max-report N]
 
 Compared:
+  - the format of every CSV and JSON file (its schema name and version; the version of the
+    logpsm that wrote it may differ);
   - runs.csv: every column except those ending in `_s` (stage timings), rows matched by
     (scene, view, light, algorithm, texels);
   - histograms.csv: rows matched by key and metric;
@@ -45,9 +47,22 @@ class Report:
             print(f"{where}: ... (further differences not shown)")
 
 
+def split_format(lines):
+    """(the "# schema=NAME version=V" of a CSV's format line without its tool, the other lines)."""
+    if lines and lines[0].startswith("# schema="):
+        return lines[0].split(" tool=")[0], lines[1:]
+    return None, lines
+
+
 def read_rows(path):
     with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+        fmt, lines = split_format(f.read().splitlines())
+    return fmt, list(csv.DictReader(lines))
+
+
+def compare_format(rep, name, a, b):
+    if a != b:
+        rep.diff(name, f"format {a or '(none)'} != {b or '(none)'}")
 
 
 def compare_keyed_csv(rep, name, a_dir, b_dir, key, skip=lambda column: False):
@@ -56,7 +71,8 @@ def compare_keyed_csv(rep, name, a_dir, b_dir, key, skip=lambda column: False):
         if a_path.exists() != b_path.exists():
             rep.diff(name, "present in only one folder")
         return
-    a_rows, b_rows = read_rows(a_path), read_rows(b_path)
+    (a_format, a_rows), (b_format, b_rows) = read_rows(a_path), read_rows(b_path)
+    compare_format(rep, name, a_format, b_format)
 
     def index(rows):
         out = {}
@@ -85,8 +101,9 @@ def compare_lines(rep, name, a_dir, b_dir):
         if a_path.exists() != b_path.exists():
             rep.diff(name, "present in only one folder")
         return
-    a = a_path.read_text().splitlines()
-    b = b_path.read_text().splitlines()
+    a_format, a = split_format(a_path.read_text().splitlines())
+    b_format, b = split_format(b_path.read_text().splitlines())
+    compare_format(rep, name, a_format, b_format)
     if len(a) != len(b):
         rep.diff(name, f"{len(a)} lines != {len(b)} lines")
     for n, (la, lb) in enumerate(zip(a, b), start=1):
@@ -97,7 +114,7 @@ def compare_lines(rep, name, a_dir, b_dir):
 def compare_json(rep, where, a, b, path="$"):
     if isinstance(a, dict) and isinstance(b, dict):
         for k in sorted(set(a) | set(b), key=str):
-            if k == "timings_s":
+            if k == "timings_s" or (path.endswith(".format") and k == "tool"):
                 continue
             if k not in a or k not in b:
                 rep.diff(where, f"{path}.{k} only in {'after' if k in b else 'before'}")

@@ -34,6 +34,10 @@ set_tests_properties(cli.end_to_end PROPERTIES TIMEOUT 300)
 add_test(NAME cli.sweep_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_resume_test.sh
                                       $<TARGET_FILE:logpsm_cli>)
 set_tests_properties(cli.sweep_resume PROPERTIES TIMEOUT 300)
+# Sweeps split into shards and merged, the Slurm script's commands, versioned formats.
+add_test(NAME cli.sweep_shards COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_shard_test.sh
+                                      $<TARGET_FILE:logpsm_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.sweep_shards PROPERTIES TIMEOUT 300)
 # Every repository file a comment or document cites exists, and every cited section is a heading
 # of its document (the rules are in the script's header).
 add_test(NAME docs.citations COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_citations.py

@@ -1,5 +1,6 @@
 #include "analysis/report.h"
 
+#include "core/schema.h"
 #include "plot/canvas.h"
 
 #include <cmath>
@@ -85,7 +86,8 @@ std::string table4_notes(const Table4& t) {
 }
 
 std::string table4_csv(const Table4& t) {
-  std::string s = "algorithm,min_s,max_s,max_over_min,mean_s,rel_mean,mean_maps\n";
+  std::string s = csv_schema_line(kTable4Schema) +
+                  "\nalgorithm,min_s,max_s,max_over_min,mean_s,rel_mean,mean_maps\n";
   for (const Table4Row& r : t.rows) {
     s += r.algorithm;
     if (r.status != Table4Row::Status::ok) {
@@ -136,7 +138,8 @@ std::string table4_markdown(const Table4& t) {
 }
 
 std::string curve_csv(const std::vector<CurvePoint>& points) {
-  std::string s = "algorithm,gamma_deg,azimuth_deg,S,R_s,R_t,maps\n";
+  std::string s =
+      csv_schema_line(kCurveSchema) + "\nalgorithm,gamma_deg,azimuth_deg,S,R_s,R_t,maps\n";
   for (const CurvePoint& c : points)
     s += join({c.algorithm, fmt_number(c.gamma_deg, 10), fmt_number(c.azimuth_deg, 10),
                fmt_number(c.sample.S, 8), fmt_number(c.sample.R_s, 8), fmt_number(c.sample.R_t, 8),
@@ -188,7 +191,8 @@ std::string curve_svg(const std::vector<CurvePoint>& points, double fn, double f
 
 std::string face_csv(const FaceProfile& p) {
   const bool plan = !p.points.empty() && p.points.front().has_plan;
-  std::string s = "face,v,x,y,z,d_e,cos_phi_lx,cos_phi_ly,delta_b_t,delta_b_s,rho_b_t,rho_b_s";
+  std::string s = csv_schema_line(kFaceSchema) +
+                  "\nface,v,x,y,z,d_e,cos_phi_lx,cos_phi_ly,delta_b_t,delta_b_s,rho_b_t,rho_b_s";
   if (plan) s += ",partition,delta_l_t,delta_l_s,M_t,M_s";
   s += "\n";
   for (const FacePoint& q : p.points) {

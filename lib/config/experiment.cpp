@@ -1,6 +1,7 @@
 #include "config/experiment.h"
 
 #include "core/error.h"
+#include "core/schema.h"
 
 #include <nlohmann/json.hpp>
 
@@ -542,6 +543,9 @@ ExperimentConfig parse_config_json(const std::string& text, const ExperimentConf
     throw InputError(std::string("config: not valid JSON: ") + e.what());
   }
   if (!doc.is_object()) throw InputError("config: expected a JSON object");
+  // The format record config_json writes (core/schema.h) is not a setting.
+  check_json_schema("config", doc, kConfigSchema);
+  doc.erase("format");
   std::vector<std::pair<std::string, std::string>> assignments;
   flatten(doc, "", assignments);
   ExperimentConfig c = base;
@@ -569,6 +573,7 @@ ExperimentConfig load_config(const std::filesystem::path& file, const Experiment
 
 std::string config_json(const ExperimentConfig& config) {
   Json doc = Json::object();
+  doc["format"] = format_json<Json>(kConfigSchema);
   for (const Entry& e : entries()) doc[e.key.key] = e.get(config);
   return doc.dump(2);
 }

@@ -1,5 +1,6 @@
 #include "render/report.h"
 
+#include "core/schema.h"
 #include "io/atomic_file.h"
 #include "io/colour_map.h"
 #include "io/exr.h"
@@ -145,6 +146,7 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
   const double deg = 180.0 / std::numbers::pi;
   const View& v = eye.view;
   json j;
+  j["format"] = format_json<json>(kReportSchema);
   j["tool"] = "logpsm";
   j["inputs"] = {
       {"scene", run.scene},

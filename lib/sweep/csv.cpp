@@ -97,11 +97,21 @@ std::vector<std::string> complete_lines(const fs::path& path, size_t& complete_b
   return lines;
 }
 
-CsvTable parse_lines(const std::vector<std::string>& lines, const std::string& origin) {
+CsvTable parse_lines(const std::vector<std::string>& lines, const std::string& origin,
+                     const Schema* expected) {
   CsvTable t;
-  if (lines.empty()) return t;
-  t.header = split_csv_line(lines[0]);
-  for (size_t i = 1; i < lines.size(); ++i) {
+  size_t first = 0;
+  for (; first < lines.size() && lines[first].starts_with('#'); ++first)
+    if (first == 0) t.schema = parse_csv_schema_line(lines[first], origin);
+  if (t.schema) {
+    const Schema* known = expected ? expected : find_schema(t.schema->name);
+    if (!known)
+      throw InputError(origin + ": holds " + t.schema->name + ", a format logpsm does not write");
+    check_schema(origin, *t.schema, *known);
+  }
+  if (first == lines.size()) return t;
+  t.header = split_csv_line(lines[first]);
+  for (size_t i = first + 1; i < lines.size(); ++i) {
     if (lines[i].empty()) continue;
     std::vector<std::string> row = split_csv_line(lines[i]);
     if (row.size() != t.header.size())
@@ -115,19 +125,36 @@ CsvTable parse_lines(const std::vector<std::string>& lines, const std::string& o
 
 }  // namespace
 
-CsvTable read_csv(const fs::path& path) {
+CsvTable read_csv(const fs::path& path, const Schema* expected) {
   size_t bytes = 0;
-  return parse_lines(complete_lines(path, bytes), path.filename().string());
+  return parse_lines(complete_lines(path, bytes), path.filename().string(), expected);
 }
 
-CsvTable CsvAppender::open(const fs::path& path, const std::vector<std::string>& header) {
+void check_csv_format(const fs::path& path, const Schema& expected) {
+  std::ifstream f(path, std::ios::binary);
+  std::string first;
+  if (!f || !std::getline(f, first)) return;
+  const std::string origin = path.filename().string();
+  if (const auto found = parse_csv_schema_line(first, origin))
+    check_schema(origin, *found, expected);
+}
+
+std::string csv_text(const Schema& schema, const std::vector<std::string>& header,
+                     const std::vector<std::vector<std::string>>& rows) {
+  std::string text = csv_schema_line(schema) + "\n" + join_csv(header) + "\n";
+  for (const auto& r : rows) text += join_csv(r) + "\n";
+  return text;
+}
+
+CsvTable CsvAppender::open(const fs::path& path, const Schema& schema,
+                           const std::vector<std::string>& header) {
   path_ = path;
   columns_ = header.size();
   const std::string origin = path.filename().string();
-  if (!fs::exists(path)) write_text_atomically(path, join_csv(header) + "\n");
+  if (!fs::exists(path)) write_text_atomically(path, csv_text(schema, header, {}));
   size_t bytes = 0;
   const std::vector<std::string> lines = complete_lines(path, bytes);
-  CsvTable table = parse_lines(lines, origin);
+  CsvTable table = parse_lines(lines, origin, &schema);
   if (table.header != header)
     throw InputError(origin + ": its columns differ from this version's (" +
                      std::to_string(table.header.size()) + " vs " + std::to_string(header.size()) +

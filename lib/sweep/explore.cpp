@@ -449,7 +449,7 @@ ExploreResult explore_folder(const fs::path& dir, const ExploreSettings& setting
   if (!fs::is_regular_file(csv))
     throw InputError("--from " + dir.filename().string() +
                      ": no runs.csv (give the --out folder of a `logpsm sweep`)");
-  const CsvTable runs = read_csv(csv);
+  const CsvTable runs = read_csv(csv, &kRunsSchema);
   if (runs.header.empty()) throw InputError("runs.csv is empty (not even its header)");
   if (runs.rows.empty()) throw InputError("runs.csv has no runs (only its header)");
   return explore(runs, settings);
@@ -462,7 +462,7 @@ std::string explore_csv(const ExploreResult& r) {
        {"runs", "failed", "meets_budget", "pareto", "cheapest", "minimize", "budget", "cost"})
     header.push_back(c);
   header.insert(header.end(), r.aggregate_columns.begin(), r.aggregate_columns.end());
-  std::string out = join_csv(header) + "\n";
+  std::string out = csv_schema_line(kExploreSchema) + "\n" + join_csv(header) + "\n";
   const std::string budget = csv_field(budget_text(r.budget));
   for (const Design& d : r.designs) {
     std::vector<std::string> f;

@@ -1,6 +1,7 @@
 #include "sweep/html_report.h"
 
 #include "core/error.h"
+#include "core/schema.h"
 #include "io/atomic_file.h"
 #include "plot/canvas.h"
 #include "sweep/explore.h"
@@ -97,6 +98,9 @@ std::string render_section(const fs::path& dir, const fs::path& from, size_t& im
     return "";  // not a render report: skip it
   }
   if (!report.contains("algorithms") || !report["algorithms"].is_array()) return "";
+  // A render report of a format this logpsm does not read is refused, not skipped.
+  check_json_schema(fs::relative(dir / "report.json", from).generic_string(), report,
+                    kReportSchema);
   std::string rel = fs::relative(dir, from).generic_string();
   if (rel == ".") rel = "(top folder)";
   std::string h = "<h2>Render output: " + xml_escape(rel) + "</h2>\n";
@@ -179,7 +183,7 @@ std::string html_table(const Table& t) {
 // explore.csv and explore.svg of `logpsm explore` (explore.h): the Pareto front of each group
 // and the plot (copied next to the page, as the sweep's plots are).
 std::string explore_section(const fs::path& from, const fs::path& out, size_t& plots) {
-  const CsvTable t = read_csv(from / "explore.csv");
+  const CsvTable t = read_csv(from / "explore.csv", &kExploreSchema);
   const std::string o = "explore.csv";
   const size_t runs_at = t.require("runs", o), pareto = t.require("pareto", o),
                meets = t.require("meets_budget", o), cheapest = t.require("cheapest", o),
@@ -258,7 +262,7 @@ ReportSummary write_html_report(const fs::path& from, const fs::path& out) {
   const std::vector<PlotFile> plots = write_sweep_plots(from, out / "plots");
   summary.plots = plots.size();
   if (fs::exists(from / "runs.csv")) {
-    const CsvTable runs = read_csv(from / "runs.csv");
+    const CsvTable runs = read_csv(from / "runs.csv", &kRunsSchema);
     summary.sweep_rows = runs.rows.size();
     body += "<h2>Sweep: " + std::to_string(runs.rows.size()) +
             " runs</h2>\n<p>Each line is one configuration (scene, view, algorithm, texel budget "

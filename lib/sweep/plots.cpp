@@ -274,7 +274,7 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
   // line and are the same in every plot.
   std::vector<std::string> order;
   if (fs::exists(dir / "runs.csv")) {
-    const CsvTable runs = read_csv(dir / "runs.csv");
+    const CsvTable runs = read_csv(dir / "runs.csv", &kRunsSchema);
     const std::vector<RunAggregate> agg = aggregate_runs(runs);
     const size_t al = runs.require("algorithm", "runs.csv");
     for (const auto& r : runs.rows)
@@ -446,7 +446,7 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
     }
   }
   if (fs::exists(dir / "cdf.csv")) {
-    const CsvTable cdf = read_csv(dir / "cdf.csv");
+    const CsvTable cdf = read_csv(dir / "cdf.csv", &kCdfSchema);
     // (scene, view, metric) -> per (algorithm, texels) series; one plot per texel budget.
     std::map<std::tuple<std::string, std::string, std::string, uint64_t>,
              std::map<std::string, XYSeries>>
@@ -500,7 +500,7 @@ std::vector<PlotFile> write_sweep_plots(const fs::path& dir, const fs::path& plo
     }
   }
   if (fs::exists(dir / "curve.csv")) {
-    const CsvTable curve = read_csv(dir / "curve.csv");
+    const CsvTable curve = read_csv(dir / "curve.csv", &kCurveSchema);
     const size_t ca = curve.require("algorithm", "curve.csv"),
                  cg = curve.require("gamma_deg", "curve.csv"), cs = curve.require("S", "curve.csv");
     std::vector<XYSeries> series;

@@ -3,6 +3,7 @@
 #include "analysis/report.h"
 #include "analysis/storage.h"
 #include "core/error.h"
+#include "core/schema.h"
 // The memory model's headers may carry 128-bit integers (a GCC extension) from the rasterizer's
 // setup; they are not ISO C++, so -Wpedantic is silenced for these includes only.
 #pragma GCC diagnostic push
@@ -199,12 +200,56 @@ Json light_definition(const SweepConfig& c) {
   return j;
 }
 
+// The run list of this invocation: what merge_shards compares between shards (a resume may
+// change it; the light definition it may not). The cases with what identifies their scene and
+// view beyond the labels, the axes, the varied keys, the base value of every run key and the
+// optional outputs.
+Json run_list(const SweepConfig& c) {
+  Json r;
+  Json cases = Json::array();
+  for (const SweepCase& sc : c.cases) {
+    const View& v = sc.view;
+    cases.push_back({{"scene", sc.scene_label},
+                     {"view", sc.view_label},
+                     {"triangles", sc.scene->triangle_count()},
+                     {"eye", {v.eye.x, v.eye.y, v.eye.z}},
+                     {"forward", {v.forward.x, v.forward.y, v.forward.z}},
+                     {"up", {v.up.x, v.up.y, v.up.z}},
+                     {"fov_y", v.fov_y}});
+  }
+  r["cases"] = cases;
+  r["algorithms"] = c.algorithms;
+  r["texels"] = c.texels;
+  Json vary = Json::array();
+  for (const VariedKey& v : c.vary) vary.push_back({{"key", v.key}, {"values", v.values}});
+  r["vary"] = vary;
+  const config::ExperimentConfig base = base_configuration(c);
+  Json keys = Json::object();
+  for (const std::string& key : config::run_config_keys())
+    keys[key] = config::get_config(base, key);
+  r["configuration"] = keys;
+  r["outputs"] = {{"dram", c.dram}, {"hw_error", c.hw_error}, {"images", c.images}};
+  return r;
+}
+
+// sweep.json's keys that are not the light definition (check_manifest compares the rest).
+bool manifest_bookkeeping(const std::string& key) {
+  return key == "format" || key == "views" || key == "runs" || key == "shard";
+}
+
 // A rerun must describe the same lights, or its rows would be mixed with rows of a different
 // experiment under the same keys. New scenes, views, algorithms, budgets and values of any run
-// key may be added (their views are merged in).
+// key may be added (their views are merged in). A shard's folder resumes only as that shard.
 void check_manifest(const SweepConfig& c) {
   const fs::path file = c.out / "sweep.json";
-  Json now = light_definition(c);
+  Json now;
+  now["format"] = format_json<Json>(kSweepSchema);
+  const Json lights = light_definition(c);
+  for (const auto& [key, value] : lights.items()) now[key] = value;
+  now["runs"] = run_list(c);
+  if (c.shard)
+    now["shard"] = {
+        {"index", c.shard->index}, {"count", c.shard->count}, {"unit", "scene x view x light"}};
   if (fs::exists(file)) {
     std::ifstream f(file);
     Json old;
@@ -213,8 +258,17 @@ void check_manifest(const SweepConfig& c) {
     } catch (const std::exception& e) {
       throw InputError("sweep.json in --out: not valid JSON (" + std::string(e.what()) + ")");
     }
+    check_json_schema("sweep.json in --out", old, kSweepSchema);
+    const auto shard_of = [](const Json& j) {
+      return j.contains("shard") ? "shard " + std::to_string(j["shard"].value("index", 0)) + "/" +
+                                       std::to_string(j["shard"].value("count", 0))
+                                 : std::string("the whole sweep");
+    };
+    if (shard_of(old) != shard_of(now))
+      throw InputError("--out holds " + shard_of(old) + ", this run is " + shard_of(now) +
+                       ": resume it with the same --shard or use a new --out");
     for (auto it = now.begin(); it != now.end(); ++it) {
-      if (it.key() == "views") continue;
+      if (manifest_bookkeeping(it.key())) continue;
       if (!old.contains(it.key()) || old[it.key()] != it.value())
         throw InputError("--out holds a sweep with " + it.key() + " = " +
                          (old.contains(it.key()) ? old[it.key()].dump() : "(none)") +
@@ -317,6 +371,17 @@ void validate_config(const SweepConfig& c) {
       throw InputError("sweep: scene " + sc.scene_label + " with view " + sc.view_label +
                        " is given twice");
     if (sc.scene == nullptr) throw std::logic_error("SweepCase without a scene");
+  }
+  if (c.shard) {
+    const ShardSpec& s = *c.shard;
+    if (s.count < 1 || s.index < 1 || s.index > s.count)
+      throw InputError("--shard " + shard_text(s) + ": K must be in 1..N");
+    const size_t lights = c.lights > 0 ? size_t(c.lights) : c.gammas_deg.size();
+    const size_t groups = c.cases.size() * lights;
+    if (size_t(s.count) > groups)
+      throw InputError("--shard " + shard_text(s) + ": this sweep has " + std::to_string(groups) +
+                       " scene x view x light groups (the unit of a shard), so at most " +
+                       std::to_string(groups) + " shards");
   }
 }
 
@@ -470,14 +535,17 @@ SweepSummary run_sweep(const SweepConfig& c,
   const auto start = std::chrono::steady_clock::now();
   fs::create_directories(c.out);
   const FolderLock folder_lock(c.out);
+  // Files of a format this logpsm does not read are refused before sweep.json is rewritten.
+  check_csv_format(c.out / "runs.csv", kRunsSchema);
+  check_csv_format(c.out / "histograms.csv", kHistogramsSchema);
   check_manifest(c);
   const std::vector<Variant> points = variants(c);
   const std::vector<std::string> config_keys = config::run_config_keys();
   const std::vector<std::string> columns = run_columns();
 
   CsvAppender runs, hists;
-  const CsvTable done_rows = runs.open(c.out / "runs.csv", columns);
-  hists.open(c.out / "histograms.csv", histogram_columns());
+  const CsvTable done_rows = runs.open(c.out / "runs.csv", kRunsSchema, columns);
+  hists.open(c.out / "histograms.csv", kHistogramsSchema, histogram_columns());
   std::map<std::string, std::string> finished;  // identity -> status
   {
     std::vector<size_t> config_columns;
@@ -531,6 +599,7 @@ SweepSummary run_sweep(const SweepConfig& c,
       }
     }
     for (int l = 0; l < count; ++l) {
+      if (c.shard && !shard_holds_group(*c.shard, ci * size_t(count) + size_t(l))) continue;
       LightJob job;
       job.case_index = ci;
       job.light = l;
@@ -839,8 +908,8 @@ SweepSummary run_sweep(const SweepConfig& c,
 }
 
 void write_cdf_csv(const fs::path& dir) {
-  const CsvTable runs = read_csv(dir / "runs.csv");
-  const CsvTable hists = read_csv(dir / "histograms.csv");
+  const CsvTable runs = read_csv(dir / "runs.csv", &kRunsSchema);
+  const CsvTable hists = read_csv(dir / "histograms.csv", &kHistogramsSchema);
   const std::string origin = "runs.csv";
   const size_t c_status = runs.require("status", origin);
   // The distribution over lights of the headline error (docs/outputs.md).
@@ -875,7 +944,7 @@ void write_cdf_csv(const fs::path& dir) {
       acc[size_t(b)] += v;
     }
   }
-  std::string out = "scene,view,algorithm,texels,metric,x,cdf\n";
+  std::string out = csv_schema_line(kCdfSchema) + "\nscene,view,algorithm,texels,metric,x,cdf\n";
   const auto prefix = [](const Group& g) {
     return std::get<0>(g) + "," + std::get<1>(g) + "," + std::get<2>(g) + "," +
            std::to_string(std::get<3>(g)) + ",";

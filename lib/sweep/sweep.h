@@ -3,10 +3,12 @@
 // budget) rendered against Embree truth, one CSV row per run, resumable.
 #include "config/experiment.h"
 #include "render/frame.h"
+#include "sweep/shard.h"
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,6 +61,8 @@ struct SweepConfig {
   int jobs = 1;
   bool dram = true;    // hardware memory model per run: depth traffic and lookup fetches
   bool images = true;  // light 0 at the largest budget: PNG/EXR images and report.json
+  // Only the (scene, view, light) groups of this shard (shard.h); none: the whole sweep.
+  std::optional<ShardSpec> shard;
   std::filesystem::path out;
 };
 

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/schema.h"
 
 #include <algorithm>
 #include <cmath>
@@ -165,13 +166,15 @@ size_t fields(const std::string& line) {
   return size_t(std::count(line.begin(), line.end(), ',')) + 1;
 }
 
-// Every line has the header's field count and every non-empty numeric field parses as a finite
-// number; no "nan"/"inf" anywhere.
-void expect_wellformed_csv(const std::string& csv, size_t first_text_fields) {
+// The first line is the format record "# schema=NAME version=V tool=..." (core/schema.h), then
+// the header; every line has the header's field count and every non-empty numeric field parses
+// as a finite number; no "nan"/"inf" anywhere.
+void expect_wellformed_csv(const std::string& csv, size_t first_text_fields, const Schema& schema) {
   const auto lines = lines_of(csv);
-  ASSERT_GE(lines.size(), 2u);
-  const size_t n = fields(lines[0]);
-  for (size_t i = 1; i < lines.size(); ++i) {
+  ASSERT_GE(lines.size(), 3u);
+  EXPECT_EQ(lines[0], csv_schema_line(schema));
+  const size_t n = fields(lines[1]);
+  for (size_t i = 2; i < lines.size(); ++i) {
     ASSERT_EQ(fields(lines[i]), n) << lines[i];
     std::istringstream in(lines[i]);
     std::string f;
@@ -192,16 +195,16 @@ TEST(Output, CsvIsWellFormed) {
   const Table4 t =
       compute_table4(1000, 60, 5, false, {"standard", "zp5+logp", kBoundName, "fp+logp"});
   const std::string csv = table4_csv(t);
-  EXPECT_EQ(lines_of(csv)[0], "algorithm,min_s,max_s,max_over_min,mean_s,rel_mean,mean_maps");
-  expect_wellformed_csv(csv, 1);
-  EXPECT_EQ(lines_of(csv).size(), 5u);
+  EXPECT_EQ(lines_of(csv)[1], "algorithm,min_s,max_s,max_over_min,mean_s,rel_mean,mean_maps");
+  expect_wellformed_csv(csv, 1, kTable4Schema);
+  EXPECT_EQ(lines_of(csv).size(), 6u);  // the format line, the header, 4 algorithms
   const std::string md = table4_markdown(t);
   EXPECT_NE(md.find("1/cos^2(theta)"), std::string::npos);
   EXPECT_NE(md.find("whole sphere"), std::string::npos);
 
   const auto curve = compute_curve({"standard", "logp", kBoundName}, 1000, 60, 12, 30, false);
   EXPECT_EQ(curve.size(), 3u * 13u);
-  expect_wellformed_csv(curve_csv(curve), 1);
+  expect_wellformed_csv(curve_csv(curve), 1, kCurveSchema);
 
   const Frustum fr = Frustum::from(1000, 60);
   Light l;
@@ -209,14 +212,14 @@ TEST(Output, CsvIsWellFormed) {
   for (FaceId f : kAllFaces) {
     const FaceProfile p = compute_face_profile(fr, f, l, "logp", 20, false);
     const std::string csv_f = face_csv(p);
-    expect_wellformed_csv(csv_f, 1);
-    EXPECT_NE(lines_of(csv_f)[0].find("M_t"), std::string::npos);
+    expect_wellformed_csv(csv_f, 1, kFaceSchema);
+    EXPECT_NE(lines_of(csv_f)[1].find("M_t"), std::string::npos);
   }
   // A directional light parallel to the near face (delta_b infinite there): still finite output.
   Light edge;
   edge.direction = {0, -1, 0};
   expect_wellformed_csv(
-      face_csv(compute_face_profile(fr, FaceId::near, edge, "standard", 4, false)), 1);
+      face_csv(compute_face_profile(fr, FaceId::near, edge, "standard", 4, false)), 1, kFaceSchema);
 }
 
 // LogP with an overhead light (gamma = 90): the map covers exactly the bottom face's shadow and

@@ -23,8 +23,9 @@ sweep=(sweep --scene town --algo standard,p,logp,fpcs+logp --texels 256x256,512x
   --seed 1 --image 160x120 --threads 1)
 total=48
 
-rows() {  # complete data lines in a runs.csv (a partial last line has no newline)
-  if [ -f "$1" ]; then echo $(($(wc -l <"$1") - 1)); else echo 0; fi
+rows() {  # complete data lines in a runs.csv (a partial last line has no newline; the format
+  # line and the header are not rows)
+  if [ -f "$1" ]; then echo $(($(wc -l <"$1") - 2)); else echo 0; fi
 }
 
 ref="$work/reference"
@@ -47,7 +48,7 @@ problems = []
 
 def table(path):
     with open(path, newline="") as f:
-        rows = list(csv.reader(f))
+        rows = [r for r in csv.reader(f) if not (r and r[0].startswith("#"))]
     return rows[0], rows[1:]
 
 header, ref_rows = table(os.path.join(ref, "runs.csv"))

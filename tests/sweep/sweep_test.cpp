@@ -131,20 +131,20 @@ TEST(CsvAppender, TruncatesAPartialLastLineAndChecksTheHeader) {
   const fs::path f = d / "x.csv";
   {
     CsvAppender a;
-    EXPECT_TRUE(a.open(f, {"a", "b"}).rows.empty());
+    EXPECT_TRUE(a.open(f, kRunsSchema, {"a", "b"}).rows.empty());
     a.append({"1", "2"});
     a.append({"3", "4"});
   }
   { std::ofstream(f, std::ios::app) << "5,"; }  // a kill in the middle of a write
   {
     CsvAppender a;
-    const CsvTable t = a.open(f, {"a", "b"});
+    const CsvTable t = a.open(f, kRunsSchema, {"a", "b"});
     ASSERT_EQ(t.rows.size(), 2u);
     a.append({"5", "6"});
   }
-  EXPECT_EQ(slurp(f), "a,b\n1,2\n3,4\n5,6\n");
+  EXPECT_EQ(slurp(f), csv_schema_line(kRunsSchema) + "\na,b\n1,2\n3,4\n5,6\n");
   CsvAppender other;
-  EXPECT_THROW(other.open(f, {"a", "c"}), InputError);
+  EXPECT_THROW(other.open(f, kRunsSchema, {"a", "c"}), InputError);
   fs::remove_all(d);
 }
 
@@ -225,8 +225,9 @@ TEST(Sweep, WellFormedCsvAndResumeAfterAPartialLineGivesTheSameTotals) {
     std::istringstream ss(slurp(cut / "runs.csv"));
     for (std::string l; std::getline(ss, l);) lines.push_back(l);
     std::ofstream f(cut / "runs.csv", std::ios::binary | std::ios::trunc);
-    for (int i = 0; i < 6; ++i) f << lines[size_t(i)] << '\n';
-    f << lines[6].substr(0, lines[6].size() / 2);
+    // The format line, the header and 5 rows whole.
+    for (int i = 0; i < 7; ++i) f << lines[size_t(i)] << '\n';
+    f << lines[7].substr(0, lines[7].size() / 2);
   }
   const SweepSummary s2 = run_sweep(cc);
   EXPECT_EQ(s2.skipped, 5u);
