@@ -108,11 +108,11 @@ sed 's/"version": 1,/"version": 99,/' "$work/config.json" >"$work/config_future.
 expect_refusal config_future "holds logpsm.config version 99" "$bin" "${sweep[@]}" --config "$work/config_future.json" --out "$work/bad"
 # The current configuration record is read back as it was written.
 "$bin" "${sweep[@]}" --config "$work/config.json" --shard 1/3 --out "$work/with_config" >/dev/null 2>"$work/with_config.err" && pass || fail "--config of logpsm config's output: $(cat "$work/with_config.err")"
-expect_refusal explore_future "runs.csv: holds logpsm.runs version 99" "$bin" explore --from "$work/future" --out "$work/future_explore"
+expect_refusal explore_future "runs.csv: holds logpsm.runs version 99" "$bin" explore --budget 'mismatch_fraction.mean<=1' --minimize atlas_bytes --from "$work/future" --out "$work/future_explore"
 
 # Every JSON and CSV output names its format, its version and this logpsm: the sweep's folders
 # (whole, a shard, merged), explore, hw --json, hw sweep, bench --json, config and analyze.
-"$bin" explore --from "$a/merged" --out "$work/explore" >/dev/null 2>&1
+"$bin" explore --budget 'mismatch_fraction.mean<=1' --minimize atlas_bytes --from "$a/merged" --out "$work/explore" >/dev/null 2>&1
 "$bin" hw --scene plane-poles --image 32x24 --texels 64x64 --algo standard --json >"$work/hw.json" 2>/dev/null
 "$bin" hw sweep --scene plane-poles --image 32x24 --texels 64x64 --algo standard --param exp.entries=16,32 --csv "$work/hw_sweep.csv" >/dev/null 2>&1
 "$bin" bench --workload fill-rate --leg 10 --mode linear --threads 1 --quick --kernel baseline --json >"$work/bench.json" 2>/dev/null
