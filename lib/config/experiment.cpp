@@ -351,6 +351,25 @@ std::vector<Entry> build_entries() {
                           &SS::clip_to_scene));
   t.push_back(shadow_bool("shadow.pseudo_near",
                           "fit the plan to the visible depth range (Sec. 7.1)", &SS::pseudo_near));
+  {
+    Entry e{make_key("shadow.fit", "choice", "", "frustum | visible",
+                     "what each partition's map is fitted to: the view frustum clipped to the "
+                     "scene, or the visible points it serves (pseudo-near plane included; "
+                     "partitions no visible pixel selects get no texels)",
+                     KeyScope::run),
+            {},
+            [](const ExperimentConfig& c) { return std::string(to_string(c.shadow.fit)); }};
+    const ConfigKey k = e.key;
+    e.set = [k](ExperimentConfig& c, const std::string& v) {
+      if (v == "frustum")
+        c.shadow.fit = PlanFit::frustum;
+      else if (v == "visible")
+        c.shadow.fit = PlanFit::visible;
+      else
+        bad_value(k, v, "unknown fit");
+    };
+    t.push_back(e);
+  }
   t.push_back(shadow_bool("shadow.cos_theta", "include the 1/cos^2(theta) factor in S",
                           &SS::include_cos_theta));
   t.push_back(shadow_real("shadow.bias_constant", "LSB", "[0, 2^20]",

@@ -91,7 +91,7 @@ double side_face_k(Parameterization kind, double y_min, double y_max, double y_c
 }  // namespace
 
 void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexPolyhedron& body,
-                           int variant, Parameterization kind) {
+                           int variant, Parameterization kind, const ReceiverFit* fit) {
   const View& view = in.view;
   const Light& light = in.light;
   const bool directional = light.kind == LightKind::directional;
@@ -118,12 +118,16 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
     return !(b.volume() > 1e-9 * d * d * d);
   };
 
-  auto add_partition = [&](Partition part, const std::string& label) {
+  // Fitted to receivers, a partition's body shrinks to the receivers it serves (fit_to_receivers)
+  // before its map is fitted; one serving none is left out, as an empty one is.
+  auto add_partition = [&](Partition part, const std::string& label, const FitTargets* targets) {
     part.label = label;
-    critical_resolution_factors(part, view, plan.theta, in.include_cos_theta);
+    critical_resolution_factors(part, view, plan.theta, in.include_cos_theta, targets);
     plan.partitions.push_back(std::move(part));
     return int(plan.partitions.size()) - 1;
   };
+  FitTargets targets;
+  const FitTargets* fitted = fit ? &targets : nullptr;
 
   for (const FrustumFace& ff : kFaces) {
     const Vec3 a = corners[size_t(ff.corner[0])], b = corners[size_t(ff.corner[1])],
@@ -170,10 +174,12 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
       // it), so the map's rectangle is the face's own and does not turn with the light.
       Vec3 ex = view.right(), ey = glm::normalize(glm::cross(ex, view.forward));
       if (glm::dot(glm::cross(ex, ey), z_away) < 0) ex = -ex;
-      Partition part =
-          fit_single_map(part_body, Parameterization::uniform, 0.0, -1.0,
-                         LightProjection::onto_plane(face_centre, ex, ey, light), 0.0, view);
-      sel.partition_negative = sel.partition_positive = add_partition(std::move(part), ff.name);
+      const LightProjection proj = LightProjection::onto_plane(face_centre, ex, ey, light);
+      if (!fit_to_receivers(fit, ff.name, view, proj, part_body, targets)) continue;
+      Partition part = fit_single_map(part_body, Parameterization::uniform, 0.0, -1.0, proj, 0.0,
+                                      view, fitted);
+      sel.partition_negative = sel.partition_positive =
+          add_partition(std::move(part), ff.name, fitted);
       selection.faces.push_back(sel);
       continue;
     }
@@ -194,13 +200,15 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
       Vec3 ex = glm::normalize(glm::cross(ey, n));
       if (glm::dot(glm::cross(ex, ey), z_away) < 0) ex = -ex;
       const LightProjection proj = LightProjection::onto_plane(eye, ex, ey, light);
+      if (!fit_to_receivers(fit, ff.name, view, proj, part_body, targets)) continue;
       double y_min, y_max;
-      y_range(part_body, proj, y_min, y_max);
+      y_range(part_body, proj, y_min, y_max, fitted);
       const double k = side_face_k(kind, y_min, y_max, 0.0);
       Partition part =
           fit_single_map(part_body, kind, k, kind == Parameterization::log_perspective ? 1.0 : 0.0,
-                         proj, 0.0, view);
-      sel.partition_negative = sel.partition_positive = add_partition(std::move(part), ff.name);
+                         proj, 0.0, view, fitted);
+      sel.partition_negative = sel.partition_positive =
+          add_partition(std::move(part), ff.name, fitted);
       selection.faces.push_back(sel);
       continue;
     }
@@ -217,21 +225,27 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
     bis = glm::normalize(bis);
     const double tau =
         l1 > 0 && l2 > 0 ? std::acos(std::clamp(glm::dot(p1 / l1, p2 / l2), -1.0, 1.0)) : 0.0;
-    auto fit_with_axis = [&](const ConvexPolyhedron& half, const Vec3& axis) {
+    // The map of `half` with its axis along `axis`, added as partition `label`; -1 when a fit to
+    // receivers leaves it out.
+    auto add_with_axis = [&](ConvexPolyhedron half, const Vec3& axis, const std::string& label) {
       LightFrame frame;
       frame.z = D;
       frame.y = glm::normalize(axis);
       frame.x = glm::normalize(glm::cross(frame.y, frame.z));
       const LightProjection proj = LightProjection::orthographic(frame, light);
+      if (!fit_to_receivers(fit, label, view, proj, half, targets)) return -1;
       double y_min, y_max;
-      y_range(half, proj, y_min, y_max);
+      y_range(half, proj, y_min, y_max, fitted);
       const double k = side_face_k(kind, y_min, y_max, glm::dot(eye, frame.y));
-      return fit_single_map(half, kind, k, kind == Parameterization::log_perspective ? 1.0 : 0.0,
-                            proj, glm::dot(eye, frame.x), view);
+      return add_partition(
+          fit_single_map(half, kind, k, kind == Parameterization::log_perspective ? 1.0 : 0.0,
+                         proj, glm::dot(eye, frame.x), view, fitted),
+          label, fitted);
     };
     if (variant == 1 || tau <= kTau0) {
-      sel.partition_negative = sel.partition_positive =
-          add_partition(fit_with_axis(part_body, bis), ff.name);
+      const int id = add_with_axis(part_body, bis, ff.name);
+      if (id < 0) continue;
+      sel.partition_negative = sel.partition_positive = id;
       selection.faces.push_back(sel);
       continue;
     }
@@ -249,8 +263,7 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
       if (degenerate(halves[h])) continue;
       const Vec3 own = glm::normalize(bis + edges[h]);
       const Vec3 axis = (1 - lambda) * bis + lambda * own;
-      ids[h] = add_partition(fit_with_axis(halves[h], axis),
-                             std::string(ff.name) + (h == 0 ? " a" : " b"));
+      ids[h] = add_with_axis(halves[h], axis, std::string(ff.name) + (h == 0 ? " a" : " b"));
     }
     sel.split = split;
     sel.partition_negative = ids[0] >= 0 ? ids[0] : ids[1];

@@ -8,10 +8,15 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <optional>
 
 namespace logpsm {
+
+const char* to_string(PlanFit f) {
+  return f == PlanFit::visible ? "visible" : "frustum";
+}
 
 const char* to_string(Parameterization p) {
   switch (p) {
@@ -181,26 +186,117 @@ Mat4 from_rows(const Vec4& r0, const Vec4& r1, const Vec4& r2, const Vec4& r3) {
   return glm::transpose(Mat4(r0, r1, r2, r3));
 }
 
-// y range of a body on a projection's image plane.
+// y range of a body (and of the receivers a fit adds) on a projection's image plane.
 void y_range(const ConvexPolyhedron& body, const LightProjection& proj, double& y_min,
-             double& y_max) {
+             double& y_max, const FitTargets* targets) {
   y_min = std::numeric_limits<double>::infinity();
   y_max = -y_min;
-  for (const Vec3& v : body.vertices()) {
+  auto add = [&](const Vec3& v) {
     const Vec4 h(v, 1.0);
     const double w = glm::dot(proj.rw, h);
-    if (!(w > 0)) continue;
+    if (!(w > 0)) return;
     const double y = glm::dot(proj.ry, h) / w;
     y_min = std::min(y_min, y);
     y_max = std::max(y_max, y);
+  };
+  for (const Vec3& v : body.vertices()) add(v);
+  if (targets)
+    for (const Vec3& v : targets->receivers) add(v);
+}
+
+void eye_depth_range(const ConvexPolyhedron& body, const View& view, const FitTargets* targets,
+                     double& near, double& far) {
+  near = std::numeric_limits<double>::infinity();
+  far = -near;
+  auto add = [&](const Vec3& v) {
+    near = std::min(near, eye_depth(view, v));
+    far = std::max(far, eye_depth(view, v));
+  };
+  for (const Vec3& v : body.vertices()) add(v);
+  if (targets)
+    for (const Vec3& v : targets->receivers) add(v);
+  near = std::max(near, view.near);
+  far = std::max(far, near);
+}
+
+namespace {
+
+// The half-space h . (P, 1) >= 0 as a Plane (outward unit normal); nullopt when h has no
+// spatial part (the half-space is everything or nothing).
+std::optional<Plane> half_space(const Vec4& h) {
+  const Vec3 n(h);
+  const double len = glm::length(n);
+  if (!(len > 0)) return std::nullopt;
+  return Plane{-n / len, -h.w / len};
+}
+
+}  // namespace
+
+bool fit_to_receivers(const ReceiverFit* fit, const std::string& label, const View& view,
+                      const LightProjection& proj, ConvexPolyhedron& body, FitTargets& targets) {
+  targets = {};
+  if (!fit) return true;
+  const auto found = fit->points.find(label);
+  if (found == fit->points.end() || found->second.empty()) return false;
+  // Receivers in front of the projection's centre (all of them for a directional light).
+  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
+  double y_min = x_min, y_max = -x_min, w_min = x_min;
+  double e_min = x_min, e_max = -x_min;
+  for (const Vec3& v : found->second) {
+    const Vec4 h(v, 1.0);
+    const double w = glm::dot(proj.rw, h);
+    if (!(w > 0)) continue;
+    targets.receivers.push_back(v);
+    const double x = glm::dot(proj.rx, h) / w, y = glm::dot(proj.ry, h) / w;
+    x_min = std::min(x_min, x);
+    x_max = std::max(x_max, x);
+    y_min = std::min(y_min, y);
+    y_max = std::max(y_max, y);
+    w_min = std::min(w_min, w);
+    e_min = std::min(e_min, eye_depth(view, v));
+    e_max = std::max(e_max, eye_depth(view, v));
   }
+  if (targets.receivers.empty()) return false;
+  // A margin of 1e-6 of the footprint, and at least 1e-6 of the body's size and of the
+  // coordinates' magnitude, keeps the receivers strictly inside the clipped body despite
+  // rounding: ConvexPolyhedron merges vertices closer than 1e-8 of that magnitude, so a footprint
+  // of one point would otherwise leave no body and a map 1e-12 wide, all rounding.
+  double scale = std::max(1.0, body.empty() ? 0.0 : body.bounds().diagonal());
+  for (const Vec3& v : targets.receivers)
+    scale = std::max({scale, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  const double pad_xy = 1e-6 * std::max({x_max - x_min, y_max - y_min, scale});
+  const double pad_e = 1e-6 * std::max(e_max - e_min, scale);
+  // The receivers' footprint on the image plane: x >= x_min is (rx - x_min rw) . P >= 0, and
+  // likewise for the other three sides (for a point light these are planes through the light).
+  std::vector<Plane> footprint;
+  for (const Vec4& h : {proj.rx - (x_min - pad_xy) * proj.rw, (x_max + pad_xy) * proj.rw - proj.rx,
+                        proj.ry - (y_min - pad_xy) * proj.rw, (y_max + pad_xy) * proj.rw - proj.ry})
+    if (const auto plane = half_space(h)) footprint.push_back(*plane);
+  ConvexPolyhedron clipped = body;
+  for (const Plane& pl : footprint) clipped = clipped.clipped(pl);
+  clipped = clipped.clipped(Plane::through(view.eye + (e_min - pad_e) * view.forward, -view.forward));
+  clipped = clipped.clipped(Plane::through(view.eye + (e_max + pad_e) * view.forward, view.forward));
+  body = clipped;  // may be empty for a footprint of a few points: the receivers still count
+  // Casters: the scene's bounds inside the footprint, the part nearer the light than the
+  // receivers being what matters; for a point light only beyond half the receivers' nearest
+  // distance along the projection's axis (nearer casters clamp to depth 0, still in front).
+  if (!fit->scene_bounds.empty()) {
+    ConvexPolyhedron column = ConvexPolyhedron::box(fit->scene_bounds);
+    for (const Plane& pl : footprint) column = column.clipped(pl);
+    if (const auto near_light = half_space(proj.rw - Vec4(0, 0, 0, 0.5 * w_min)))
+      column = column.clipped(*near_light);
+    targets.casters = column.vertices();
+  }
+  return true;
 }
 
 // Fits a single map with perspective strength k (0 = uniform) to `body` on the image plane of
 // `proj` (all in homogeneous rows, so point lights' central projections compose too). x_c is
-// the centre of projection's x on the image plane.
+// the centre of projection's x on the image plane. `targets` (a plan fitted to receivers) adds
+// the receivers to every range and the casters to the depth range's near end.
 Partition fit_single_map(const ConvexPolyhedron& body, Parameterization kind, double k, double eta,
-                         const LightProjection& proj, double x_c, const View& view) {
+                         const LightProjection& proj, double x_c, const View& view,
+                         const FitTargets* targets) {
   Partition part;
   part.kind = kind;
   part.body = body;
@@ -208,9 +304,10 @@ Partition fit_single_map(const ConvexPolyhedron& body, Parameterization kind, do
   part.k = k;
   part.eta = eta;
 
-  const auto& verts = body.vertices();
+  std::vector<Vec3> verts = body.vertices();
+  if (targets) verts.insert(verts.end(), targets->receivers.begin(), targets->receivers.end());
   double y_min, y_max;
-  y_range(body, proj, y_min, y_max);
+  y_range(body, proj, y_min, y_max, targets);
   const double W = std::max(y_max - y_min, 1e-12 * std::max(1.0, std::abs(y_max)));
   // With y = Y/w0 on the image plane (w0 = rw.P, 1 for orthographic light projections):
   //   y'' = (y - y_min) / W,  w = 1 + k y'',  p = (1 + k) y'' / w     (see param/warp.h)
@@ -235,29 +332,35 @@ Partition fit_single_map(const ConvexPolyhedron& body, Parameterization kind, do
   // z / w (planar in (s, p) after the divide), fitted to [0,1] over the body alone. Casters
   // between the light and the body lie nearer than every receiver and are clamped to depth 0
   // by the depth unit (depth clamping, Sec. 6.1), which is all a shadow test needs of them, so
-  // the whole depth precision goes to the receivers the view contains.
+  // the whole depth precision goes to the receivers the view contains. A plan fitted to
+  // receivers extends the near end to the casters' column within the scene's bounds, so that
+  // no receiver sits at the clamped depth 0 of the casters in front of it.
   double d_min = std::numeric_limits<double>::infinity(), d_max = -d_min;
-  for (const Vec3& v : verts) {
+  auto depth_of = [&](const Vec3& v, double& d) {
     const Vec4 h(v, 1.0);
     const double wv = glm::dot(rw, h);
-    if (!(wv > 0)) continue;
-    const double d = glm::dot(proj.rz, h) / wv;
+    if (!(wv > 0)) return false;
+    d = glm::dot(proj.rz, h) / wv;
+    return std::isfinite(d);
+  };
+  for (const Vec3& v : verts) {
+    double d = 0;
+    if (!depth_of(v, d)) continue;
     d_min = std::min(d_min, d);
     d_max = std::max(d_max, d);
   }
+  if (targets)
+    for (const Vec3& v : targets->casters) {
+      double d = 0;
+      if (depth_of(v, d)) d_min = std::min(d_min, d);
+    }
   const double D =
       std::max(d_max - d_min, 1e-300 + 1e-12 * std::max(std::abs(d_max), std::abs(d_min)));
   const Vec4 rzd = (proj.rz - d_min * rw) / D;
   part.light_matrix = from_rows(rs, rp, rzd, rw);
   part.warp = kind == Parameterization::log_perspective ? LogWarp(k) : LogWarp();
 
-  part.eye_depth_near = std::numeric_limits<double>::infinity();
-  part.eye_depth_far = -part.eye_depth_near;
-  for (const Vec3& v : verts) {
-    part.eye_depth_near = std::min(part.eye_depth_near, eye_depth(view, v));
-    part.eye_depth_far = std::max(part.eye_depth_far, eye_depth(view, v));
-  }
-  part.eye_depth_near = std::max(part.eye_depth_near, view.near);
+  eye_depth_range(body, view, targets, part.eye_depth_near, part.eye_depth_far);
   part.select_far = part.eye_depth_far;
   return part;
 }
@@ -275,13 +378,16 @@ Partition fit_single_map(const ConvexPolyhedron& body, Parameterization kind, do
 // and d_e is linear, and for the uniform, perspective and log+perspective maps the ratio is
 // linear-fractional (uniform; s; t of log+perspective) or quadratic-over-linear (t of the
 // perspective map) in the world position, so its maximum over a convex body lies at a vertex.
+// A plan fitted to receivers also evaluates at its receivers: inside the body they change nothing
+// (the maximum is at a vertex), and they are all a body clipped to a point or two has.
 void critical_resolution_factors(Partition& part, const View& view, double theta,
-                                 bool include_cos_theta) {
+                                 bool include_cos_theta, const FitTargets* targets) {
   const double scale = 1.0 / (2.0 * std::tan(theta)) / (include_cos_theta ? std::cos(theta) : 1.0);
   const LightProjection& pr = part.projection;
   // Evaluation points: the body's vertices, and for a point light also the point of each face
   // nearest the light (Sec. 6.2), where delta_b's cos(phi_l) term peaks.
   std::vector<Vec3> points = part.body.vertices();
+  if (targets) points.insert(points.end(), targets->receivers.begin(), targets->receivers.end());
   if (pr.light.kind == LightKind::point) {
     const double tol = 1e-9 * std::max(1.0, part.body.bounds().diagonal());
     for (const Plane& face : part.body.planes()) {
@@ -508,6 +614,15 @@ void pack_atlas(ShadowPlan& plan) {
 
 namespace {
 
+// The scene's bounds padded a little, so that geometry lying exactly on them (a ground plane)
+// stays inside.
+Bounds3 padded_bounds(Bounds3 b) {
+  const Vec3 pad(1e-6 * std::max(1.0, b.diagonal()));
+  b.lo -= pad;
+  b.hi += pad;
+  return b;
+}
+
 // S of the plan (each partition needs S_i times the image's pixels in texels, so they add up),
 // then the texel budget (Eq. 81) and the atlas.
 ShadowPlan finish_plan(ShadowPlan plan, const PlanInputs& in) {
@@ -558,6 +673,120 @@ void check_plan_precision(const PlanInputs& in) {
   }
 }
 
+namespace {
+
+// The body and its partitions for an algorithm (the inputs' view already carrying the plan's
+// near plane); fit: fitted to receivers (fit_to_receivers) or null.
+ShadowPlan build_partitions(const AlgorithmSpec& spec, const PlanInputs& in,
+                            const ReceiverFit* fit) {
+  ShadowPlan plan;
+  plan.algorithm = spec.name;
+  plan.includes_cos_theta = in.include_cos_theta;
+  plan.gamma = gamma_of(in.view, in.light);
+  plan.theta = analysis_theta(in.view);
+
+  // The body: the view frustum, clipped to the scene bounds and the pseudo-near/far planes.
+  const ConvexPolyhedron frustum = in.view.frustum();
+  plan.frustum_volume = frustum.volume();
+  ConvexPolyhedron body = frustum;
+  if (in.clip_to_scene && !in.scene_bounds.empty())
+    body = body.intersected(ConvexPolyhedron::box(padded_bounds(in.scene_bounds)));
+  if (in.pseudo_near)
+    body = body.clipped(
+        Plane::through(in.view.eye + *in.pseudo_near * in.view.forward, -in.view.forward));
+  if (in.pseudo_far)
+    body = body.clipped(
+        Plane::through(in.view.eye + *in.pseudo_far * in.view.forward, in.view.forward));
+  if (body.empty())
+    throw InputError(
+        "the view frustum contains none of the scene: nothing to shadow "
+        "(check the camera position, direction and near/far planes)");
+  plan.body_volume = body.volume();
+
+  if (spec.face_variant >= 0) {
+    build_face_partitions(plan, in, body, spec.face_variant, spec.kind, fit);
+    return finish_plan(std::move(plan), in);
+  }
+
+  const LightFrame frame = LightFrame::directional(in.light.direction, in.view);
+  const LightProjection proj = LightProjection::orthographic(frame, in.light);
+  const double x_c = glm::dot(in.view.eye, frame.x);
+  // Only what the view contains: the body's own eye-depth range (at least the near plane).
+  double n_b = std::numeric_limits<double>::infinity(), f_b = 0;
+  for (const Vec3& v : body.vertices()) {
+    n_b = std::min(n_b, eye_depth(in.view, v));
+    f_b = std::max(f_b, eye_depth(in.view, v));
+  }
+  n_b = std::max(n_b, in.view.near);
+  f_b = std::max(f_b, n_b * (1 + 1e-9));
+
+  // Eqs. 77-78: split points with equal far/near ratio (a single map is k = 1).
+  const int k_parts = spec.z_partitions;
+  for (int i = 0; i < k_parts; ++i) {
+    const double n_i = n_b * std::pow(f_b / n_b, double(i) / k_parts);
+    const double f_i = i + 1 == k_parts ? f_b : n_b * std::pow(f_b / n_b, double(i + 1) / k_parts);
+    ConvexPolyhedron slab = body;
+    if (k_parts > 1) {
+      if (i > 0)
+        slab = slab.clipped(Plane::through(in.view.eye + n_i * in.view.forward, -in.view.forward));
+      if (i + 1 < k_parts)
+        slab = slab.clipped(Plane::through(in.view.eye + f_i * in.view.forward, in.view.forward));
+    }
+    if (slab.empty()) continue;  // the scene leaves this depth range empty: no map needed
+    const std::string label =
+        k_parts == 1 ? "frustum" : "z " + std::to_string(i + 1) + "/" + std::to_string(k_parts);
+    // Fitted to receivers: the slab shrinks to its receivers (none: no map), and the warp is
+    // shaped for their depth range, the partition's own pseudo-near plane.
+    FitTargets targets;
+    if (!fit_to_receivers(fit, label, in.view, proj, slab, targets)) continue;
+    const FitTargets* fitted = fit ? &targets : nullptr;
+    double y_min, y_max;
+    y_range(slab, proj, y_min, y_max, fitted);
+    double n_w = n_i, f_w = f_i;
+    if (fitted) eye_depth_range(slab, in.view, fitted, n_w, f_w);
+    double eta = -1, k = 0;
+    shape_warp(spec, plan.gamma, plan.theta, n_w, f_w, y_max - y_min, eta, k);
+    Partition part = fit_single_map(slab, spec.kind, k, eta, proj, x_c, in.view, fitted);
+    part.label = label;
+    part.select_far = f_i;
+    critical_resolution_factors(part, in.view, plan.theta, in.include_cos_theta, fitted);
+    plan.partitions.push_back(std::move(part));
+  }
+  return finish_plan(std::move(plan), in);
+}
+
+// The visible points each partition of `plan` serves, by label: the lookup's own selection.
+std::map<std::string, std::vector<Vec3>> receivers_by_partition(const ShadowPlan& plan,
+                                                                const View& view,
+                                                                const std::vector<Vec3>& points) {
+  std::map<std::string, std::vector<Vec3>> out;
+  for (const Vec3& p : points) {
+    const int i = plan.select_partition(p, eye_depth(view, p));
+    out[plan.partitions[size_t(i)].label].push_back(p);
+  }
+  return out;
+}
+
+// Every receiver inside the map of the partition it selects (the lookup's edge slack).
+bool maps_cover(const ShadowPlan& plan, const View& view, const std::vector<Vec3>& points) {
+  constexpr double kSlack = 1e-9;
+  for (const Vec3& p : points) {
+    const Partition& part = plan.partitions[size_t(plan.select_partition(p, eye_depth(view, p)))];
+    const MapPoint m = part.map(p);
+    if (!(m.in_front && m.s >= -kSlack && m.s <= 1 + kSlack && m.t >= -kSlack &&
+          m.t <= 1 + kSlack))
+      return false;
+  }
+  return true;
+}
+
+// A fit changes the partitions' bodies, and face partitioning's selection falls back on the
+// bodies for points on no selected face's ray; refitting until the selection stops changing
+// settles in one or two rounds.
+constexpr int kMaxFitRounds = 4;
+
+}  // namespace
+
 ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs) {
   const auto& table = algorithm_table();
   const auto found = std::find_if(table.begin(), table.end(),
@@ -584,80 +813,58 @@ ShadowPlan build_plan(const std::string& algorithm, const PlanInputs& inputs) {
   // the frustum's faces and corners (face partitioning's planes) are computed from it too; a
   // near face 1e-10 from the eye makes a side face's normal 1e-4 radians wrong.
   PlanInputs in = inputs;
-  if (!in.pseudo_near) in.view.near = plan_near(inputs);
-
-  ShadowPlan plan;
-  plan.algorithm = algorithm;
-  plan.includes_cos_theta = in.include_cos_theta;
-  plan.gamma = gamma_of(in.view, in.light);
-  plan.theta = analysis_theta(in.view);
-
-  // The body: the view frustum, clipped to the scene bounds and the pseudo-near/far planes.
-  const ConvexPolyhedron frustum = in.view.frustum();
-  plan.frustum_volume = frustum.volume();
-  ConvexPolyhedron body = frustum;
-  if (in.clip_to_scene && !in.scene_bounds.empty()) {
-    // Pad the bounds a little so geometry lying exactly on them (a ground plane) stays inside.
-    Bounds3 padded = in.scene_bounds;
-    const Vec3 pad(1e-6 * std::max(1.0, padded.diagonal()));
-    padded.lo -= pad;
-    padded.hi += pad;
-    body = body.intersected(ConvexPolyhedron::box(padded));
+  in.visible_points.clear();
+  const bool fit_visible = inputs.fit == PlanFit::visible && !inputs.visible_points.empty();
+  if (!fit_visible) {
+    if (!in.pseudo_near) in.view.near = plan_near(inputs);
+    return build_partitions(*spec, in, nullptr);
   }
-  if (in.pseudo_near)
-    body = body.clipped(
-        Plane::through(in.view.eye + *in.pseudo_near * in.view.forward, -in.view.forward));
-  if (in.pseudo_far)
-    body = body.clipped(
-        Plane::through(in.view.eye + *in.pseudo_far * in.view.forward, in.view.forward));
-  if (body.empty())
-    throw InputError(
-        "the view frustum contains none of the scene: nothing to shadow "
-        "(check the camera position, direction and near/far planes)");
-  plan.body_volume = body.volume();
-
-  if (spec->face_variant >= 0) {
-    build_face_partitions(plan, in, body, spec->face_variant, spec->kind);
-    return finish_plan(std::move(plan), in);
+  // Fitted to the visible points: their eye-depth range, less and plus a margin, is the plan's
+  // own near and far plane (the pseudo-near plane of Sec. 7.1 and its far counterpart) unless
+  // pseudo planes are given. The plan's frustum is built between them rather than clipped from
+  // the view's: ConvexPolyhedron's tolerance follows the size of the polyhedron clipped, and a
+  // slab of receivers 1e-9 from the eye clipped from a frustum 1000 deep would be lost in it.
+  // The margin is 1e-6 of the depth range and at least 1e-6 of the coordinates' magnitude
+  // (fit_to_receivers pads the same way), so one receiver, or receivers on the view's near or
+  // far plane, still leave a body around them.
+  double e_min = std::numeric_limits<double>::infinity(), e_max = -e_min;
+  double scale = 1.0;
+  for (const Vec3& p : inputs.visible_points) {
+    e_min = std::min(e_min, eye_depth(inputs.view, p));
+    e_max = std::max(e_max, eye_depth(inputs.view, p));
+    scale = std::max({scale, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
   }
+  const double margin = 1e-6 * std::max(e_max - e_min, scale);
+  PlanInputs limits = inputs;
+  limits.visible_points.clear();
+  limits.visible_depth_min = std::min(inputs.visible_depth_min.value_or(e_min), e_min - margin);
+  const double near = std::max(plan_near(limits), in.pseudo_near.value_or(e_min - margin));
+  const double far =
+      std::min(inputs.view.far, std::max(in.pseudo_far.value_or(e_max + margin), near + margin));
+  View view_frustum = inputs.view;  // the frustum the plan's body would otherwise come from
+  view_frustum.near = plan_near(limits);
+  in.view.near = near;
+  in.view.far = far;
+  in.pseudo_near.reset();
+  in.pseudo_far.reset();
+  const ShadowPlan frustum_plan = build_partitions(*spec, in, nullptr);
 
-  const LightFrame frame = LightFrame::directional(in.light.direction, in.view);
-  const LightProjection proj = LightProjection::orthographic(frame, in.light);
-  const double x_c = glm::dot(in.view.eye, frame.x);
-  // Only what the view contains: the body's own eye-depth range (at least the near plane).
-  double n_b = std::numeric_limits<double>::infinity(), f_b = 0;
-  for (const Vec3& v : body.vertices()) {
-    n_b = std::min(n_b, eye_depth(in.view, v));
-    f_b = std::max(f_b, eye_depth(in.view, v));
-  }
-  n_b = std::max(n_b, in.view.near);
-  f_b = std::max(f_b, n_b * (1 + 1e-9));
-
-  // Eqs. 77-78: split points with equal far/near ratio (a single map is k = 1).
-  const int k_parts = spec->z_partitions;
-  for (int i = 0; i < k_parts; ++i) {
-    const double n_i = n_b * std::pow(f_b / n_b, double(i) / k_parts);
-    const double f_i = i + 1 == k_parts ? f_b : n_b * std::pow(f_b / n_b, double(i + 1) / k_parts);
-    ConvexPolyhedron slab = body;
-    if (k_parts > 1) {
-      if (i > 0)
-        slab = slab.clipped(Plane::through(in.view.eye + n_i * in.view.forward, -in.view.forward));
-      if (i + 1 < k_parts)
-        slab = slab.clipped(Plane::through(in.view.eye + f_i * in.view.forward, in.view.forward));
+  ReceiverFit fit;
+  if (!inputs.scene_bounds.empty()) fit.scene_bounds = padded_bounds(inputs.scene_bounds);
+  fit.points = receivers_by_partition(frustum_plan, in.view, inputs.visible_points);
+  for (int round = 0; round < kMaxFitRounds; ++round) {
+    ShadowPlan plan = build_partitions(*spec, in, &fit);
+    auto again = receivers_by_partition(plan, in.view, inputs.visible_points);
+    if (again == fit.points && maps_cover(plan, in.view, inputs.visible_points)) {
+      plan.fit = PlanFit::visible;
+      plan.frustum_volume = view_frustum.frustum().volume();
+      plan.body_volume = 0;
+      for (const Partition& p : plan.partitions) plan.body_volume += p.body.volume();
+      return plan;
     }
-    if (slab.empty()) continue;  // the scene leaves this depth range empty: no map needed
-    double y_min, y_max;
-    y_range(slab, proj, y_min, y_max);
-    double eta = -1, k = 0;
-    shape_warp(*spec, plan.gamma, plan.theta, n_i, f_i, y_max - y_min, eta, k);
-    Partition part = fit_single_map(slab, spec->kind, k, eta, proj, x_c, in.view);
-    part.label =
-        k_parts == 1 ? "frustum" : "z " + std::to_string(i + 1) + "/" + std::to_string(k_parts);
-    part.select_far = f_i;
-    critical_resolution_factors(part, in.view, plan.theta, in.include_cos_theta);
-    plan.partitions.push_back(std::move(part));
+    fit.points = std::move(again);
   }
-  return finish_plan(std::move(plan), in);
+  return frustum_plan;  // the fit did not settle: the body's plan covers every visible point
 }
 
 }  // namespace logpsm

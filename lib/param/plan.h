@@ -16,6 +16,12 @@ namespace logpsm {
 enum class Parameterization { uniform, perspective, log_perspective };
 const char* to_string(Parameterization p);
 
+// What a plan's maps are fitted to (docs/parameterizations.md, "Fitting to the visible
+// receivers"): the body (the view frustum clipped to the scene), or the points the eye pass sees,
+// each partition to the visible points its selection rule gives it.
+enum class PlanFit { frustum, visible };
+const char* to_string(PlanFit f);
+
 // Orthonormal light-space frame for a directional light: z along the direction the light
 // travels (depth grows away from the light), y along the view direction projected onto the
 // plane perpendicular to z (the axis the warps act on, pointing away from the eye), x = y cross z.
@@ -102,6 +108,12 @@ struct PlanInputs {
   // Infinity plans every view as given (the paper's scene-independent analysis does).
   double max_far_over_near = 1e5;
   std::optional<double> visible_depth_min;
+  // PlanFit::visible: every partition is fitted to the points of visible_points it serves (the
+  // eye pass's visible world positions), a partition serving none is left out, and the
+  // pseudo-near and far planes come from the points' eye-depth range unless given. Without
+  // points the plan is fitted to the body (PlanFit::frustum).
+  PlanFit fit = PlanFit::frustum;
+  std::vector<Vec3> visible_points;
 };
 
 // The near plane build_plan fits a plan to without a pseudo-near plane (see PlanInputs): the
@@ -150,6 +162,9 @@ struct ShadowPlan {
   int atlas_width = 0, atlas_height = 0;
   uint64_t atlas_texels() const { return uint64_t(atlas_width) * uint64_t(atlas_height); }
   std::optional<FaceSelection> faces;  // face-partitioned plans
+  // What the maps were fitted to: PlanFit::visible only when fitted to visible points (a
+  // request without points, or whose fit did not settle, gives a frustum-fitted plan).
+  PlanFit fit = PlanFit::frustum;
 
   // Index of the partition a visible world point is looked up in (eye_depth along the view).
   int select_partition(const Vec3& world, double eye_depth) const;

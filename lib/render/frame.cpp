@@ -168,6 +168,12 @@ ShadowPlan plan_frame(const std::string& algorithm, const Scene& scene, const Ey
   in.clip_to_scene = settings.clip_to_scene;
   in.include_cos_theta = settings.include_cos_theta;
   if (eye.visible_pixels > 0) in.visible_depth_min = eye.visible_depth_min * (1 - 1e-6);
+  in.fit = settings.fit;
+  if (settings.fit == PlanFit::visible) {
+    in.visible_points.reserve(eye.visible_pixels);
+    for (size_t i = 0; i < eye.hits.pixel_count(); ++i)
+      if (eye.hits.hit[i]) in.visible_points.push_back(eye.hits.position[i]);
+  }
   if (settings.pseudo_near && eye.visible_pixels > 0) {
     // A small margin keeps the nearest visible surface inside the body despite rounding.
     in.pseudo_near = std::max(eye.view.near, eye.visible_depth_min * (1 - 1e-6));
@@ -430,6 +436,15 @@ void compare_with_truth(const EyeFrame& eye, const ShadowSettings& settings, Alg
 }
 
 void frame_statistics(AlgorithmFrame& out) {
+  std::vector<uint8_t> selected(out.plan.partitions.size(), 0);
+  for (size_t i = 0; i < out.partition.size(); ++i)
+    if (out.pixel_class[i] != PixelClass::no_hit && out.partition[i] >= 0)
+      selected[size_t(out.partition[i])] = 1;
+  out.texels_selected = 0;
+  for (size_t p = 0; p < selected.size(); ++p)
+    if (selected[p])
+      out.texels_selected +=
+          uint64_t(out.plan.partitions[p].res_s) * uint64_t(out.plan.partitions[p].res_t);
   for (PixelClass c : out.pixel_class) {
     out.excluded.edge_on += c == PixelClass::edge_on;
     out.excluded.facing_away += c == PixelClass::facing_away;

@@ -26,6 +26,9 @@ struct ShadowSettings {
   double alpha = 0.5;             // Eq. 81 bias
   bool clip_to_scene = true;
   bool pseudo_near = false;  // Sec. 7.1: fit the body to the visible depth range
+  // PlanFit::visible: every partition fitted to the visible points it serves (PlanInputs::fit;
+  // docs/parameterizations.md, "Fitting to the visible receivers").
+  PlanFit fit = PlanFit::frustum;
   bool include_cos_theta = false;
   // Depth test in the lookup: the receiver's plane is evaluated at the centre of the texel the
   // point falls in (the same row position p_j the rasterizer used, from its exp unit), and
@@ -128,6 +131,9 @@ struct AlgorithmFrame {
   ExcludedPixels excluded;
   uint64_t degenerate_pixels = 0;   // metric capped (surface edge-on to the light)
   uint64_t outside_map_pixels = 0;  // looked up outside every map (should stay 0)
+  // Texels of the partitions at least one visible pixel selects (of the plan's allocated
+  // sum of r_s r_t): what the view uses of the budget.
+  uint64_t texels_selected = 0;
   // The memory model (when asked for): depth write-back traffic of the one rasterization's
   // trace, and the lookup's texel fetches through the texture cache, in DRAM bytes.
   bool memory_modelled = false;
@@ -188,6 +194,7 @@ std::vector<uint8_t> shadow_lookup(const EyeFrame& eye, const ShadowSettings& se
                                    std::vector<uint8_t>* outside = nullptr,
                                    const std::vector<PixelGeometry>* geometry = nullptr);
 void compare_with_truth(const EyeFrame& eye, const ShadowSettings& settings, AlgorithmFrame& out);
+// Error statistics, excluded pixels by cause and texels_selected, from the per-pixel channels.
 void frame_statistics(AlgorithmFrame& out);
 // The lookup's texel fetches, in pixel order, through the texture cache: DRAM bytes.
 uint64_t lookup_dram_bytes(const EyeFrame& eye, const AlgorithmFrame& frame,

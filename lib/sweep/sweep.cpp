@@ -358,6 +358,7 @@ std::vector<std::string> run_columns() {
                                       "visible_pixels",
                                       "partitions",
                                       "texels_allocated",
+                                      "texels_selected",
                                       "atlas_w",
                                       "atlas_h",
                                       "atlas_bytes",
@@ -694,6 +695,7 @@ SweepSummary run_sweep(const SweepConfig& c,
         row_bits += uint64_t(f.plan.partitions[k].res_t) * uint64_t(f.row_p_bits[k]);
       add(num(uint64_t(f.plan.partitions.size())));
       add(num(allocated));
+      add(num(f.texels_selected));
       add(num(uint64_t(f.plan.atlas_width)));
       add(num(uint64_t(f.plan.atlas_height)));
       add(num(f.plan.atlas_texels() * 4));  // 32-bit depth per texel
