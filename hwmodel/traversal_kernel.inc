@@ -1244,8 +1244,8 @@ inline void traverse_tile_any(const MapLayout& layout, const int64_t* rows,
     traverse_tile_impl<false, true>(layout, rows, triangles, entries, tile_x, tile_y, target,
                                     counts, scratch, nullptr);
   } else if (target.count_events) {  // the hierarchy's counters come from traversal_events.h
-    traverse_tile_impl<false, false, true>(layout, rows, triangles, entries, tile_x, tile_y,
-                                           target, counts, scratch, nullptr);
+    traverse_tile_impl<false, false, true>(layout, rows, triangles, entries, tile_x, tile_y, target,
+                                           counts, scratch, nullptr);
   } else {
     traverse_tile_impl<false, false>(layout, rows, triangles, entries, tile_x, tile_y, target,
                                      counts, scratch, nullptr);

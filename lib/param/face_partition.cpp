@@ -176,8 +176,8 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
       if (glm::dot(glm::cross(ex, ey), z_away) < 0) ex = -ex;
       const LightProjection proj = LightProjection::onto_plane(face_centre, ex, ey, light);
       if (!fit_to_receivers(fit, ff.name, view, proj, part_body, targets)) continue;
-      Partition part = fit_single_map(part_body, Parameterization::uniform, 0.0, -1.0, proj, 0.0,
-                                      view, fitted);
+      Partition part =
+          fit_single_map(part_body, Parameterization::uniform, 0.0, -1.0, proj, 0.0, view, fitted);
       sel.partition_negative = sel.partition_positive =
           add_partition(std::move(part), ff.name, fitted);
       selection.faces.push_back(sel);
@@ -238,8 +238,8 @@ void build_face_partitions(ShadowPlan& plan, const PlanInputs& in, const ConvexP
       y_range(half, proj, y_min, y_max, fitted);
       const double k = side_face_k(kind, y_min, y_max, glm::dot(eye, frame.y));
       return add_partition(
-          fit_single_map(half, kind, k, kind == Parameterization::log_perspective ? 1.0 : 0.0,
-                         proj, glm::dot(eye, frame.x), view, fitted),
+          fit_single_map(half, kind, k, kind == Parameterization::log_perspective ? 1.0 : 0.0, proj,
+                         glm::dot(eye, frame.x), view, fitted),
           label, fitted);
     };
     if (variant == 1 || tau <= kTau0) {

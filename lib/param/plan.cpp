@@ -274,8 +274,10 @@ bool fit_to_receivers(const ReceiverFit* fit, const std::string& label, const Vi
     if (const auto plane = half_space(h)) footprint.push_back(*plane);
   ConvexPolyhedron clipped = body;
   for (const Plane& pl : footprint) clipped = clipped.clipped(pl);
-  clipped = clipped.clipped(Plane::through(view.eye + (e_min - pad_e) * view.forward, -view.forward));
-  clipped = clipped.clipped(Plane::through(view.eye + (e_max + pad_e) * view.forward, view.forward));
+  clipped =
+      clipped.clipped(Plane::through(view.eye + (e_min - pad_e) * view.forward, -view.forward));
+  clipped =
+      clipped.clipped(Plane::through(view.eye + (e_max + pad_e) * view.forward, view.forward));
   body = clipped;  // may be empty for a footprint of a few points: the receivers still count
   // Casters: the scene's bounds inside the footprint, the part nearer the light than the
   // receivers being what matters; for a point light only beyond half the receivers' nearest
@@ -773,8 +775,7 @@ bool maps_cover(const ShadowPlan& plan, const View& view, const std::vector<Vec3
   for (const Vec3& p : points) {
     const Partition& part = plan.partitions[size_t(plan.select_partition(p, eye_depth(view, p)))];
     const MapPoint m = part.map(p);
-    if (!(m.in_front && m.s >= -kSlack && m.s <= 1 + kSlack && m.t >= -kSlack &&
-          m.t <= 1 + kSlack))
+    if (!(m.in_front && m.s >= -kSlack && m.s <= 1 + kSlack && m.t >= -kSlack && m.t <= 1 + kSlack))
       return false;
   }
   return true;

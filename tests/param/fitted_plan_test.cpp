@@ -69,7 +69,9 @@ PlanInputs inputs(const View& v, const Light& l, std::vector<Vec3> points) {
   return in;
 }
 
-double eye_depth(const View& v, const Vec3& p) { return glm::dot(p - v.eye, v.forward); }
+double eye_depth(const View& v, const Vec3& p) {
+  return glm::dot(p - v.eye, v.forward);
+}
 
 // The properties every fitted plan has: fitted, every receiver inside the map of the partition it
 // selects (the lookup's 1e-9 edge slack), every partition selected by a receiver, and the budget
@@ -223,8 +225,10 @@ TEST(FittedPlan, CastersBetweenLightAndReceiversStayInTheDepthRange) {
         // Up to where the ray leaves the scene's bounds, less a margin for their padding.
         double lambda_max = std::numeric_limits<double>::infinity();
         for (int a = 0; a < 3; ++a) {
-          if (to_light[a] > 0) lambda_max = std::min(lambda_max, (in.scene_bounds.hi[a] - r[a]) / to_light[a]);
-          if (to_light[a] < 0) lambda_max = std::min(lambda_max, (in.scene_bounds.lo[a] - r[a]) / to_light[a]);
+          if (to_light[a] > 0)
+            lambda_max = std::min(lambda_max, (in.scene_bounds.hi[a] - r[a]) / to_light[a]);
+          if (to_light[a] < 0)
+            lambda_max = std::min(lambda_max, (in.scene_bounds.lo[a] - r[a]) / to_light[a]);
         }
         lambda_max -= 1e-3;
         for (double f : {0.25, 0.5, 1.0}) {
