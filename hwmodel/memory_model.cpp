@@ -4,6 +4,7 @@
 #include "hwmodel/raster.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 
@@ -193,6 +194,31 @@ DepthTrafficReport replay(const RasterTrace& trace, const DepthReplayInputs& dep
   };
   TileCache cache(tiles, capacity);
 
+  // One access of the tile cache: a hit, or a miss that reads the tile's stored bytes and, when
+  // the cache is full, evicts the least recent tile (written back if dirty).
+  const auto access_cache = [&](uint32_t tile) {
+    ++r.tile_accesses;
+    if (cache.contains(tile)) {
+      ++r.hits;
+    } else {
+      ++r.misses;
+      if (in_dram[tile]) {
+        r.read_bytes += stored[tile];
+      } else {
+        ++r.fills_from_clear;
+      }
+      if (cache.full()) {
+        const uint32_t victim = cache.least_recent();
+        if (cache.dirty(victim)) {
+          write_back(victim);
+        } else {
+          ++r.clean_evictions;
+        }
+        cache.evict(victim);
+      }
+    }
+    cache.touch(tile);
+  };
   std::vector<size_t> order;
   if (config.replay == ReplayOrder::immediate) order = immediate_order(trace);
   std::vector<CoveredTexel> texels;
@@ -223,29 +249,77 @@ DepthTrafficReport replay(const RasterTrace& trace, const DepthReplayInputs& dep
     const DepthPlane& plane = trace.planes[id - 1];
     const int col0 = int(tile % uint32_t(trace.tiles_x)) * n;
     const int row0 = int(tile / uint32_t(trace.tiles_x)) * n;
-    texels.clear();
-    for (int y = 0; y < n; ++y) {
-      const int j = row0 + y;
-      uint64_t row_bits = 0;
-      for (int x = 0; x < n; ++x) {
-        const int b = y * n + x;
-        if ((mask[size_t(b / 64)] >> (b % 64)) & 1) row_bits |= uint64_t{1} << x;
+    // Calls f(i, j, z, slot) for each covered texel, row by row.
+    const auto for_each_covered = [&](auto&& f) {
+      const uint64_t row_mask = (uint64_t{1} << n) - 1;  // n <= 16
+      for (int y = 0; y < n; ++y) {
+        const int j = row0 + y;
+        // Bit y n + x is texel (x, y) (trace.h); n divides 64, so a row lies in one word.
+        const int b = y * n;
+        const uint64_t row_bits = (mask[size_t(b / 64)] >> (b % 64)) & row_mask;
+        if (row_bits == 0) continue;
+        if (j >= depth.height) {
+          throw std::invalid_argument("memory model: coverage outside the map");
+        }
+        int64_t base = plane.row_base(depth.rows[size_t(j)]);
+        if (depth.bias.enabled()) {
+          base =
+              int64_t(uint64_t(base) + uint64_t(depth_bias(plane, spacing[size_t(j)], depth.bias)));
+        }
+        for (uint64_t bits = row_bits; bits != 0; bits &= bits - 1) {
+          const int x = std::countr_zero(bits);
+          const int i = col0 + x;
+          if (i >= depth.width) {
+            throw std::invalid_argument("memory model: coverage outside the map");
+          }
+          const int slot = per_side > 1 ? (y / h) * per_side + x / h : 0;
+          f(i, j, format.quantize(plane.at(base, i)), slot);
+        }
       }
-      if (row_bits == 0) continue;
-      if (j >= depth.height) throw std::invalid_argument("memory model: coverage outside the map");
-      int64_t base = plane.row_base(depth.rows[size_t(j)]);
-      if (depth.bias.enabled()) {
-        base =
-            int64_t(uint64_t(base) + uint64_t(depth_bias(plane, spacing[size_t(j)], depth.bias)));
+    };
+    // The depth tests (LESS) and writes of one covered texel.
+    const auto test = [&](int i, int j, uint32_t z) {
+      const size_t at = size_t(j) * width + size_t(i);
+      if (!(z < map[at])) return;
+      const uint32_t old = map[at];
+      map[at] = z;
+      writer[at] = id;
+      ++r.depth_passes;
+      cache.mark_dirty(tile);
+      if (hiz_enabled) {
+        const size_t ht = hiz_index(i, j);
+        hiz_min[ht] = std::min(hiz_min[ht], z);
+        if (old == hiz_max[ht]) {  // the maximum may have dropped: recompute it from the tile
+          const int x0 = (i / h) * h, y0 = (j / h) * h;
+          uint32_t m = 0;
+          for (int y = y0; y < std::min(y0 + h, depth.height); ++y) {
+            for (int x = x0; x < std::min(x0 + h, depth.width); ++x) {
+              m = std::max(m, map[size_t(y) * width + size_t(x)]);
+            }
+          }
+          hiz_max[ht] = m;
+        }
       }
-      for (int x = 0; x < n; ++x) {
-        if (((row_bits >> x) & 1) == 0) continue;
-        const int i = col0 + x;
-        if (i >= depth.width) throw std::invalid_argument("memory model: coverage outside the map");
-        const int slot = per_side > 1 ? (y / h) * per_side + x / h : 0;
-        texels.push_back({i, j, format.quantize(plane.at(base, i)), slot});
-      }
+    };
+    if (!hiz_enabled) {
+      // Without Hi-Z every covered texel is tested, so the cache access does not wait for the
+      // depths, and each texel is tested as it is evaluated (the victim written back on a miss
+      // is another tile, which these tests do not touch).
+      uint64_t count = 0;
+      for (int w = 0; w < words; ++w) count += uint64_t(std::popcount(mask[size_t(w)]));
+      r.covered_texels += count;
+      r.depth_tests += count;
+      access_cache(tile);
+      for_each_covered([&](int i, int j, uint32_t z, int) {
+        covered[size_t(j) * width + size_t(i)] = 1;
+        test(i, j, z);
+      });
+      continue;
     }
+    texels.clear();
+    for_each_covered([&](int i, int j, uint32_t z, int slot) {
+      texels.push_back({i, j, z, slot});
+    });
     r.covered_texels += texels.size();
     for (const CoveredTexel& t : texels) covered[size_t(t.j) * width + size_t(t.i)] = 1;
     // Hi-Z: per Hi-Z tile of the access, the least depth against the tile's maximum.
@@ -273,52 +347,9 @@ DepthTrafficReport replay(const RasterTrace& trace, const DepthReplayInputs& dep
       }
     }
     r.depth_tests += tests;
-    // The tile cache.
-    ++r.tile_accesses;
-    if (cache.contains(tile)) {
-      ++r.hits;
-    } else {
-      ++r.misses;
-      if (in_dram[tile]) {
-        r.read_bytes += stored[tile];
-      } else {
-        ++r.fills_from_clear;
-      }
-      if (cache.full()) {
-        const uint32_t victim = cache.least_recent();
-        if (cache.dirty(victim)) {
-          write_back(victim);
-        } else {
-          ++r.clean_evictions;
-        }
-        cache.evict(victim);
-      }
-    }
-    cache.touch(tile);
-    // The depth tests (LESS) and writes.
+    access_cache(tile);
     for (const CoveredTexel& t : texels) {
-      if (hiz_enabled && slot_culled[size_t(t.hiz_slot)]) continue;
-      const size_t at = size_t(t.j) * width + size_t(t.i);
-      if (!(t.z < map[at])) continue;
-      const uint32_t old = map[at];
-      map[at] = t.z;
-      writer[at] = id;
-      ++r.depth_passes;
-      cache.mark_dirty(tile);
-      if (hiz_enabled) {
-        const size_t ht = hiz_index(t.i, t.j);
-        hiz_min[ht] = std::min(hiz_min[ht], t.z);
-        if (old == hiz_max[ht]) {  // the maximum may have dropped: recompute it from the tile
-          const int x0 = (t.i / h) * h, y0 = (t.j / h) * h;
-          uint32_t m = 0;
-          for (int y = y0; y < std::min(y0 + h, depth.height); ++y) {
-            for (int x = x0; x < std::min(x0 + h, depth.width); ++x) {
-              m = std::max(m, map[size_t(y) * width + size_t(x)]);
-            }
-          }
-          hiz_max[ht] = m;
-        }
-      }
+      if (!slot_culled[size_t(t.hiz_slot)]) test(t.i, t.j, t.z);
     }
   }
   // End of frame: flush the dirty tiles.
