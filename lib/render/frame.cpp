@@ -9,6 +9,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <chrono>
@@ -183,7 +184,8 @@ ShadowPlan plan_frame(const std::string& algorithm, const Scene& scene, const Ey
 }
 
 ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,
-                          const hw::RasterConfig& raster_config, const MemoryModelConfig* memory) {
+                          const hw::RasterConfig& raster_config, const MemoryModelConfig* memory,
+                          bool defer_depth_replay) {
   ShadowMaps out;
   Stopwatch clock;
   for (const Partition& part : plan.partitions) {
@@ -205,18 +207,28 @@ ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,
                                                                  : 0);
     out.seconds_raster += clock.lap();
     if (memory) {
-      const hw::DepthTrafficReport traffic = hw::simulate_depth_traffic(
-          *raster.trace(), hw::depth_replay_inputs(raster, raster_config), memory->compression,
-          memory->memory);
-      out.depth_traffic.add(traffic);
-      out.depth_dram_bytes += traffic.total_bytes();
-      out.partition_tile_accesses.push_back(traffic.tile_accesses);
-      out.partition_depth_dram_bytes.push_back(traffic.total_bytes());
+      out.depth_replays.push_back(
+          {*raster.trace(), hw::depth_replay_inputs(raster, raster_config)});
       out.memory_modelled = true;
       out.seconds_memory += clock.lap();  // the model's bookkeeping is not raster time
     }
   }
+  if (memory && !defer_depth_replay) replay_depth_traffic(out, *memory);
   return out;
+}
+
+void replay_depth_traffic(ShadowMaps& maps, const MemoryModelConfig& memory) {
+  Stopwatch clock;
+  for (const ShadowMaps::DepthReplay& replay : maps.depth_replays) {
+    const hw::DepthTrafficReport traffic =
+        hw::simulate_depth_traffic(replay.trace, replay.inputs, memory.compression, memory.memory);
+    maps.depth_traffic.add(traffic);
+    maps.depth_dram_bytes += traffic.total_bytes();
+    maps.partition_tile_accesses.push_back(traffic.tile_accesses);
+    maps.partition_depth_dram_bytes.push_back(traffic.total_bytes());
+  }
+  maps.depth_replays.clear();
+  maps.seconds_memory += clock.lap();
 }
 
 void pixel_metrics(const EyeFrame& eye, AlgorithmFrame& out, std::vector<PixelGeometry>* geometry) {
@@ -477,8 +489,14 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   out.plan = plan_frame(algorithm, scene, eye, settings);
   out.seconds.plan = clock.lap();
 
-  ShadowMaps maps = rasterize_maps(scene, out.plan, settings.raster, memory);
+  ShadowMaps maps = rasterize_maps(scene, out.plan, settings.raster, memory, true);
   clock.lap();
+  // The depth-traffic replay is serial and reads only the traces: it runs beside the lookup,
+  // the texture-cache model and the comparison with truth, and its results go in at the end.
+  ShadowMaps traffic;
+  traffic.depth_replays = std::move(maps.depth_replays);
+  tbb::task_group replaying;
+  if (memory) replaying.run([&] { replay_depth_traffic(traffic, *memory); });
   out.seconds.transform = maps.seconds_transform;
   out.seconds.raster = maps.seconds_raster;
   out.triangles_culled = maps.triangles_culled;
@@ -490,10 +508,6 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   out.counters = out.partition_counters.front();
   for (size_t i = 1; i < out.partition_counters.size(); ++i)
     out.counters.accumulate(out.partition_counters[i]);
-  out.depth_dram_bytes = maps.depth_dram_bytes;
-  out.depth_traffic = maps.depth_traffic;
-  out.partition_tile_accesses = maps.partition_tile_accesses;
-  out.partition_depth_dram_bytes = maps.partition_depth_dram_bytes;
   out.memory_modelled = maps.memory_modelled;
 
   std::vector<PixelGeometry> geometry;
@@ -518,6 +532,14 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   compare_with_truth(eye, settings, out);
   frame_statistics(out);
   out.seconds.metrics = clock.lap();
+  replaying.wait();
+  out.depth_dram_bytes = traffic.depth_dram_bytes;
+  out.depth_traffic = traffic.depth_traffic;
+  out.partition_tile_accesses = std::move(traffic.partition_tile_accesses);
+  out.partition_depth_dram_bytes = std::move(traffic.partition_depth_dram_bytes);
+  // The replay's own seconds (it overlapped the stages above; the wait is not counted).
+  out.seconds.memory += traffic.seconds_memory;
+  clock.lap();
   return out;
 }
 

@@ -183,10 +183,23 @@ struct ShadowMaps {
   hw::DepthTrafficReport depth_traffic;  // summed over partitions (memory_model.h)
   std::vector<uint64_t> partition_tile_accesses, partition_depth_dram_bytes;  // memory model
   double seconds_transform = 0, seconds_raster = 0, seconds_memory = 0;
+  // With the memory model and defer_depth_replay: each partition's trace and replay inputs,
+  // which replay_depth_traffic turns into the traffic fields above.
+  struct DepthReplay {
+    hw::RasterTrace trace;
+    hw::DepthReplayInputs inputs;
+  };
+  std::vector<DepthReplay> depth_replays;
 };
+// Rasterizes every partition of `plan`. With `memory`, each rasterization is traced and its depth
+// traffic replayed (memory_model.h), at once or, with defer_depth_replay, when
+// replay_depth_traffic is called: the replay is serial and needs only the trace, so a caller can
+// run it beside other work on the maps.
 ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,
-                          const hw::RasterConfig& raster,
-                          const MemoryModelConfig* memory = nullptr);
+                          const hw::RasterConfig& raster, const MemoryModelConfig* memory = nullptr,
+                          bool defer_depth_replay = false);
+// Replays maps.depth_replays (in partition order) and fills the traffic fields.
+void replay_depth_traffic(ShadowMaps& maps, const MemoryModelConfig& memory);
 
 // Fills the per-pixel metrics, pixel classes (but outside_map), partitions and depth slopes of
 // `out` from out.plan; `geometry` (if given) receives each pixel's map position and plane for
