@@ -769,15 +769,28 @@ class TriangleWalker {
       passed_acc_ += pass;
     }
     if constexpr (kInstrumented) {
-      const bool trace = target_.writer != nullptr;
       const size_t row = size_t(j) * size_t(layout_.width);
-      for (int k = 0; k < kLanes; ++k) {
-        if (mask[k] == 0) continue;
-        const int i = start + k;
-        if (target_.coverage != nullptr) ++target_.coverage[row + size_t(i)];
-        if (trace) {
-          touch(i, j);
-          if (pass[k] != 0) target_.writer[row + size_t(i)] = writer_;
+      if (target_.coverage != nullptr) {
+        for (int k = 0; k < kLanes; ++k) {
+          if (mask[k] != 0) ++target_.coverage[row + size_t(start + k)];
+        }
+      }
+      if (target_.writer != nullptr) {
+        uint32_t lanes = 0;  // bit k: lane k covered
+        for (int k = 0; k < kLanes; ++k) {
+          lanes |= uint32_t(mask[k] != 0) << k;
+          if (pass[k] != 0) target_.writer[row + size_t(start + k)] = writer_;
+        }
+        // The covered lanes by access tile, in column order: tiles get their records in the
+        // order of their first covered texel.
+        const int shift = target_.access_tile_shift;
+        while (lanes != 0) {
+          const int k = std::countr_zero(lanes);
+          const int i = start + k;
+          const int run = std::min(kLanes - k, (((i >> shift) + 1) << shift) - i);
+          const uint32_t run_mask = (uint32_t{1} << run) - 1;  // run <= kLanes < 32
+          touch_run(i, j, (lanes >> k) & run_mask);
+          lanes &= ~(run_mask << k);
         }
       }
     }
@@ -1117,7 +1130,10 @@ class TriangleWalker {
     }
     stamp_ = scratch_.next_stamp;
   }
-  void touch(int i, int j) {
+  // Marks the texels i + m of row j, for each bit m of `bits`, all in i's access tile; the
+  // triangle's first texel in a tile opens the tile's record. A tile's row is n <= 16 bits at a
+  // multiple of n in the record's 32-bit words (trace.h), so the run lies in one word.
+  void touch_run(int i, int j, uint32_t bits) {
     const int shift = target_.access_tile_shift;
     const int tx = i >> shift, ty = j >> shift;
     const size_t slot = size_t(ty - tile_y0_) * size_t(stamp_stride_) + size_t(tx - tile_x0_);
@@ -1131,7 +1147,7 @@ class TriangleWalker {
     }
     const int in_tile = (1 << shift) - 1;
     const unsigned bit = (unsigned(j & in_tile) << shift) | unsigned(i & in_tile);
-    (*accesses_)[scratch_.record[slot] + 2 + bit / 32] |= 1u << (bit % 32);
+    (*accesses_)[scratch_.record[slot] + 2 + bit / 32] |= bits << (bit % 32);
   }
 
   static constexpr int kMaxBin = kMaxBinRows;  // >= every model tile size (<= 128)
