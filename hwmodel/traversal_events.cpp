@@ -133,29 +133,48 @@ class HierarchyCounter {
   void classify_last_level(const TexelRect& r, int level) {
     const int size = level_size(level);
     const int shift = std::countr_zero(unsigned(size));
+    // The column terms A_k c at each block column's maximising and minimising corner, shared by
+    // every band: per block column, for the three edges.
+    const int bx0 = r.col0 >> shift, bx1 = r.col1 >> shift;
+    const int columns = bx1 - bx0 + 1;
+    constexpr int kMaxColumns = 32;  // one batch; wider rectangles take several
+    int64_t c_hi[3][kMaxColumns], c_lo[3][kMaxColumns];
+    uint64_t widths[kMaxColumns];
     uint64_t empty = 0, full = 0, partial = 0, texels = 0;
-    for (int by = r.row0 >> shift; by <= r.row1 >> shift; ++by) {
-      const int r0 = std::max(r.row0, by * size), r1 = std::min(r.row1, by * size + size - 1);
-      const RowTerms t = row_terms(r0, r1);
-      int64_t r_hi[3], r_lo[3];
-      for (int k = 0; k < 3; ++k) {
-        r_hi[k] = tri_.B[k] > 0 ? t.bottom[k] : t.top[k];
-        r_lo[k] = tri_.B[k] > 0 ? t.top[k] : t.bottom[k];
-      }
-      const uint64_t height = uint64_t(r1 - r0 + 1);
-      for (int bx = r.col0 >> shift; bx <= r.col1 >> shift; ++bx) {
+    for (int batch0 = 0; batch0 < columns; batch0 += kMaxColumns) {
+      const int count = std::min(kMaxColumns, columns - batch0);
+      for (int m = 0; m < count; ++m) {
+        const int bx = bx0 + batch0 + m;
         const int c0 = std::max(r.col0, bx * size), c1 = std::min(r.col1, bx * size + size - 1);
-        bool is_empty = false, is_full = true;
+        widths[m] = uint64_t(c1 - c0 + 1);
         for (int k = 0; k < 3; ++k) {
           const int64_t A = tri_.A[k];
-          is_empty |= A * (A > 0 ? c1 : c0) + r_hi[k] < 0;
-          is_full &= A * (A > 0 ? c0 : c1) + r_lo[k] >= 0;
+          c_hi[k][m] = A * (A > 0 ? c1 : c0);
+          c_lo[k][m] = A * (A > 0 ? c0 : c1);
         }
-        const bool is_partial = !is_empty && !is_full;
-        empty += is_empty;
-        full += !is_empty && is_full;
-        partial += is_partial;
-        texels += uint64_t(is_partial) * uint64_t(c1 - c0 + 1) * height;
+      }
+      for (int by = r.row0 >> shift; by <= r.row1 >> shift; ++by) {
+        const int r0 = std::max(r.row0, by * size), r1 = std::min(r.row1, by * size + size - 1);
+        const RowTerms t = row_terms(r0, r1);
+        int64_t r_hi[3], r_lo[3];
+        for (int k = 0; k < 3; ++k) {
+          r_hi[k] = tri_.B[k] > 0 ? t.bottom[k] : t.top[k];
+          r_lo[k] = tri_.B[k] > 0 ? t.top[k] : t.bottom[k];
+        }
+        const uint64_t height = uint64_t(r1 - r0 + 1);
+        uint64_t band_partial_width = 0;
+        for (int m = 0; m < count; ++m) {
+          const bool is_empty =
+              (c_hi[0][m] + r_hi[0] < 0) | (c_hi[1][m] + r_hi[1] < 0) | (c_hi[2][m] + r_hi[2] < 0);
+          const bool is_full = (c_lo[0][m] + r_lo[0] >= 0) & (c_lo[1][m] + r_lo[1] >= 0) &
+                               (c_lo[2][m] + r_lo[2] >= 0);
+          const bool is_partial = !is_empty && !is_full;
+          empty += is_empty;
+          full += !is_empty && is_full;
+          partial += is_partial;
+          band_partial_width += uint64_t(is_partial) * widths[m];
+        }
+        texels += band_partial_width * height;
       }
     }
     LevelCounts& c = level_counts(level);
