@@ -922,7 +922,8 @@ int run_bench(const BenchOptions& o) {
   doc["quick"] = o.quick;
   doc["timing"] = {
       {"statistic", "median"}, {"min_reps", loop.min_reps}, {"min_time_s", loop.min_time}};
-  doc["traversal"] = o.counters ? "hierarchical (counters on)" : "functional (counters off)";
+  doc["traversal"] = o.counters ? "functional with the hierarchy's counters (counters on)"
+                                : "functional (counters off)";
   doc["kernel"] = hw::kernel_instruction_set(requested_kernel(o.kernel));
   Json& w = doc["workloads"];
   w = Json::object();
