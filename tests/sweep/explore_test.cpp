@@ -1,6 +1,7 @@
 // lib/sweep: `logpsm explore` (explore.h) and the distributions over lights of the sweep's
 // summary (plots.h, run_stats.h), on runs.csv files written by hand with chosen numbers.
 #include "sweep/explore.h"
+#include "common/test_files.h"
 #include "core/error.h"
 #include "sweep/csv.h"
 #include "sweep/html_report.h"
@@ -10,13 +11,11 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -28,24 +27,10 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("logpsm_explore_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return test::fresh_dir("logpsm_explore_test", name);
 }
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary | std::ios::trunc);
-  f << text;
-}
+using test::slurp;
+using test::write_file;
 
 std::string num(double v) {
   std::ostringstream s;

@@ -1,6 +1,7 @@
 // lib/sweep shards and merge (shard.h), and the versioned formats the sweep's readers check
 // (core/schema.h).
 #include "sweep/shard.h"
+#include "common/test_files.h"
 #include "core/error.h"
 #include "core/schema.h"
 #include "core/version.h"
@@ -14,11 +15,8 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
 
 namespace logpsm::sweep {
 namespace {
@@ -26,19 +24,9 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("logpsm_shard_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return test::fresh_dir("logpsm_shard_test", name);
 }
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using test::slurp;
 
 void write(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;

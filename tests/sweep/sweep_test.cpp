@@ -1,5 +1,6 @@
 // lib/sweep: light sampling, resumable CSV, sweeps and the HTML report.
 #include "sweep/sweep.h"
+#include "common/test_files.h"
 #include "core/error.h"
 #include "scene/procedural.h"
 #include "sweep/csv.h"
@@ -25,19 +26,9 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("logpsm_sweep_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return test::fresh_dir("logpsm_sweep_test", name);
 }
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using test::slurp;
 
 TEST(StratifiedLights, DeterministicOneLightPerBand) {
   const auto a = stratified_lights(42, 100), b = stratified_lights(42, 100);
