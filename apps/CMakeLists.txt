@@ -1,10 +1,12 @@
 # The `logpsm` CLI: thin mains over the library. CLI11 is included in exactly one file
 # (main.cpp) because it costs ~9 s per translation unit.
-file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(logpsm_cli ${APP_SOURCES})
-set_target_properties(logpsm_cli PROPERTIES OUTPUT_NAME logpsm)
-target_link_libraries(logpsm_cli PRIVATE logpsm logpsm_hw logpsm_options CLI11::CLI11
-                                         nlohmann_json::nlohmann_json TBB::tbb)
+if(LOGPSM_CLI)
+  file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  add_executable(logpsm_cli ${APP_SOURCES})
+  set_target_properties(logpsm_cli PROPERTIES OUTPUT_NAME logpsm)
+  target_link_libraries(logpsm_cli PRIVATE logpsm logpsm_hw logpsm_options CLI11::CLI11
+                                           nlohmann_json::nlohmann_json TBB::tbb)
+endif()
 
 if(LOGPSM_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -1,12 +1,12 @@
 #include "analyze_command.h"
 
-#include "analysis/report.h"
-#include "analysis/storage.h"
 #include "cli_common.h"
-#include "core/error.h"
-#include "io/atomic_file.h"
-#include "plot/raster.h"
-#include "scene/view_spec.h"
+#include "logpsm/analysis/report.h"
+#include "logpsm/analysis/storage.h"
+#include "logpsm/core/error.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/plot/raster.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <cstdio>
 #include <filesystem>

@@ -2,9 +2,9 @@
 #include "bench_command.h"
 #include "cli_common.h"
 
-#include "core/error.h"
 #include "input_check.h"
-#include "scene/view_spec.h"
+#include "logpsm/core/error.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <CLI/CLI.hpp>
 

@@ -3,14 +3,14 @@
 #include "bench_command.h"
 
 #include "cli_common.h"
-#include "core/error.h"
-#include "core/schema.h"
-#include "hwmodel/exp_unit.h"
-#include "hwmodel/raster.h"
-#include "param/plan.h"
-#include "render/frame.h"
-#include "scene/view_spec.h"
-#include "truth/ray_caster.h"
+#include "logpsm/core/error.h"
+#include "logpsm/core/schema.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/hw/raster.h"
+#include "logpsm/param/plan.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/scene/view_spec.h"
+#include "logpsm/truth/ray_caster.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -276,7 +276,7 @@ struct LoadedScene {
 LoadedScene load(const std::string& name) {
   SceneFlags flags;
   flags.scene = name;
-  LoadedScene s{resolve_scene(to_scene_options(flags)), name};
+  LoadedScene s{resolve_scene_checked(to_scene_options(flags)), name};
   s.label = s.rs.label;
   return s;
 }

@@ -3,7 +3,7 @@
 // their own loop (medians over repetitions), printed next to their performance targets.
 // Targets are reported, never asserted.
 #include "commands.h"
-#include "hwmodel/raster.h"
+#include "logpsm/hw/raster.h"
 
 #include <optional>
 #include <string>

@@ -1,7 +1,7 @@
 #include "cli_common.h"
 
-#include "core/error.h"
 #include "input_check.h"
+#include "logpsm/core/error.h"
 
 #include <CLI/CLI.hpp>
 
@@ -98,8 +98,7 @@ namespace {
   for (const KeyAlias& a : aliases) {
     if (!a.value) continue;
     const std::string prefix = "config: " + a.key;
-    if (what.rfind(prefix, 0) == 0 &&
-        (what.size() == prefix.size() || what[prefix.size()] == ' '))
+    if (what.rfind(prefix, 0) == 0 && (what.size() == prefix.size() || what[prefix.size()] == ' '))
       throw InputError(a.flag + " (sets " + a.key + ")" + what.substr(prefix.size()));
   }
   throw e;

@@ -3,7 +3,7 @@
 // *_cli.cpp (CLI11 costs ~9 s per translation unit, so headers only forward-declare it) and
 // returns a handle; main.cpp runs the one that was parsed.
 #include "commands.h"
-#include "config/experiment.h"
+#include "logpsm/config/experiment.h"
 
 #include <functional>
 #include <optional>

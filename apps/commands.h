@@ -2,9 +2,10 @@
 // Subcommand entry points of the `logpsm` CLI. main.cpp parses flags (CLI11 lives only there)
 // into these option structs; each run_* returns the process exit status and throws
 // InputError for bad input (exit 2).
-#include "config/experiment.h"
-#include "render/frame.h"
-#include "scene/view_spec.h"
+#include "logpsm/config/experiment.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/scene/resolve.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -13,19 +14,6 @@
 #include <vector>
 
 namespace logpsm::app {
-
-// The default light when neither flags, a view file nor the scene file give one: a low sun to
-// the side of the view (gamma = 90 degrees, azimuth 60: about 30 degrees above a level view's
-// horizon, from the right), as in data/views/town-default.json.
-inline constexpr double kDefaultGammaDeg = 90.0;
-inline constexpr double kDefaultAzimuthDeg = 60.0;
-
-struct SceneOptions {
-  std::string scene = "town";  // procedural name or a .gltf/.glb file
-  uint64_t seed = 1;
-  std::optional<std::filesystem::path> view_file;
-  ViewLightSpec flags;  // view/light values given as flags (override the file)
-};
 
 struct RenderOptions {
   SceneOptions scene;
@@ -39,13 +27,7 @@ struct RenderOptions {
 
 int run_render(const RenderOptions& options);
 
-// Loaded scene plus the resolved view and light (shared by render and later subcommands).
-struct ResolvedScene {
-  Scene scene;
-  View view;
-  Light light;
-  std::string label;  // for reports: procedural name or the file's name (no folders)
-};
-ResolvedScene resolve_scene(const SceneOptions& options);
+// resolve_scene (logpsm/scene/resolve.h) with the CLI's memory limit (memory_limit.h).
+ResolvedScene resolve_scene_checked(const SceneOptions& options);
 
 }  // namespace logpsm::app

@@ -2,7 +2,7 @@
 // (docs/configuration.md).
 #include "cli_common.h"
 
-#include "config/experiment.h"
+#include "logpsm/config/experiment.h"
 
 #include <CLI/CLI.hpp>
 

@@ -1,8 +1,8 @@
 #include "explore_command.h"
 
-#include "core/error.h"
 #include "input_check.h"
-#include "sweep/explore.h"
+#include "logpsm/core/error.h"
+#include "logpsm/sweep/explore.h"
 
 #include <cstdio>
 

@@ -6,19 +6,20 @@
 #include "hw_command.h"
 #include "memory_limit.h"
 
-#include "core/error.h"
-#include "core/schema.h"
-#include "hwmodel/depth_compression.h"
-#include "hwmodel/memory_model.h"
-#include "hwmodel/raster.h"
-#include "hwmodel/timing.h"
-#include "hwmodel/trace.h"
-#include "io/atomic_file.h"
-#include "io/exr.h"
-#include "param/plan.h"
-#include "render/frame.h"
-#include "render/report.h"
-#include "truth/ray_caster.h"
+#include "logpsm/core/error.h"
+#include "logpsm/core/schema.h"
+#include "logpsm/hw/depth_compression.h"
+#include "logpsm/hw/map_report.h"
+#include "logpsm/hw/memory_model.h"
+#include "logpsm/hw/raster.h"
+#include "logpsm/hw/timing.h"
+#include "logpsm/hw/trace.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/io/exr.h"
+#include "logpsm/param/plan.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/render/report.h"
+#include "logpsm/truth/ray_caster.h"
 
 #include <nlohmann/json.hpp>
 
@@ -49,15 +50,15 @@ struct MapRun {
   // of the depth unit, from the trace's access stream (memory model runs only).
   std::vector<uint32_t> tile_visits;
   int tiles_x = 0, tiles_y = 0;
-  // The timing model (hwmodel/timing.h) on this map's counters and, with the memory model, its
-  // tile-cache accesses and DRAM bytes; and what this design's rows cost.
+  // The timing model (include/logpsm/hw/timing.h) on this map's counters and, with the memory
+  // model, its tile-cache accesses and DRAM bytes; and what this design's rows cost.
   hw::TimingInput timing_input;
   hw::TimingReport timing;
   hw::DesignCost cost;
 };
 
-// Rasterizes one map twice: untraced for the raster time, then traced (and with coverage
-// counting) for compression and memory; the two maps are identical by construction.
+// The raster time of an untraced draw (host seconds), then the hardware report of one traced
+// rasterization (hw::report_map); the two maps are identical by construction.
 MapRun run_map(const hw::HwConfig& config, std::span<const hw::ClipTriangle> tris,
                const hw::MapTarget& target, bool memory_model) {
   MapRun run;
@@ -68,106 +69,48 @@ MapRun run_map(const hw::HwConfig& config, std::span<const hw::ClipTriangle> tri
     run.raster_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  hw::ShadowMapRasterizer raster(config.raster, target);
-  raster.set_coverage_counting(true);
-  raster.set_tracing(memory_model, config.compression.tile_size);
-  raster.clear();
-  raster.draw(tris);
-  run.rasterized_log = raster.rasterizes_logarithmically();
-  run.counters = raster.counters();
-  run.depth = raster.depth();
-  run.coverage = raster.coverage_counts();
-  run.row_p = raster.row_p();
-  if (memory_model) {
-    for (const int n : kReportedTiles) {
-      std::vector<uint32_t>* bytes = n == config.compression.tile_size ? &run.tile_bytes : nullptr;
-      run.compression.push_back(hw::compress_depth_map(raster, n, config.compression.compressor,
-                                                       config.memory.burst_bytes, bytes));
-    }
-    if (run.tile_bytes.empty()) {  // a tile size outside kReportedTiles
-      hw::compress_depth_map(raster, config.compression.tile_size, config.compression.compressor,
-                             config.memory.burst_bytes, &run.tile_bytes);
-    }
-    run.traffic =
-        hw::simulate_depth_traffic(*raster.trace(), hw::depth_replay_inputs(raster, config.raster),
-                                   config.compression, config.memory);
-    const hw::RasterTrace& trace = *raster.trace();
-    run.tiles_x = trace.tiles_x;
-    run.tiles_y = trace.tiles_y;
-    run.tile_visits.assign(size_t(trace.tiles_x) * size_t(trace.tiles_y), 0);
-    for (const uint32_t tile : trace.tile_accesses) ++run.tile_visits[tile];
-    run.storage =
-        hw::map_storage(target.width, target.height, config.compression.tile_size, run.tile_bytes);
-  }
-  hw::TimingInput timing = hw::timing_input(run.counters);
-  if (memory_model) {
-    timing.memory_modelled = true;
-    timing.tile_cache_accesses = run.traffic.tile_accesses;
-    timing.dram_bytes = run.traffic.total_bytes();
-  }
-  run.timing_input = timing;
-  run.timing = hw::map_timing(timing, config.timing);
-  run.cost = hw::design_cost(config.raster, target, run.counters);
+  hw::MapReportOptions options;
+  options.memory_model = memory_model;
+  options.compression_tile_sizes.assign(std::begin(kReportedTiles), std::end(kReportedTiles));
+  options.coverage_counts = true;
+  hw::MapReport report = hw::report_map(config, tris, target, options);
+  run.rasterized_log = report.rasterized_log;
+  run.counters = std::move(report.counters);
+  run.depth = std::move(report.depth);
+  run.coverage = std::move(report.coverage);
+  run.row_p = std::move(report.row_p);
+  run.compression = std::move(report.compression);
+  run.tile_bytes = std::move(report.tile_bytes);
+  run.traffic = report.traffic;
+  run.storage = report.storage;
+  run.tile_visits = std::move(report.tile_visits);
+  run.tiles_x = report.tiles_x;
+  run.tiles_y = report.tiles_y;
+  run.timing_input = report.timing_input;
+  run.timing = report.timing;
+  run.cost = report.cost;
   return run;
 }
 
-Json counters_json(const hw::CounterGroup& g) {
-  Json j = Json::object();
-  for (const hw::Counter& c : g.counters) j[c.name] = c.value;
-  for (const hw::CounterGroup& child : g.children) j[child.name] = counters_json(child);
-  return j;
+Json counters_object(const hw::CounterGroup& g) {
+  return Json::parse(hw::counters_json(g));
 }
-
-Json compression_json(const hw::CompressionReport& r) {
-  Json j;
-  j["tile"] = r.tile_size;
-  j["tiles"] = r.tiles;
-  j["tiles_cleared"] = r.tiles_cleared;
-  j["raw_bits"] = r.raw_bits;
-  for (const hw::CompressionModeStats& m : r.modes) {
-    j["modes"][m.mode] = {{"fraction_compressed", r.fraction_compressed(m.mode)},
-                          {"ratio", r.ratio(m.mode)},
-                          {"bits", m.bits}};
-  }
-  return j;
+Json compression_object(const hw::CompressionReport& r) {
+  return Json::parse(hw::compression_json(r));
 }
-
-Json traffic_json(const hw::DepthTrafficReport& t) {
-  return {{"replay", hw::to_string(t.order)},
-          {"traced_accesses", t.traced_accesses},
-          {"tile_accesses", t.tile_accesses},
-          {"hits", t.hits},
-          {"misses", t.misses},
-          {"fills_from_clear", t.fills_from_clear},
-          {"write_backs", t.write_backs},
-          {"clean_evictions", t.clean_evictions},
-          {"clear_bytes", t.clear_bytes},
-          {"read_bytes", t.read_bytes},
-          {"write_bytes", t.write_bytes},
-          {"total_bytes", t.total_bytes()},
-          {"texels", t.texels},
-          {"covered_texels", t.covered_texels},
-          {"texels_covered", t.texels_covered},
-          {"overdraw", t.overdraw()},
-          {"depth_tests", t.depth_tests},
-          {"depth_passes", t.depth_passes},
-          {"hiz_culled_accesses", t.hiz_culled_accesses},
-          {"hiz_culled_tests", t.hiz_culled_tests},
-          {"hiz_accepted_accesses", t.hiz_accepted_accesses},
-          {"hiz_saved_bytes", t.hiz_saved_bytes}};
+Json traffic_object(const hw::DepthTrafficReport& t) {
+  return Json::parse(hw::depth_traffic_json(t));
 }
 
 Json map_json(const MapRun& run, const hw::TimingConfig& timing_config) {
   Json j;
   j["rasterized_logarithmically"] = run.rasterized_log;
   j["raster_seconds"] = run.raster_seconds;
-  j["counters"] = counters_json(run.counters);
+  j["counters"] = counters_object(run.counters);
   for (const hw::CompressionReport& r : run.compression)
-    j["compression"].push_back(compression_json(r));
-  j["depth_traffic"] = traffic_json(run.traffic);
-  j["storage"] = {{"raw_bytes", run.storage.raw_bytes},
-                  {"metadata_bytes", run.storage.metadata_bytes},
-                  {"compressed_bytes", run.storage.compressed_bytes}};
+    j["compression"].push_back(compression_object(r));
+  j["depth_traffic"] = traffic_object(run.traffic);
+  j["storage"] = Json::parse(hw::storage_json(run.storage));
   j["timing"] = Json::parse(hw::timing_json(run.timing, timing_config));
   j["cost"] = Json::parse(hw::design_cost_json(run.cost));
   return j;
@@ -358,7 +301,7 @@ PlanRun prepare(const HwOptions& o) {
   }
   hw::validate(o.config);
   PlanRun r;
-  r.rs = resolve_scene(o.scene);
+  r.rs = resolve_scene_checked(o.scene);
   // Before the light-space triangles, the maps and (for the lookup) the BVH.
   const double pixels = o.lookup ? double(r.rs.view.width) * double(r.rs.view.height) : 0.0;
   require_memory(
@@ -464,10 +407,10 @@ int run_hw(const HwOptions& o) {
   for (const auto& [name, side] :
        {std::pair<const char*, const Side*>{"linear", &side_linear}, {"log", &side_log}}) {
     Json t;
-    t["counters"] = counters_json(side->counters);
-    for (const auto& r : side->compression) t["compression"].push_back(compression_json(r));
+    t["counters"] = counters_object(side->counters);
+    for (const auto& r : side->compression) t["compression"].push_back(compression_object(r));
     t["depth_dram_bytes"] = side->traffic.total_bytes();
-    t["depth_traffic"] = traffic_json(side->traffic);
+    t["depth_traffic"] = traffic_object(side->traffic);
     t["storage_raw_bytes"] = side->storage.raw_bytes;
     t["texture_cache"] = {{"fetches", side->texture.fetches},
                           {"hits", side->texture.hits},

@@ -3,7 +3,7 @@
 // hardware model's counters, depth compression, memory traffic and storage, linear and log
 // side by side (docs/hardware-model.md, "The hw command").
 #include "commands.h"
-#include "hwmodel/hw_config.h"
+#include "logpsm/hw/hw_config.h"
 
 #include <filesystem>
 #include <optional>

@@ -1,10 +1,10 @@
 #include "input_check.h"
 
-#include "analysis/storage.h"
-#include "core/error.h"
-#include "io/atomic_file.h"
-#include "param/plan.h"
-#include "render/frame.h"
+#include "logpsm/analysis/storage.h"
+#include "logpsm/core/error.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/param/plan.h"
+#include "logpsm/render/frame.h"
 
 #include <cctype>
 #include <charconv>

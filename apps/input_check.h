@@ -4,7 +4,7 @@
 // validate(ViewLightSpec) for view and light values), before a scene is loaded. A bad value is
 // an InputError (exit status 2) whose message names the flag, the value, the unit and the valid
 // range: "--alpha = 1.5: must be in (0, 1) (Eq. 81 resolution bias, no unit)".
-#include "hwmodel/hw_config.h"
+#include "logpsm/hw/hw_config.h"
 
 #include <cstdint>
 #include <filesystem>

@@ -3,8 +3,8 @@
 // arguments, 1 internal error.
 #include "cli_common.h"
 
-#include "core/error.h"
-#include "core/version.h"
+#include "logpsm/core/error.h"
+#include "logpsm/core/version.h"
 
 #include <CLI/CLI.hpp>
 

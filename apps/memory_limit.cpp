@@ -1,6 +1,6 @@
 #include "memory_limit.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 
 #include <cmath>
 #include <cstdio>
@@ -43,10 +43,6 @@ double memory_limit_bytes() {
     }
   }
   return 0.5 * physical;
-}
-
-double scene_bytes(double triangles, double vertices, double file_bytes) {
-  return 400.0 * triangles + 50.0 * vertices + 2.0 * file_bytes;
 }
 
 double frame_bytes(double pixels, size_t algorithms, double texels) {

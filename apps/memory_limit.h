@@ -17,11 +17,6 @@ namespace logpsm::app {
 // memory.limit_in_bytes: in a container, physical memory is the host's).
 double memory_limit_bytes();
 
-// A scene in memory with its BVH, and the light-space copy of its triangles that one map's
-// rasterization needs: about 400 bytes per triangle and 50 per vertex. A glTF file is also held
-// twice while it is parsed (its bytes and tinygltf's buffers).
-double scene_bytes(double triangles, double vertices, double file_bytes = 0);
-
 // One frame of `pixels` with `algorithms` frames kept (their channels and image buffers) and
 // maps of `texels` rasterized one at a time: 160 bytes per pixel for the eye hits, truth and
 // edge distances, 32 per pixel per algorithm, 9 per texel (the rasterizer's depth and tile

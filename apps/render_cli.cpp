@@ -1,9 +1,9 @@
 // `logpsm render`: flags and the runner.
 #include "cli_common.h"
 
-#include "core/error.h"
-#include "hwmodel/hw_config.h"
 #include "input_check.h"
+#include "logpsm/core/error.h"
+#include "logpsm/hw/hw_config.h"
 
 #include <CLI/CLI.hpp>
 

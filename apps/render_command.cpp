@@ -2,12 +2,12 @@
 #include "input_check.h"
 #include "memory_limit.h"
 
-#include "core/error.h"
-#include "io/atomic_file.h"
-#include "render/report.h"
-#include "scene/gltf_loader.h"
-#include "scene/procedural.h"
-#include "truth/ray_caster.h"
+#include "logpsm/core/error.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/render/report.h"
+#include "logpsm/scene/gltf_loader.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/truth/ray_caster.h"
 
 #include <algorithm>
 #include <chrono>
@@ -19,63 +19,10 @@ namespace logpsm::app {
 
 namespace fs = std::filesystem;
 
-ResolvedScene resolve_scene(const SceneOptions& o) {
-  // The view file before the scene: its values are checked before any heavy work.
-  ViewLightSpec spec;
-  if (o.view_file) spec = parse_view_light_json(*o.view_file);
-  ResolvedScene r;
-  View fallback_view;
-  const std::string advice = "use a smaller scene, or raise the limit";
-  if (is_procedural_name(o.scene)) {
-    r.scene = make_procedural(o.scene, o.seed);
-    r.label = o.scene;
-    fallback_view = default_view(o.scene);
-    // Generating is cheap next to what the scene costs later (the BVH, the maps' triangles).
-    require_memory(
-        scene_bytes(double(r.scene.triangle_count()), double(r.scene.positions.size())),
-        "scene " + o.scene + " (" + std::to_string(r.scene.triangle_count()) + " triangles)",
-        advice);
-  } else {
-    const fs::path file(o.scene);
-    if (!fs::exists(file)) {
-      std::string names;
-      for (const std::string& name : procedural_names())
-        names += (names.empty() ? "" : ", ") + name;
-      throw InputError(o.scene + ": no such scene file (procedural scenes: " + names + ")");
-    }
-    // Refused from the file's size before it is read, and from its accessor counts before any
-    // triangle is decoded.
-    const std::string name = file.filename().string();
-    r.scene = load_gltf(file, [&](const GltfSceneSize& size) {
-      char what[160];
-      if (size.counted)
-        std::snprintf(what, sizeof what, "scene %s (up to %.0f triangles)", name.c_str(),
-                      size.triangles);
-      else
-        std::snprintf(what, sizeof what, "scene file %s (%.0f MB)", name.c_str(),
-                      double(size.file_bytes) / 1e6);
-      require_memory(scene_bytes(size.triangles, size.vertices, double(size.file_bytes)), what,
-                     advice);
-    });
-    r.label = file.filename().string();
-    fallback_view = r.scene.camera ? *r.scene.camera : fit_view_to_bounds(r.scene.bounds);
-  }
-  spec = merge(spec, o.flags);
-  validate(spec);
-  r.view = resolve_view(spec, fallback_view);
-  Light fallback_light;
-  if (r.scene.light) {
-    fallback_light = *r.scene.light;
-  } else {
-    constexpr double deg = std::numbers::pi / 180.0;
-    fallback_light.kind = LightKind::directional;
-    fallback_light.direction =
-        -to_light_from_angles(r.view, kDefaultGammaDeg * deg, kDefaultAzimuthDeg * deg);
-  }
-  r.light = resolve_light(spec, r.view, fallback_light);
-  r.view.validate();
-  r.light.validate();
-  return r;
+ResolvedScene resolve_scene_checked(const SceneOptions& o) {
+  return resolve_scene(o, [](double bytes, const std::string& what) {
+    require_memory(bytes, what, "use a smaller scene, or raise the limit");
+  });
 }
 
 namespace {
@@ -119,7 +66,7 @@ int run_render(const RenderOptions& o) {
   check_algorithm_names(o.algorithms, "--algo");
   check_shadow_settings(o.settings);
   check_output_folder(o.out, "--out");
-  const ResolvedScene rs = resolve_scene(o.scene);
+  const ResolvedScene rs = resolve_scene_checked(o.scene);
   check_memory(rs, o);
   {
     // The plan's precision limits, before the BVH and the eye pass.

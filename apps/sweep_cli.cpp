@@ -2,8 +2,10 @@
 #include "cli_common.h"
 #include "sweep_command.h"
 
-#include "core/error.h"
+#include "logpsm/sweep/request.h"
+
 #include "input_check.h"
+#include "logpsm/core/error.h"
 
 #include <CLI/CLI.hpp>
 
@@ -30,12 +32,7 @@ struct SweepFlags {
 
 std::vector<sweep::VariedKey> parse_vary(const std::vector<std::string>& flags) {
   std::vector<sweep::VariedKey> out;
-  for (const std::string& f : flags) {
-    const size_t eq = f.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == f.size())
-      throw InputError("--vary \"" + f + "\": expected key=v1,v2,... (e.g. exp.entries=64,256)");
-    out.push_back({f.substr(0, eq), split_commas(f.substr(eq + 1))});
-  }
+  for (const std::string& f : flags) out.push_back(sweep::parse_varied_key(f));
   return out;
 }
 }  // namespace

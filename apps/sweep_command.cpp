@@ -1,13 +1,15 @@
 #include "sweep_command.h"
 
+#include "logpsm/sweep/request.h"
+
 #include "cli_common.h"
-#include "core/error.h"
 #include "input_check.h"
-#include "io/atomic_file.h"
+#include "logpsm/core/error.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/sweep/csv.h"
+#include "logpsm/sweep/html_report.h"
+#include "logpsm/sweep/plots.h"
 #include "memory_limit.h"
-#include "sweep/csv.h"
-#include "sweep/html_report.h"
-#include "sweep/plots.h"
 
 #include <algorithm>
 #include <cmath>
@@ -63,37 +65,29 @@ int run_sweep_command(const SweepOptions& o) {
   check_shadow_settings(config.settings);
   for (const std::string& view : o.views) parse_view_light_json(view);
   check_output_folder(config.out, "--out");
-  // Each (scene, view) pair is resolved like `logpsm render` would (scene file camera, view
-  // file, --image); the scene itself is loaded once per name.
-  std::vector<ResolvedScene> resolved;
-  resolved.reserve(o.scenes.size() * std::max<size_t>(1, o.views.size()));
-  std::vector<std::pair<size_t, std::string>> pairs;  // (scene index, view label)
-  std::vector<std::unique_ptr<Scene>> scenes;
-  for (const std::string& name : o.scenes) {
-    const std::vector<std::string> views = o.views.empty() ? std::vector<std::string>{""} : o.views;
-    std::unique_ptr<Scene> shared;
-    for (const std::string& view : views) {
-      SceneFlags flags;
-      flags.scene = name;
-      flags.seed = o.scene_seed;
-      flags.view_file = view;
-      flags.image = o.image;
-      ResolvedScene rs = resolve_scene(to_scene_options(flags));
-      if (!shared) {
-        if (!o.quiet)
-          for (const std::string& w : summarize_warnings(rs.scene.warnings))
-            std::fprintf(stderr, "logpsm: warning: scene %s: %s\n", rs.label.c_str(), w.c_str());
-        shared = std::make_unique<Scene>(std::move(rs.scene));
-      }
-      sweep::SweepCase c;
-      c.scene_label = rs.label;
-      c.view_label = view.empty() ? "default" : fs::path(view).stem().string();
-      c.scene = shared.get();
-      c.view = rs.view;
-      config.cases.push_back(c);
-    }
-    scenes.push_back(std::move(shared));
-  }
+  sweep::SweepRequest request;
+  request.config = o.configuration;
+  request.scenes = o.scenes;
+  request.views = o.views;
+  request.texels = config.texels;
+  request.vary = config.vary;
+  request.jobs = config.jobs;
+  request.dram = config.dram;
+  request.images = config.images;
+  request.hw_error = config.hw_error;
+  request.shard = config.shard;
+  request.out = config.out;
+  sweep::PreparedSweep prepared =
+      sweep::prepare_sweep(request, [](double bytes, const std::string& what) {
+        require_memory(bytes, what, "use a smaller scene, or raise the limit");
+      });
+  if (!o.quiet)
+    for (size_t k = 0; k < prepared.scenes.size(); ++k)
+      for (const std::string& w : prepared.scene_warnings[k])
+        std::fprintf(stderr, "logpsm: warning: scene %s: %s\n", prepared.scene_labels[k].c_str(),
+                     w.c_str());
+  config = std::move(prepared.config);
+  const std::vector<std::unique_ptr<Scene>>& scenes = prepared.scenes;
   // Each scene passed resolve_scene's check alone; together they stay in memory with their
   // BVHs, and --jobs lights (at most all of them) are rendered at once, each keeping the frames
   // of light 0's images.

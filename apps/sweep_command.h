@@ -2,7 +2,7 @@
 // `logpsm sweep` (docs/sweeps.md): scenes x views x lights x algorithms x texel budgets against
 // Embree truth, into a resumable CSV; and `logpsm report` (docs/reports.md).
 #include "commands.h"
-#include "sweep/sweep.h"
+#include "logpsm/sweep/sweep.h"
 
 #include <filesystem>
 #include <string>

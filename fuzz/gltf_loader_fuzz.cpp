@@ -1,12 +1,12 @@
-// libFuzzer target for the glTF loader with validation (lib/scene/gltf_loader.h).
+// libFuzzer target for the glTF loader with validation (include/logpsm/scene/gltf_loader.h).
 // load_gltf() reads files, so each input is written into a private temporary folder, once as
 // fuzz.gltf (JSON text) and once as fuzz.glb (binary container), and both are loaded. The
 // folder also holds a small valid buffer file, buffer.bin, so that inputs referring to an
 // external buffer reach the accessor checks. The only acceptable failure is InputError
 // (exit status 2 in the CLI); any other exception escapes and libFuzzer reports it, as it
 // reports sanitizer errors, crashes, hangs (-timeout) and memory blow-ups (-rss_limit_mb).
-#include "core/error.h"
-#include "scene/gltf_loader.h"
+#include "logpsm/core/error.h"
+#include "logpsm/scene/gltf_loader.h"
 
 #include <cstddef>
 #include <cstdint>

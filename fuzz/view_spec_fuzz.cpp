@@ -1,10 +1,10 @@
-// libFuzzer target for the view/light JSON specs (lib/scene/view_spec.h): parses the input,
-// then resolves the view and the light against the plane-poles default view, as the CLI does.
-// The only acceptable failure is InputError; anything else (another exception, a sanitizer
+// libFuzzer target for the view/light JSON specs (include/logpsm/scene/view_spec.h): parses the
+// input, then resolves the view and the light against the plane-poles default view, as the CLI
+// does. The only acceptable failure is InputError; anything else (another exception, a sanitizer
 // error, a crash) is a finding. A resolved view and light must also pass their own validation.
-#include "core/error.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
+#include "logpsm/core/error.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <cstddef>
 #include <cstdint>

@@ -1,4 +1,5 @@
 #include "hwmodel/binner.h"
+#include "logpsm/core/error.h"
 
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
@@ -157,11 +158,11 @@ void bin_triangles(const MapLayout& layout, BinSize bin, std::span<const TexelBo
     return extent >= 1 && extent <= most && std::has_single_bit(unsigned(extent));
   };
   if (!valid(bin.width, 1 << 16) || !valid(bin.height, kMaxBinRows)) {
-    throw std::invalid_argument("binner: bins of " + std::to_string(bin.width) + " x " +
-                                std::to_string(bin.height) +
-                                " texels; width and height must be powers of two, the height "
-                                "at most " +
-                                std::to_string(kMaxBinRows));
+    throw InputError("binner: bins of " + std::to_string(bin.width) + " x " +
+                     std::to_string(bin.height) +
+                     " texels; width and height must be powers of two, the height "
+                     "at most " +
+                     std::to_string(kMaxBinRows));
   }
   const int shift_x = std::countr_zero(unsigned(bin.width));
   const int shift_y = std::countr_zero(unsigned(bin.height));

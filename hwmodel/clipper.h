@@ -1,8 +1,8 @@
 #pragma once
 // The clipper: homogeneous clipping against the near plane w >= epsilon and the guard band
 // s, p in [-1, 2], then the perspective divide (docs/hardware-model.md, "Clipping").
-#include "hwmodel/raster.h"
 #include "hwmodel/setup.h"
+#include "logpsm/hw/raster.h"
 
 #include <cstdint>
 

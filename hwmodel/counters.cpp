@@ -1,4 +1,6 @@
-#include "hwmodel/counters.h"
+#include "logpsm/hw/counters.h"
+
+#include "logpsm/core/error.h"
 
 #include <string_view>
 
@@ -34,7 +36,7 @@ void CounterGroup::accumulate(const CounterGroup& other) {
 
 // "traversal.texels_tested": every component but the last names a child group; the last names a
 // counter. The group itself is the root (its own name is not part of the path).
-const Counter* CounterGroup::find(const std::string& path) const {
+const Counter* CounterGroup::find(const std::string& path) const& {
   const CounterGroup* group = this;
   std::string_view rest = path;
   for (;;) {
@@ -56,6 +58,13 @@ const Counter* CounterGroup::find(const std::string& path) const {
     if (counter.name == rest) return &counter;
   }
   return nullptr;
+}
+
+uint64_t CounterGroup::value(const std::string& path) const {
+  const Counter* counter = find(path);
+  if (counter == nullptr)
+    throw InputError("counters: no counter " + path + (name.empty() ? "" : " in " + name));
+  return counter->value;
 }
 
 }  // namespace logpsm::hw

@@ -1,8 +1,9 @@
 // The compressor registry and the per-map report (depth_compression.h).
-#include "hwmodel/depth_compression.h"
+#include "logpsm/hw/depth_compression.h"
+#include "logpsm/core/error.h"
 
-#include "hwmodel/raster.h"
-#include "hwmodel/trace.h"
+#include "logpsm/hw/raster.h"
+#include "logpsm/hw/trace.h"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -23,7 +24,7 @@ std::unique_ptr<DepthCompressor> make_depth_compressor(DepthCompressionMode mode
     case DepthCompressionMode::ddpcm:
       return make_ddpcm_compressor();
   }
-  throw std::invalid_argument("depth compression: unknown mode");
+  throw InputError("depth compression: unknown mode");
 }
 
 const CompressionModeStats* CompressionReport::find(const std::string& mode) const {
@@ -32,11 +33,35 @@ const CompressionModeStats* CompressionReport::find(const std::string& mode) con
   }
   return nullptr;
 }
+namespace {
+// A mode name of the report is a DepthCompressorKind's; any other name is a caller's typo, and
+// an error rather than a ratio of 1.
+void check_mode_name(const std::string& mode) {
+  std::string names;
+  for (const DepthCompressorKind kind :
+       {DepthCompressorKind::raw, DepthCompressorKind::plane_st, DepthCompressorKind::plane_sy,
+        DepthCompressorKind::ddpcm, DepthCompressorKind::linear_gpu,
+        DepthCompressorKind::warp_aware}) {
+    if (mode == to_string(kind)) return;
+    names += std::string(names.empty() ? "" : ", ") + to_string(kind);
+  }
+  throw InputError("compression report: no mode " + mode + " (modes: " + names + ")");
+}
+}  // namespace
+
+double CompressionReport::ratio(DepthCompressorKind mode) const {
+  return ratio(std::string(to_string(mode)));
+}
+double CompressionReport::fraction_compressed(DepthCompressorKind mode) const {
+  return fraction_compressed(std::string(to_string(mode)));
+}
 double CompressionReport::ratio(const std::string& mode) const {
+  check_mode_name(mode);
   const CompressionModeStats* m = find(mode);
   return m == nullptr || m->bits == 0 ? 1.0 : double(raw_bits) / double(m->bits);
 }
 double CompressionReport::fraction_compressed(const std::string& mode) const {
+  check_mode_name(mode);
   const CompressionModeStats* m = find(mode);
   const uint64_t written = tiles - tiles_cleared;
   return m == nullptr || written == 0 ? 0.0 : double(m->tiles_compressed) / double(written);
@@ -56,7 +81,7 @@ uint32_t stored_tile_bytes(uint64_t chosen_bits, uint64_t raw_bits, int width, i
 
 StoredTileSizer::StoredTileSizer(DepthCompressorKind kind, int burst_bytes)
     : kind_(kind), burst_bytes_(burst_bytes) {
-  if (burst_bytes < 1) throw std::invalid_argument("depth compression: burst_bytes must be >= 1");
+  if (burst_bytes < 1) throw InputError("depth compression: burst_bytes must be >= 1");
   for (DepthCompressionMode m : kDepthCompressionModes)
     compressors_.push_back(make_depth_compressor(m));
 }
@@ -97,7 +122,7 @@ CompressionReport compress_depth_map(const ShadowMapRasterizer& raster, int tile
                                      DepthCompressorKind memory_compressor, int burst_bytes,
                                      std::vector<uint32_t>* tile_bytes) {
   if (tile_size < 1 || burst_bytes < 1) {
-    throw std::invalid_argument("depth compression: tile_size and burst_bytes must be >= 1");
+    throw InputError("depth compression: tile_size and burst_bytes must be >= 1");
   }
   const DepthMap& map = raster.depth();
   const RasterTrace* trace = raster.trace();

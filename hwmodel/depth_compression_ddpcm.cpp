@@ -9,7 +9,7 @@
 // is smaller than raw. A simplification of the hardware coders (which fix w = 2 and add a
 // second plane's break point): the width adapts, so a warp's curvature shows as wider
 // residuals rather than as a failure.
-#include "hwmodel/depth_compression.h"
+#include "logpsm/hw/depth_compression.h"
 
 #include <algorithm>
 #include <bit>

@@ -15,7 +15,7 @@
 //     warp-aware mode.
 // q is the depth unit's fixed-point quantizer (setup.h, DepthFormat). The encoder verifies
 // every texel.
-#include "hwmodel/depth_compression.h"
+#include "logpsm/hw/depth_compression.h"
 
 #include <cmath>
 

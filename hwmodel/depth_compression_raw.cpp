@@ -1,5 +1,5 @@
 // raw: the tile as stored, depth_bits per texel; the baseline of every ratio.
-#include "hwmodel/depth_compression.h"
+#include "logpsm/hw/depth_compression.h"
 
 namespace logpsm::hw {
 namespace {

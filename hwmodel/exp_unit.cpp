@@ -1,4 +1,5 @@
-#include "hwmodel/exp_unit.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/core/error.h"
 
 #include <algorithm>
 #include <cmath>
@@ -82,13 +83,13 @@ class TableExpUnit final : public ExpUnit {
 std::unique_ptr<ExpUnit> make_exp_unit(const ExpUnitConfig& config) {
   if (config.mode == ExpMode::exact) return std::make_unique<ExactExpUnit>();
   if (config.entries < 1 || config.entries > (1 << 20)) {
-    throw std::invalid_argument("exp_unit: ExpUnitConfig.entries = " +
-                                std::to_string(config.entries) + " must be in [1, 2^20]");
+    throw InputError("exp_unit: ExpUnitConfig.entries = " + std::to_string(config.entries) +
+                     " must be in [1, 2^20]");
   }
   // F <= 52 keeps every intermediate value an exact double.
   if (config.output_bits < 4 || config.output_bits > 52) {
-    throw std::invalid_argument("exp_unit: ExpUnitConfig.output_bits = " +
-                                std::to_string(config.output_bits) + " must be in [4, 52]");
+    throw InputError("exp_unit: ExpUnitConfig.output_bits = " + std::to_string(config.output_bits) +
+                     " must be in [4, 52]");
   }
   return std::make_unique<TableExpUnit>(config, config.mode == ExpMode::table_lerp);
 }

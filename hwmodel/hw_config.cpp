@@ -1,6 +1,6 @@
-#include "hwmodel/hw_config.h"
+#include "logpsm/hw/hw_config.h"
 
-#include "lib/core/error.h"
+#include "logpsm/core/error.h"
 
 #include <nlohmann/json.hpp>
 

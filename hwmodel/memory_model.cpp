@@ -1,7 +1,8 @@
-#include "hwmodel/memory_model.h"
+#include "logpsm/hw/memory_model.h"
+#include "logpsm/core/error.h"
 
-#include "hwmodel/depth_compression.h"
-#include "hwmodel/raster.h"
+#include "logpsm/hw/depth_compression.h"
+#include "logpsm/hw/raster.h"
 
 #include <algorithm>
 #include <bit>
@@ -136,7 +137,7 @@ DepthTrafficReport replay(const RasterTrace& trace, const DepthReplayInputs& dep
       trace.access_coverage.size() != accesses * size_t(words) ||
       trace.tiles_x != (depth.width + n - 1) / n || trace.tiles_y != (depth.height + n - 1) / n ||
       depth.rows.size() < size_t(depth.height)) {
-    throw std::invalid_argument(
+    throw InputError(
         "memory model: the trace's accesses, writers, coverage and tiles do not match each other "
         "or the map");
   }
@@ -163,7 +164,7 @@ DepthTrafficReport replay(const RasterTrace& trace, const DepthReplayInputs& dep
   const int per_side = hiz_enabled && h < n ? n / h : 1;
   std::vector<uint32_t> hiz_min, hiz_max;
   if (hiz_enabled) {
-    if (h < 1 || (h & (h - 1)) != 0) throw std::invalid_argument("memory model: hiz tile size");
+    if (h < 1 || (h & (h - 1)) != 0) throw InputError("memory model: hiz tile size");
     hiz_min.assign(size_t(hiz_x) * size_t(hiz_y), depth.max_value);
     hiz_max = hiz_min;
   }
@@ -243,7 +244,7 @@ DepthTrafficReport replay(const RasterTrace& trace, const DepthReplayInputs& dep
     r.traced_accesses += next - k;
     k = next;
     if (tile >= tiles || id == 0 || id > trace.planes.size()) {
-      throw std::invalid_argument("memory model: an access names a tile or plane the trace lacks");
+      throw InputError("memory model: an access names a tile or plane the trace lacks");
     }
     // The covered texels' depths: the depth unit's evaluation (see DepthReplayInputs).
     const DepthPlane& plane = trace.planes[id - 1];
@@ -259,7 +260,7 @@ DepthTrafficReport replay(const RasterTrace& trace, const DepthReplayInputs& dep
         const uint64_t row_bits = (mask[size_t(b / 64)] >> (b % 64)) & row_mask;
         if (row_bits == 0) continue;
         if (j >= depth.height) {
-          throw std::invalid_argument("memory model: coverage outside the map");
+          throw InputError("memory model: coverage outside the map");
         }
         int64_t base = plane.row_base(depth.rows[size_t(j)]);
         if (depth.bias.enabled()) {
@@ -270,7 +271,7 @@ DepthTrafficReport replay(const RasterTrace& trace, const DepthReplayInputs& dep
           const int x = std::countr_zero(bits);
           const int i = col0 + x;
           if (i >= depth.width) {
-            throw std::invalid_argument("memory model: coverage outside the map");
+            throw InputError("memory model: coverage outside the map");
           }
           const int slot = per_side > 1 ? (y / h) * per_side + x / h : 0;
           f(i, j, format.quantize(plane.at(base, i)), slot);
@@ -379,7 +380,7 @@ TextureCacheModel::TextureCacheModel(const MemoryConfig& config, std::span<const
     : ways_(config.texture_cache_ways), line_bytes_(config.texture_line_bytes) {
   block_ = int(std::lround(std::sqrt(double(line_bytes_) / 4.0)));
   if (block_ * block_ * 4 != line_bytes_ || ways_ < 1) {
-    throw std::invalid_argument("texture cache: line bytes must be 4 b^2 and ways >= 1");
+    throw InputError("texture cache: line bytes must be 4 b^2 and ways >= 1");
   }
   sets_ =
       std::max<uint64_t>(1, config.texture_cache_bytes / (uint64_t(line_bytes_) * uint64_t(ways_)));
@@ -396,7 +397,7 @@ TextureCacheModel::TextureCacheModel(const MemoryConfig& config, std::span<const
 }
 
 void TextureCacheModel::fetch(const TexelFetch& f) {
-  if (f.partition >= line_base_.size()) throw std::invalid_argument("texture cache: partition");
+  if (f.partition >= line_base_.size()) throw InputError("texture cache: partition");
   ++report_.fetches;
   ++clock_;
   const uint64_t line = line_base_[f.partition] +

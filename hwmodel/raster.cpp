@@ -1,22 +1,25 @@
 // ShadowMapRasterizer: orchestrates clipper -> setup -> binner -> traversal; the exp unit builds
 // the row table once per frame (clear()). See raster.h for the model.
-#include "hwmodel/raster.h"
+#include "logpsm/hw/raster.h"
+#include "logpsm/core/error.h"
 
 #include "hwmodel/binner.h"
 #include "hwmodel/clipper.h"
-#include "hwmodel/exp_unit.h"
 #include "hwmodel/huge_pages.h"
 #include "hwmodel/setup.h"
 #include "hwmodel/setup_lanes.h"
-#include "hwmodel/trace.h"
 #include "hwmodel/traversal.h"
 #include "hwmodel/traversal_events.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/hw/trace.h"
 
 #include <tbb/blocked_range.h>
+
 #include <tbb/combinable.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <cmath>
 
 #include <algorithm>
 #include <array>
@@ -28,6 +31,14 @@
 
 namespace logpsm::hw {
 namespace {
+
+void check_access_tile_size(bool tracing, int access_tile_size) {
+  if (tracing && (access_tile_size < 2 || access_tile_size > 128 ||
+                  !std::has_single_bit(unsigned(access_tile_size)))) {
+    throw InputError("raster: access_tile_size = " + std::to_string(access_tile_size) +
+                     " texels must be a power of two in [2, 128]");
+  }
+}
 
 // Input triangles per setup task: fixed, so the concatenated setup output (and hence every bin)
 // is the same for any thread count.
@@ -105,9 +116,22 @@ struct ShadowMapRasterizer::Impl {
   std::vector<uint32_t> coverage;
   bool tracing = false;
   int access_tile_size = 8;
+  bool drawn = false;                               // draw() since the last clear()
   std::unique_ptr<RasterTrace> trace;               // when tracing
   std::vector<std::vector<uint32_t>> bin_accesses;  // scratch per bin, per pass
   std::unique_ptr<tbb::task_arena> arena;           // config.threads > 0
+
+  // A fresh trace of the current map when tracing, none otherwise.
+  void reset_trace() {
+    trace.reset();
+    if (!tracing) return;
+    trace = std::make_unique<RasterTrace>();
+    const int a = access_tile_size;
+    trace->access_tile_size = a;
+    trace->tiles_x = (layout.width + a - 1) / a;
+    trace->tiles_y = (layout.height + a - 1) / a;
+    trace->writer.assign(size_t(layout.width) * size_t(layout.height), 0);
+  }
 
   ClipperCounts clip_counts;
   SetupCounts setup_counts;
@@ -570,8 +594,26 @@ struct ShadowMapRasterizer::Impl {
   }
 };
 
-ShadowMapRasterizer::ShadowMapRasterizer(const RasterConfig& config, const MapTarget& target)
+Warp Warp::from_k(double k) {
+  if (!std::isfinite(k) || !(k > 0.0))
+    throw InputError("warp: k = " + std::to_string(k) + " must be finite and positive");
+  // -k / (1 + k) without overflow for large k; c0 from log1p(k) = -log1p(c1) exactly as Eq. 75.
+  return {true, -1.0 / std::log1p(k), -1.0 / (1.0 + 1.0 / k)};
+}
+
+Warp Warp::from_c1(double c1) {
+  if (!std::isfinite(c1) || !(c1 > -1.0 && c1 < 0.0))
+    throw InputError("warp: c1 = " + std::to_string(c1) + " must lie in (-1, 0)");
+  return {true, 1.0 / std::log1p(c1), c1};
+}
+
+ShadowMapRasterizer::ShadowMapRasterizer(const RasterConfig& config, const MapTarget& target,
+                                         const RasterOptions& options)
     : impl_(std::make_unique<Impl>()) {
+  check_access_tile_size(options.tracing, options.access_tile_size);
+  impl_->tracing = options.tracing;
+  impl_->access_tile_size = options.access_tile_size;
+  impl_->count_coverage = options.coverage_counts;
   impl_->config = config;
   impl_->target = target;
   impl_->layout = make_map_layout(config, target);
@@ -597,16 +639,8 @@ void ShadowMapRasterizer::clear() {
   const size_t texel_count = size_t(impl.layout.width) * size_t(impl.layout.height);
   impl.depth.texels.assign(texel_count, impl.depth.max_value());
   if (impl.count_coverage) impl.coverage.assign(texel_count, 0);
-  impl.trace.reset();
-  if (impl.tracing) {
-    impl.trace = std::make_unique<RasterTrace>();
-    RasterTrace& trace = *impl.trace;
-    const int a = impl.access_tile_size;
-    trace.access_tile_size = a;
-    trace.tiles_x = (impl.layout.width + a - 1) / a;
-    trace.tiles_y = (impl.layout.height + a - 1) / a;
-    trace.writer.assign(texel_count, 0);
-  }
+  impl.reset_trace();
+  impl.drawn = false;
   impl.clip_counts = {};
   impl.setup_counts = {};
   impl.bin_counts = {};
@@ -617,6 +651,7 @@ void ShadowMapRasterizer::clear() {
 }
 
 void ShadowMapRasterizer::draw(std::span<const ClipTriangle> triangles) {
+  impl_->drawn = true;
   impl_->draw(triangles);
 }
 
@@ -653,6 +688,10 @@ const std::vector<int64_t>& ShadowMapRasterizer::row_positions() const {
 }
 
 void ShadowMapRasterizer::set_coverage_counting(bool enabled) {
+  if (impl_->drawn)
+    throw InputError(
+        "raster: set_coverage_counting after draw(): call clear() first, or pass "
+        "RasterOptions::coverage_counts to the constructor");
   impl_->count_coverage = enabled;
   if (enabled) {
     impl_->coverage.assign(impl_->depth.texels.size(), 0);
@@ -662,13 +701,14 @@ void ShadowMapRasterizer::set_coverage_counting(bool enabled) {
 }
 
 void ShadowMapRasterizer::set_tracing(bool enabled, int access_tile_size) {
-  if (enabled && (access_tile_size < 2 || access_tile_size > 128 ||
-                  !std::has_single_bit(unsigned(access_tile_size)))) {
-    throw std::invalid_argument("raster: access_tile_size = " + std::to_string(access_tile_size) +
-                                " texels must be a power of two in [2, 128]");
-  }
+  check_access_tile_size(enabled, access_tile_size);
+  if (impl_->drawn)
+    throw InputError(
+        "raster: set_tracing after draw(): the trace would miss what was drawn; "
+        "call clear() first, or pass RasterOptions::tracing to the constructor");
   impl_->tracing = enabled;
   impl_->access_tile_size = access_tile_size;
+  impl_->reset_trace();
 }
 
 const RasterTrace* ShadowMapRasterizer::trace() const {

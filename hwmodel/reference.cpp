@@ -4,9 +4,10 @@
 // depth-plane setup with the model, so it checks binning, traversal, the edge arithmetic and
 // the row handling.
 #include "hwmodel/clipper.h"
-#include "hwmodel/exp_unit.h"
-#include "hwmodel/raster.h"
 #include "hwmodel/setup.h"
+#include "logpsm/core/error.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/hw/raster.h"
 
 #include <algorithm>
 #include <cmath>
@@ -116,9 +117,9 @@ DepthMap rasterize_reference(const RasterConfig& config, const MapTarget& target
     const int product_bits =
         int(std::ceil(std::log2(double(target.width)))) + config.subtexel_bits + p_bits + 4;
     if (product_bits > std::numeric_limits<long double>::digits) {
-      throw std::invalid_argument("reference: edge products need " + std::to_string(product_bits) +
-                                  " bits, long double holds " +
-                                  std::to_string(std::numeric_limits<long double>::digits));
+      throw InputError("reference: edge products need " + std::to_string(product_bits) +
+                       " bits, long double holds " +
+                       std::to_string(std::numeric_limits<long double>::digits));
     }
   }
   DepthMap map;

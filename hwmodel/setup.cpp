@@ -1,4 +1,5 @@
 #include "hwmodel/setup.h"
+#include "logpsm/core/error.h"
 
 #include <algorithm>
 #include <bit>
@@ -11,7 +12,7 @@ namespace logpsm::hw {
 namespace {
 
 [[noreturn]] void invalid(const std::string& unit, const std::string& what) {
-  throw std::invalid_argument(unit + ": " + what);
+  throw InputError(unit + ": " + what);
 }
 
 int ceil_log2(int value) {

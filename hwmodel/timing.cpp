@@ -1,6 +1,6 @@
 // The timing model and the cost of going logarithmic (timing.h; docs/hardware-model.md,
 // "Timing model" and "What going logarithmic costs").
-#include "hwmodel/timing.h"
+#include "logpsm/hw/timing.h"
 
 #include "hwmodel/setup.h"
 

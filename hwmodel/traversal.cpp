@@ -30,7 +30,7 @@
 
 #include "hwmodel/depth_lanes.h"
 #include "hwmodel/row_span.h"
-#include "hwmodel/trace.h"
+#include "logpsm/hw/trace.h"
 
 #include <algorithm>
 #include <bit>

@@ -7,7 +7,10 @@ preset="${1:-release}"
 shift || true
 "$root/scripts/install-deps.sh"
 cd "$root"
-if [ ! -f "build/$preset/build.ninja" ]; then
-  cmake --preset "$preset" >/dev/null
+# LOGPSM_CMAKE_ARGS (scripts/test.sh sets it): extra configure arguments; the preset is then
+# configured again (cheap) so that they reach an existing build tree too.
+if [ ! -f "build/$preset/build.ninja" ] || [ -n "${LOGPSM_CMAKE_ARGS:-}" ]; then
+  # shellcheck disable=SC2086
+  cmake --preset "$preset" ${LOGPSM_CMAKE_ARGS:-} >/dev/null
 fi
 cmake --build --preset "$preset" -- "$@"

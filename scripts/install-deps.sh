@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages logpsm needs, only those that are missing.
+# Installs the Debian 12 packages logpsm needs, only those that are missing (python3-dev and
+# python3-venv: the Python module, built in a virtual environment; scripts/python-env.sh).
 # Runs as root (or through sudo when it exists); non-interactive.
 set -euo pipefail
 packages=(cmake ninja-build g++ pkg-config
           libglm-dev libopenexr-dev libimath-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev
           libstb-dev libembree-dev libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev
-          assimp-testmodels)
+          assimp-testmodels python3-dev python3-venv)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

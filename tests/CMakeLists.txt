@@ -17,7 +17,9 @@ foreach(module IN LISTS TEST_MODULES)
     set(under_test logpsm_${module})
   endif()
   add_executable(test_${module} ${test_sources})
-  target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # tests/ for the shared helpers; the source root and lib/ for the internal headers under test.
+  target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}
+                                                    ${PROJECT_SOURCE_DIR}/lib)
   target_link_libraries(test_${module} PRIVATE ${under_test} logpsm_options GTest::gtest
                                                GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(test_${module} PRIVATE
@@ -42,3 +44,6 @@ set_tests_properties(cli.sweep_shards PROPERTIES TIMEOUT 300)
 # of its document (the rules are in the script's header).
 add_test(NAME docs.citations COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_citations.py
                                      ${PROJECT_SOURCE_DIR})
+# The umbrella headers name every public header; public headers include only public headers.
+add_test(NAME docs.public_headers COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_headers.py
+                                          ${PROJECT_SOURCE_DIR})

@@ -14,9 +14,9 @@
 // the glTF 2CylinderEngine model seen from a fixed light direction (what any GPU would render),
 // 2048^2, linear (log = a LogP-style warp of the same map at f/n = 1000 for the ratio).
 //   logpsm_bench --benchmark_filter=EngineMap
-#include "hwmodel/exp_unit.h"
-#include "hwmodel/raster.h"
-#include "scene/gltf_loader.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/hw/raster.h"
+#include "logpsm/scene/gltf_loader.h"
 
 #include <benchmark/benchmark.h>
 
@@ -76,7 +76,7 @@ double texels_covered(RasterConfig config, const MapTarget& target,
   config.count_events = true;
   ShadowMapRasterizer raster(config, target);
   raster.draw(triangles);
-  return double(raster.counters().find("traversal.texels_covered")->value);
+  return double(raster.counters().value("traversal.texels_covered"));
 }
 
 // Args: leg (texels), log (0/1), threads.

@@ -1,9 +1,9 @@
-// Micro-benchmark of the hardware model's rasterizer (hwmodel/raster.h): random triangles of a
-// few sizes into a 2048 x 2048 map, linear and logarithmic (k = 999, i.e. f/n = 1000, Eq. 75),
+// Micro-benchmark of the hardware model's rasterizer (include/logpsm/hw/raster.h): random triangles
+// of a few sizes into a 2048 x 2048 map, linear and logarithmic (k = 999, i.e. f/n = 1000, Eq. 75),
 // one thread and the TBB default. items/s = triangles per second.
 //   logpsm_bench --benchmark_filter=Raster
-#include "hwmodel/exp_unit.h"
-#include "hwmodel/raster.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/hw/raster.h"
 
 #include <benchmark/benchmark.h>
 

@@ -8,10 +8,10 @@
 //   mode 2 "linear-persp": the perspective part alone (the P-like map, t = p), for reference.
 // Counters: covered texels per frame and nanoseconds per covered texel.
 //   logpsm_bench --benchmark_filter=TownMap --benchmark_repetitions=5
-#include "param/plan.h"
-#include "render/frame.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
+#include "logpsm/param/plan.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <benchmark/benchmark.h>
 

@@ -1,6 +1,6 @@
-#include "analysis/face.h"
+#include "logpsm/analysis/face.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 
 #include <algorithm>
 #include <cmath>

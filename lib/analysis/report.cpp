@@ -1,7 +1,7 @@
-#include "analysis/report.h"
+#include "logpsm/analysis/report.h"
 
-#include "core/schema.h"
-#include "plot/canvas.h"
+#include "logpsm/core/schema.h"
+#include "logpsm/plot/canvas.h"
 
 #include <cmath>
 #include <cstdio>

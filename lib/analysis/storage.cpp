@@ -1,7 +1,7 @@
-#include "analysis/storage.h"
+#include "logpsm/analysis/storage.h"
 
-#include "core/error.h"
-#include "scene/view_spec.h"
+#include "logpsm/core/error.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,7 +1,7 @@
-#include "config/experiment.h"
+#include "logpsm/config/experiment.h"
 
-#include "core/error.h"
-#include "core/schema.h"
+#include "logpsm/core/error.h"
+#include "logpsm/core/schema.h"
 
 #include <nlohmann/json.hpp>
 

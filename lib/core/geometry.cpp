@@ -1,4 +1,4 @@
-#include "core/geometry.h"
+#include "logpsm/core/geometry.h"
 
 #include <algorithm>
 #include <cmath>

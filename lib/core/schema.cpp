@@ -1,6 +1,6 @@
-#include "core/schema.h"
+#include "logpsm/core/schema.h"
 
-#include "core/version.h"
+#include "logpsm/core/version.h"
 
 #include <array>
 #include <charconv>

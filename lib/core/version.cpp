@@ -1,4 +1,4 @@
-#include "core/version.h"
+#include "logpsm/core/version.h"
 
 #ifndef LOGPSM_VERSION
 #error "LOGPSM_VERSION is defined by lib/CMakeLists.txt from the project's VERSION"

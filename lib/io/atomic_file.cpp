@@ -1,6 +1,6 @@
-#include "io/atomic_file.h"
+#include "logpsm/io/atomic_file.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 
 #include <fcntl.h>
 #include <signal.h>

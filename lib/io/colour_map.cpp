@@ -1,4 +1,4 @@
-#include "io/colour_map.h"
+#include "logpsm/io/colour_map.h"
 
 #include <array>
 #include <cmath>

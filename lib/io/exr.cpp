@@ -1,7 +1,7 @@
-#include "io/exr.h"
+#include "logpsm/io/exr.h"
 
-#include "core/error.h"
-#include "io/atomic_file.h"
+#include "logpsm/core/error.h"
+#include "logpsm/io/atomic_file.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>

@@ -1,7 +1,7 @@
-#include "io/png.h"
+#include "logpsm/io/png.h"
 
-#include "core/error.h"
-#include "io/atomic_file.h"
+#include "logpsm/core/error.h"
+#include "logpsm/io/atomic_file.h"
 
 #include <zlib.h>
 

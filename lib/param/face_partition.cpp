@@ -19,7 +19,7 @@
 // it on the plane perpendicular to the light with its axis along the bisector of the face's side
 // edges as the light sees them; FPcs splits a face at that bisector when the angle tau between
 // the side edges exceeds tau_0, easing into the halves' own bisectors over [tau_0, tau_1].
-#include "core/error.h"
+#include "logpsm/core/error.h"
 #include "param/plan_detail.h"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
-#include "param/plan.h"
+#include "logpsm/param/plan.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 #include "param/plan_detail.h"
 
 #include <algorithm>

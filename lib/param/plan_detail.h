@@ -1,7 +1,7 @@
 #pragma once
 // Building blocks shared by the plan builders (plan.cpp: single maps and z-partitions;
 // face_partition.cpp: face partitioning). Internal to lib/param.
-#include "param/plan.h"
+#include "logpsm/param/plan.h"
 
 #include <map>
 #include <string>

@@ -1,4 +1,4 @@
-#include "plot/canvas.h"
+#include "logpsm/plot/canvas.h"
 
 #include <cmath>
 #include <cstdio>

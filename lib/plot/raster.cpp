@@ -1,8 +1,8 @@
-#include "plot/raster.h"
+#include "logpsm/plot/raster.h"
 
-#include "core/error.h"
-#include "io/atomic_file.h"
-#include "io/png.h"
+#include "logpsm/core/error.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/io/png.h"
 
 // Header-only, every function static (stb_easy_font v1.1); Debian installs it under stb/.
 #include <stb/stb_easy_font.h>

@@ -1,4 +1,4 @@
-#include "plot/xy_plot.h"
+#include "logpsm/plot/xy_plot.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,10 +1,10 @@
-#include "render/frame.h"
+#include "logpsm/render/frame.h"
 
-#include "render/refine.h"
+#include "logpsm/render/refine.h"
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpedantic"
-#include "hwmodel/depth_compression.h"
-#include "hwmodel/memory_model.h"
+#include "logpsm/hw/depth_compression.h"
+#include "logpsm/hw/memory_model.h"
 #pragma GCC diagnostic pop
 
 #include <tbb/blocked_range.h>

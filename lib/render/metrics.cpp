@@ -1,4 +1,4 @@
-#include "render/metrics.h"
+#include "logpsm/render/metrics.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "render/mismatch.h"
+#include "logpsm/render/mismatch.h"
 
 #include <algorithm>
 #include <cmath>

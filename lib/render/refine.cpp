@@ -1,4 +1,4 @@
-#include "render/refine.h"
+#include "logpsm/render/refine.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,10 +1,10 @@
-#include "render/report.h"
+#include "logpsm/render/report.h"
 
-#include "core/schema.h"
-#include "io/atomic_file.h"
-#include "io/colour_map.h"
-#include "io/exr.h"
-#include "io/png.h"
+#include "logpsm/core/schema.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/io/colour_map.h"
+#include "logpsm/io/exr.h"
+#include "logpsm/io/png.h"
 
 #include <nlohmann/json.hpp>
 
@@ -311,7 +311,7 @@ std::string report_json(const RunDescription& run, const EyeFrame& eye,
         {"counters", to_json(f.counters)},
         {"timing", json::parse(hw::timing_json(hw::frame_timing(timing, run.timing), run.timing))},
     });
-    if (f.memory_modelled) {  // the memory model's counts (hwmodel/memory_model.h)
+    if (f.memory_modelled) {  // the memory model's counts (include/logpsm/hw/memory_model.h)
       const hw::DepthTrafficReport& d = f.depth_traffic;
       algos.back()["memory"] = {{"replay", hw::to_string(d.order)},
                                 {"depth_dram_bytes", f.depth_dram_bytes},

@@ -2,9 +2,9 @@
 // file is first parsed with nlohmann-json to check JSON types, required properties,
 // extensionsRequired and URIs before tinygltf opens anything; then the tinygltf model is checked
 // index by index and byte range by byte range while the geometry is read.
-#include "scene/gltf_loader.h"
+#include "logpsm/scene/gltf_loader.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 
 #include <tiny_gltf.h>
 #include <nlohmann/json.hpp>

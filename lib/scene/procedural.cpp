@@ -1,6 +1,6 @@
-#include "scene/procedural.h"
+#include "logpsm/scene/procedural.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 
 #include <algorithm>
 #include <array>

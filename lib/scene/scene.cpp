@@ -1,5 +1,5 @@
 // Scene methods. View and Light methods live in view.cpp.
-#include "scene/scene.h"
+#include "logpsm/scene/scene.h"
 
 #include <cctype>
 #include <string_view>

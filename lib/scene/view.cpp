@@ -1,6 +1,6 @@
 // View and Light member functions declared in scene/scene.h.
-#include "core/error.h"
-#include "scene/scene.h"
+#include "logpsm/core/error.h"
+#include "logpsm/scene/scene.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 

@@ -1,6 +1,6 @@
-#include "scene/view_spec.h"
+#include "logpsm/scene/view_spec.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,7 +1,7 @@
-#include "sweep/csv.h"
+#include "logpsm/sweep/csv.h"
 
-#include "core/error.h"
-#include "io/atomic_file.h"
+#include "logpsm/core/error.h"
+#include "logpsm/io/atomic_file.h"
 
 #include <cerrno>
 #include <charconv>

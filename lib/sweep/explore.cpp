@@ -1,9 +1,9 @@
-#include "sweep/explore.h"
+#include "logpsm/sweep/explore.h"
 
-#include "core/error.h"
-#include "io/atomic_file.h"
-#include "plot/raster.h"
-#include "plot/xy_plot.h"
+#include "logpsm/core/error.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/plot/raster.h"
+#include "logpsm/plot/xy_plot.h"
 
 #include <algorithm>
 #include <charconv>

@@ -1,11 +1,11 @@
-#include "sweep/html_report.h"
+#include "logpsm/sweep/html_report.h"
 
-#include "core/error.h"
-#include "core/schema.h"
-#include "io/atomic_file.h"
-#include "plot/canvas.h"
-#include "sweep/explore.h"
-#include "sweep/plots.h"
+#include "logpsm/core/error.h"
+#include "logpsm/core/schema.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/plot/canvas.h"
+#include "logpsm/sweep/explore.h"
+#include "logpsm/sweep/plots.h"
 
 #include <nlohmann/json.hpp>
 

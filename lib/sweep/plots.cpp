@@ -1,9 +1,9 @@
-#include "sweep/plots.h"
+#include "logpsm/sweep/plots.h"
 
-#include "analysis/report.h"
-#include "core/error.h"
-#include "plot/raster.h"
-#include "plot/xy_plot.h"
+#include "logpsm/analysis/report.h"
+#include "logpsm/core/error.h"
+#include "logpsm/plot/raster.h"
+#include "logpsm/plot/xy_plot.h"
 
 #include <tbb/parallel_for.h>
 

@@ -1,4 +1,4 @@
-#include "sweep/run_stats.h"
+#include "logpsm/sweep/run_stats.h"
 
 #include <algorithm>
 #include <charconv>

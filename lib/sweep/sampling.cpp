@@ -1,6 +1,6 @@
-#include "sweep/sampling.h"
+#include "logpsm/sweep/sampling.h"
 
-#include "scene/view_spec.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <algorithm>
 #include <cmath>

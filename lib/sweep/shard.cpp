@@ -1,12 +1,12 @@
-#include "sweep/shard.h"
+#include "logpsm/sweep/shard.h"
 
-#include "config/experiment.h"
-#include "core/error.h"
-#include "core/schema.h"
-#include "io/atomic_file.h"
-#include "sweep/csv.h"
-#include "sweep/plots.h"
-#include "sweep/sweep.h"
+#include "logpsm/config/experiment.h"
+#include "logpsm/core/error.h"
+#include "logpsm/core/schema.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/sweep/csv.h"
+#include "logpsm/sweep/plots.h"
+#include "logpsm/sweep/sweep.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,22 +1,22 @@
-#include "sweep/sweep.h"
+#include "logpsm/sweep/sweep.h"
 
-#include "analysis/report.h"
-#include "analysis/storage.h"
-#include "core/error.h"
-#include "core/schema.h"
+#include "logpsm/analysis/report.h"
+#include "logpsm/analysis/storage.h"
+#include "logpsm/core/error.h"
+#include "logpsm/core/schema.h"
 // The memory model's headers may carry 128-bit integers (a GCC extension) from the rasterizer's
 // setup; they are not ISO C++, so -Wpedantic is silenced for these includes only.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpedantic"
-#include "hwmodel/depth_compression.h"
-#include "hwmodel/hw_config.h"
-#include "hwmodel/memory_model.h"
+#include "logpsm/hw/depth_compression.h"
+#include "logpsm/hw/hw_config.h"
+#include "logpsm/hw/memory_model.h"
 #pragma GCC diagnostic pop
-#include "io/atomic_file.h"
-#include "render/report.h"
-#include "sweep/csv.h"
-#include "sweep/plots.h"
-#include "sweep/sampling.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/render/report.h"
+#include "logpsm/sweep/csv.h"
+#include "logpsm/sweep/plots.h"
+#include "logpsm/sweep/sampling.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -825,7 +825,7 @@ SweepSummary run_sweep(const SweepConfig& c,
       }
       add(exp_table_bits(algo, settings.raster));
       add(num(row_bits));
-      {  // the timing model (hwmodel/timing.h): the frame's maps one after the other
+      {  // the timing model (include/logpsm/hw/timing.h): the frame's maps one after the other
         const hw::TimingReport timing = algorithm_timing(f, point.config.timing);
         add(num(timing.total_cycles));
         add(hw::to_string(timing.bottleneck));

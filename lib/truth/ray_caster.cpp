@@ -1,6 +1,6 @@
-#include "truth/ray_caster.h"
+#include "logpsm/truth/ray_caster.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>

@@ -1,6 +1,6 @@
 // The error-bound parameterization's numerical delta_b integration against the Appendix's closed
 // forms (Lloyd et al. 2008, Eqs. 62, 86-88, 92-94, 98-102).
-#include "analysis/face.h"
+#include "logpsm/analysis/face.h"
 
 #include <gtest/gtest.h>
 

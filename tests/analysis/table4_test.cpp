@@ -1,14 +1,14 @@
 // Table IV (Lloyd et al. 2008) reproduced by computation through build_plan, the bound row, and
 // the paper's qualitative claims. Fewer light directions than the CLI's default keep this fast.
-#include "analysis/report.h"
-#include "analysis/storage.h"
-#include "plot/canvas.h"
-#include "scene/view_spec.h"
+#include "logpsm/analysis/report.h"
+#include "logpsm/analysis/storage.h"
+#include "logpsm/plot/canvas.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "core/schema.h"
+#include "logpsm/core/error.h"
+#include "logpsm/core/schema.h"
 
 #include <algorithm>
 #include <cmath>

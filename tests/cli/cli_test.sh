@@ -280,7 +280,7 @@ refuse in_hw_set "config: exp.entries = 0 entries: must be in [1, 2^20]" -- "${h
 refuse in_hw_config "bits53.json: config: exp.bits = 53 bits: must be in [4, 52]" -- "${h[@]}" --hw-config "$work/bits53.json"
 refuse in_hw_alpha "--alpha (sets shadow.alpha) = \"nan\": not a finite number (1, (0, 1))" -- "${h[@]}" --alpha nan
 refuse in_hw_algo "--algo: 'zp0': K = 0 z-partitions, must be in 1..64" -- "${h0[@]}" --algo zp0
-# The timing model's keys (hwmodel/timing.h) through the same checks.
+# The timing model's keys (include/logpsm/hw/timing.h) through the same checks.
 refuse in_hw_timing_engines "config: timing.raster_engines = 0 engines: must be in [1, 256]" -- "${h[@]}" --set timing.raster_engines=0
 refuse in_hw_timing_clock "config: timing.clock_mhz = 0 MHz: must be in (0, 10^5]" -- "${h[@]}" --set timing.clock_mhz=0
 refuse in_hw_timing_schedule "timing.exp_schedule = \"per_row\": expected per_map or per_bin" -- "${h[@]}" --set timing.exp_schedule=per_row

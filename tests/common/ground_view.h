@@ -2,7 +2,7 @@
 // A test view shared by the robustness geometry cases and the render probe tests (which
 // reproduce one of those cases): the eye 2 m above a ground plane at y = 0, looking along -z,
 // slightly down; 64 x 48 pixels, fov 60 degrees, near 0.1 m, far 100 m.
-#include "scene/view_spec.h"
+#include "logpsm/scene/view_spec.h"
 
 namespace logpsm::test {
 

@@ -1,8 +1,8 @@
 // The experiment configuration's registry: every key round-trips, JSON files and overrides set
 // the same fields, and bad input names the key.
-#include "config/experiment.h"
+#include "logpsm/config/experiment.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 
 #include <gtest/gtest.h>
 

@@ -10,13 +10,15 @@ text is made of examples.
 
 A citation is checked when it is one of:
   1. A path from the repository's root: a word that starts with one of the top-level folders
-     docs/ lib/ hwmodel/ apps/ tests/ data/ scripts/ fuzz/ .ci/ (not preceded by a letter,
+     docs/ lib/ hwmodel/ include/ apps/ tests/ data/ scripts/ fuzz/ examples/ python/ cmake/
+     .ci/ (not preceded by a letter,
      digit, '.', '/' or '-', so tests/render/x.cpp is not also read as render/x.cpp), made of
      letters, digits and _ . / - characters. Trailing '.', ',', ':' and ';' are dropped.
      The file or folder must exist.
-  2. A path relative to lib/, as the includes write them: a word that starts with one of lib's
-     module folders (core/ scene/ param/ render/ truth/ io/ plot/ analysis/ sweep/) and ends in
-     .h, .cpp or .inc. lib/<path> must exist.
+  2. A path relative to a module, as comments write them: a word that starts with one of the
+     module folders (core/ scene/ param/ render/ truth/ io/ plot/ analysis/ sweep/ hw/) and
+     ends in .h, .cpp or .inc: lib/<path> (sources, internal headers) or include/logpsm/<path>
+     (public headers) must exist. An include path logpsm/<path>.h must be include/logpsm/<path>.h.
   3. The name of the original design document outside the repository, written as a bare file
      name (`DESIGN` followed by `.md`, any case of the extension aside): the project cites
      docs/design.md, never that file. Every occurrence fails.
@@ -40,8 +42,10 @@ import re
 import subprocess
 import sys
 
-TOP = ("docs", "lib", "hwmodel", "apps", "tests", "data", "scripts", "fuzz", r"\.ci")
-MODULES = ("core", "scene", "param", "render", "truth", "io", "plot", "analysis", "sweep")
+TOP = ("docs", "lib", "hwmodel", "include", "apps", "tests", "data", "scripts", "fuzz",
+       "examples", "python", "cmake", r"\.ci")
+MODULES = ("core", "scene", "param", "render", "truth", "io", "plot", "analysis", "sweep", "hw",
+           "logpsm")
 EXTENSIONS = (".h", ".cpp", ".inc", ".md", ".sh", ".py", ".txt", ".cmake", ".json")
 EXTRA_FILES = (".ci/run",)
 NOT_SCANNED = ("fuzz/corpus/", "tests/docs/check_citations.py")
@@ -116,8 +120,14 @@ def main():
                 path = clean(m.group(1))
                 if PLACEHOLDER.search(path) or not path.endswith((".h", ".cpp", ".inc")):
                     continue
-                if not os.path.exists(os.path.join(root, "lib", path)):
-                    problems.append(f"{where}: cites {path} (lib/{path}), which does not exist")
+                # A module's internal header or source sits under lib/, its public header
+                # under include/logpsm/; logpsm/... is an include path from include/.
+                candidates = [os.path.join(root, "include", path)] if path.startswith(
+                    "logpsm/") else [os.path.join(root, "lib", path),
+                                     os.path.join(root, "include", "logpsm", path)]
+                if not any(os.path.exists(c) for c in candidates):
+                    problems.append(f"{where}: cites {path}, which is neither "
+                                    f"lib/{path} nor include/logpsm/{path}")
             for m in OLD_DESIGN.finditer(line):
                 problems.append(f"{where}: cites {m.group(0)}, which is not in the "
                                 "repository (cite docs/design.md)")

@@ -6,9 +6,10 @@
 // list holds exactly the boxes that overlap its bin, in submission order, and the counts
 // are the model's.
 #include "hwmodel/binner.h"
-#include "hwmodel/raster.h"
 #include "hwmodel/setup.h"
 #include "log_warp.h"
+#include "logpsm/core/error.h"
+#include "logpsm/hw/raster.h"
 
 #include <gtest/gtest.h>
 
@@ -216,7 +217,7 @@ TEST(BinnerFunctionalBins, ListsHoldTheOverlappingBoxesInOrderWithTheModelsCount
     for (const BinSize bad :
          {BinSize{tile * 3, tile}, BinSize{tile, 2 * kMaxBinRows}, BinSize{0, tile},
           BinSize{tile, 0}, BinSize{1 << 17, 16}, BinSize{-64, 64}}) {
-      EXPECT_THROW(bin_triangles(layout, bad, boxes, bins, counts), std::invalid_argument)
+      EXPECT_THROW(bin_triangles(layout, bad, boxes, bins, counts), logpsm::InputError)
           << bad.width << "x" << bad.height;
     }
   }

@@ -2,12 +2,12 @@
 // storage: planar tiles compress in plane mode, log-rasterized planes compress in (s, Y) mode but
 // mostly not in (s, t) mode, every encoding round-trips, and the texture cache arithmetic on a
 // hand-computed sequence. The depth tile cache's replay is tested in memory_replay_test.cpp.
-#include "hwmodel/depth_compression.h"
-#include "hwmodel/exp_unit.h"
-#include "hwmodel/memory_model.h"
-#include "hwmodel/raster.h"
-#include "hwmodel/trace.h"
 #include "log_warp.h"
+#include "logpsm/hw/depth_compression.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/hw/memory_model.h"
+#include "logpsm/hw/raster.h"
+#include "logpsm/hw/trace.h"
 
 #include <gtest/gtest.h>
 

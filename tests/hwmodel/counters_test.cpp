@@ -1,4 +1,4 @@
-#include "hwmodel/counters.h"
+#include "logpsm/hw/counters.h"
 
 #include <gtest/gtest.h>
 

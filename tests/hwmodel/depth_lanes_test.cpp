@@ -4,8 +4,8 @@
 // and synthetic planes at the edges of the bit budget (|QP| up to 2^61 - 1, P anywhere in the
 // guard band [-2^57, 2^58] of the largest Pw, every shift 0..62, |R| up to 2^125).
 #include "hwmodel/depth_lanes.h"
-#include "hwmodel/raster.h"
 #include "hwmodel/setup.h"
+#include "logpsm/hw/raster.h"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,10 @@
-// The exp unit (hwmodel/exp_unit.h): exactness of the exact model, the a priori error bound of
-// the table models, and monotone convergence in N (entries) and F (output fraction bits).
-#include "hwmodel/exp_unit.h"
-#include "hwmodel/hw_config.h"
-#include "hwmodel/raster.h"
+// The exp unit (include/logpsm/hw/exp_unit.h): exactness of the exact model, the a priori error
+// bound of the table models, and monotone convergence in N (entries) and F (output fraction bits).
+#include "logpsm/hw/exp_unit.h"
 #include "log_warp.h"
+#include "logpsm/core/error.h"
+#include "logpsm/hw/hw_config.h"
+#include "logpsm/hw/raster.h"
 
 #include <gtest/gtest.h>
 
@@ -161,23 +162,23 @@ TEST(ExpUnit, InvalidConfigurationNamesTheField) {
   try {
     make_exp_unit({ExpMode::table, 0, 24});
     FAIL() << "entries = 0 accepted";
-  } catch (const std::invalid_argument& e) {
+  } catch (const logpsm::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("entries"), std::string::npos);
   }
-  EXPECT_THROW(make_exp_unit({ExpMode::table_lerp, 64, 60}), std::invalid_argument);
+  EXPECT_THROW(make_exp_unit({ExpMode::table_lerp, 64, 60}), logpsm::InputError);
 }
 
 TEST(ExpUnit, RasterizerCountsOneLookupPerRowPerFrame) {
   RasterConfig config;
   MapTarget target{64, 48, log_warp(1e3)};
   ShadowMapRasterizer raster(config, target);
-  EXPECT_EQ(raster.counters().find("exp_unit.row_lookups")->value, 48u);
-  EXPECT_EQ(raster.counters().find("exp_unit.row_tables_table_lerp")->value, 1u);
+  EXPECT_EQ(raster.counters().value("exp_unit.row_lookups"), 48u);
+  EXPECT_EQ(raster.counters().value("exp_unit.row_tables_table_lerp"), 1u);
   raster.clear();
-  EXPECT_EQ(raster.counters().find("exp_unit.row_lookups")->value, 48u);
+  EXPECT_EQ(raster.counters().value("exp_unit.row_lookups"), 48u);
   MapTarget linear{64, 48, Warp{}};
   ShadowMapRasterizer linear_raster(config, linear);
-  EXPECT_EQ(linear_raster.counters().find("exp_unit.row_lookups")->value, 0u);
+  EXPECT_EQ(linear_raster.counters().value("exp_unit.row_lookups"), 0u);
 }
 
 }  // namespace

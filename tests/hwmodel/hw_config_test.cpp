@@ -1,8 +1,8 @@
 // HwConfig: defaults (the list), dotted overrides, JSON files (nested and dotted),
 // unknown keys and range errors naming the key and its unit, and boundaries at N-1 / N.
-#include "hwmodel/hw_config.h"
+#include "logpsm/hw/hw_config.h"
 
-#include "lib/core/error.h"
+#include "logpsm/core/error.h"
 
 #include <gtest/gtest.h>
 

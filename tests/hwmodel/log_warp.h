@@ -1,8 +1,8 @@
 #pragma once
 // The logarithmic warp of a frustum with far/near ratio f/n, as the hardware tests build it:
-// Eq. 75 with k = f/n - 1 in the normalisation of hwmodel/raster.h (c0 = -1 / ln(1 + k),
+// Eq. 75 with k = f/n - 1 in the normalisation of include/logpsm/hw/raster.h (c0 = -1 / ln(1 + k),
 // c1 = -k / (1 + k)).
-#include "hwmodel/raster.h"
+#include "logpsm/hw/raster.h"
 
 #include <cmath>
 

@@ -2,12 +2,12 @@
 // binned and immediate order counted by hand on small maps, a submission order that thrashes a
 // one-tile cache, write-backs at the tile's compressed size of the moment, the Hi-Z unit on
 // identical triangles, and the replayed depths equal to the rasterizer's map bit for bit.
-#include "hwmodel/depth_compression.h"
-#include "hwmodel/hw_config.h"
-#include "hwmodel/memory_model.h"
-#include "hwmodel/raster.h"
-#include "hwmodel/trace.h"
 #include "log_warp.h"
+#include "logpsm/hw/depth_compression.h"
+#include "logpsm/hw/hw_config.h"
+#include "logpsm/hw/memory_model.h"
+#include "logpsm/hw/raster.h"
+#include "logpsm/hw/trace.h"
 
 #include <gtest/gtest.h>
 

@@ -2,9 +2,9 @@
 // extreme triangles (run under UBSan in the sanitizer build), the fixed-point depth unit
 // against a double-precision plane, and the table-mode coverage difference against the bound
 // implied by the table's row error.
-#include "hwmodel/exp_unit.h"
-#include "hwmodel/raster.h"
 #include "log_warp.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/hw/raster.h"
 
 #include <gtest/gtest.h>
 
@@ -255,7 +255,7 @@ TEST(RasterExtreme, RangeLimitsSliversAndHugeDepthsMatchTheReference) {
       differences += raster.depth().texels[k] != reference.texels[k];
     }
     EXPECT_EQ(differences, 0) << "f/n " << fn;
-    EXPECT_GT(raster.counters().find("clipper.triangles_clipped")->value, 0u);
+    EXPECT_GT(raster.counters().value("clipper.triangles_clipped"), 0u);
   }
   // The largest map at the largest subtexel budget that the int64 edge budget allows.
   for (const bool counted : {true, false}) {
@@ -272,9 +272,9 @@ TEST(RasterExtreme, RangeLimitsSliversAndHugeDepthsMatchTheReference) {
     raster.draw(tris);
     EXPECT_EQ(raster.depth().texels, rasterize_reference(config, target, tris, true).texels);
     if (!counted) continue;
-    EXPECT_GT(raster.counters().find("traversal.texels_covered")->value, 8192u * 4u);
+    EXPECT_GT(raster.counters().value("traversal.texels_covered"), 8192u * 4u);
     // Edges spanning the map in p exceed the 32-bit stepping budget: the 64-bit lanes ran.
-    EXPECT_GT(raster.counters().find("traversal.triangles_step64")->value, 0u);
+    EXPECT_GT(raster.counters().value("traversal.triangles_step64"), 0u);
   }
 }
 

@@ -1,10 +1,11 @@
 // ShadowMapRasterizer against the brute-force reference (the paper's Fig. 8), the top-left rule,
 // order invariance, clipping, thread-count independence and the linear fallback of the warp.
-#include "hwmodel/raster.h"
+#include "logpsm/hw/raster.h"
 #include "hwmodel/binner.h"
-#include "hwmodel/exp_unit.h"
-#include "hwmodel/trace.h"
 #include "log_warp.h"
+#include "logpsm/core/error.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/hw/trace.h"
 
 #include <gtest/gtest.h>
 
@@ -438,8 +439,8 @@ TEST(RasterSetup, ZeroAreaTrianglesAreDroppedAndCounted) {
   const ClipTriangle list[] = {collinear, snaps_flat};
   raster.draw(list);
   EXPECT_EQ(count_covered(raster.depth()), 0);
-  EXPECT_EQ(raster.counters().find("setup.zero_area_dropped")->value, 2u);
-  EXPECT_EQ(raster.counters().find("setup.triangles_set_up")->value, 0u);
+  EXPECT_EQ(raster.counters().value("setup.zero_area_dropped"), 2u);
+  EXPECT_EQ(raster.counters().value("setup.triangles_set_up"), 0u);
 }
 
 TEST(RasterThreads, OneAndTwoThreadsAreBitIdentical) {
@@ -866,7 +867,7 @@ TEST(RasterWarp, LinearFallbackThreshold) {
     ShadowMapRasterizer raster(config, target);
     const bool log = std::fabs(c1) >= config.linear_fallback_c1;
     EXPECT_EQ(raster.rasterizes_logarithmically(), log) << c1;
-    EXPECT_EQ(raster.counters().find("exp_unit.linear_fallbacks")->value, log ? 0u : 1u);
+    EXPECT_EQ(raster.counters().value("exp_unit.linear_fallbacks"), log ? 0u : 1u);
     const std::vector<double> rows = raster.row_p();
     for (int j = 0; j < 64; ++j) {
       const double t = (j + 0.5) / 64;
@@ -889,17 +890,16 @@ TEST(RasterValidation, InvalidParametersAreNamed) {
   try {
     ShadowMapRasterizer raster(config, MapTarget{32, 32, Warp{}});
     FAIL() << "tile_size 4 accepted";
-  } catch (const std::invalid_argument& e) {
+  } catch (const logpsm::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("tile_size"), std::string::npos);
   }
-  EXPECT_THROW(ShadowMapRasterizer(RasterConfig{}, MapTarget{0, 32, Warp{}}),
-               std::invalid_argument);
+  EXPECT_THROW(ShadowMapRasterizer(RasterConfig{}, MapTarget{0, 32, Warp{}}), logpsm::InputError);
   EXPECT_THROW(ShadowMapRasterizer(RasterConfig{}, MapTarget{32, 32, Warp{true, -1.0, 0.5}}),
-               std::invalid_argument);
+               logpsm::InputError);
   RasterConfig too_many_bits;
   too_many_bits.p_fraction_bits = 60;
   EXPECT_THROW(ShadowMapRasterizer(too_many_bits, MapTarget{32, 32, log_warp(1e3)}),
-               std::invalid_argument);
+               logpsm::InputError);
 }
 
 // The derived p fraction bits give every pair of adjacent rows at least 2^sb units apart.

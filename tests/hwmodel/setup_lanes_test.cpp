@@ -20,9 +20,9 @@
 // the build now passes -ffp-contract=off.)
 #include "hwmodel/setup_lanes.h"
 #include "hwmodel/clipper.h"
-#include "hwmodel/raster.h"
 #include "hwmodel/setup.h"
 #include "log_warp.h"
+#include "logpsm/hw/raster.h"
 
 #include <gtest/gtest.h>
 

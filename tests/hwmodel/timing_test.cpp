@@ -1,13 +1,13 @@
-// The timing model and the cost of going logarithmic (hwmodel/timing.h). Expected cycles are
-// derived by hand in the comments from the scene's geometry and the model's formulas
+// The timing model and the cost of going logarithmic (include/logpsm/hw/timing.h). Expected cycles
+// are derived by hand in the comments from the scene's geometry and the model's formulas
 // (docs/hardware-model.md, "Timing model"): per unit ceil(work / throughput), traversal the
 // slowest of its three stages shared by the engines, total = serial + max + fill.
-#include "hwmodel/timing.h"
+#include "logpsm/hw/timing.h"
 
-#include "hwmodel/exp_unit.h"
-#include "hwmodel/hw_config.h"
-#include "hwmodel/raster.h"
 #include "log_warp.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/hw/hw_config.h"
+#include "logpsm/hw/raster.h"
 
 #include <gtest/gtest.h>
 

@@ -8,9 +8,9 @@
 // s_scale/p_scale, which snap back exactly), so "inside" is decided exactly: the union is an
 // axis-aligned rectangle [S_a, S_b) x [P_a, P_b) in fixed point; with the top-left rule its left
 // (min S) and top (min P) sides are owned, its right and bottom sides are not (raster.h).
-#include "hwmodel/exp_unit.h"
-#include "hwmodel/raster.h"
 #include "log_warp.h"
+#include "logpsm/hw/exp_unit.h"
+#include "logpsm/hw/raster.h"
 
 #include <gtest/gtest.h>
 
@@ -246,7 +246,7 @@ TEST_P(Watertight, RegularAndJitteredGridsAndFans) {
     const int64_t inside =
         expect_covered_once(raster, tessellator.grid(S, P, 0.0, true), r, "beyond the guard band");
     EXPECT_EQ(inside, int64_t(kWidth) * kHeight);
-    EXPECT_GT(raster.counters().find("clipper.triangles_clipped")->value, 0u);
+    EXPECT_GT(raster.counters().value("clipper.triangles_clipped"), 0u);
   }
   {  // Fan of 4 x 48 slivers around a texel centre, boundary through centres.
     const Region r{one * 20 + one / 2, one * 170 + one / 2, rows[10], rows[120]};

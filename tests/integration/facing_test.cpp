@@ -4,9 +4,9 @@
 // frame. On town's default view at gamma 45 the side walls of the street are edge-on at azimuth
 // 0; before the shared tolerance the truth called them lit at 360 (n . l = +3e-16) and the map
 // shadowed, 2.1% mismatch against 0.57% at azimuth 0.
-#include "render/frame.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <gtest/gtest.h>
 

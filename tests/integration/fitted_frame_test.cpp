@@ -2,8 +2,8 @@
 // docs/parameterizations.md, "Fitting to the visible receivers"), checked against Embree truth:
 // a caster outside the view still shadows the receivers it hides from the light, every
 // partition left in a fitted plan is selected by a visible pixel, and a view of one pixel works.
-#include "render/frame.h"
-#include "scene/procedural.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/scene/procedural.h"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // End-to-end frames on the small plane-poles scene, checked against Embree truth
 // (docs/design.md sec. 9, whole-library tests).
-#include "render/frame.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
-#include "core/error.h"
-#include "io/atomic_file.h"
-#include "io/colour_map.h"
-#include "io/exr.h"
-#include "io/png.h"
+#include "logpsm/core/error.h"
+#include "logpsm/io/atomic_file.h"
+#include "logpsm/io/colour_map.h"
+#include "logpsm/io/exr.h"
+#include "logpsm/io/png.h"
 
 #include <gtest/gtest.h>
 #include <stb/stb_image.h>

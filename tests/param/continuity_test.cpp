@@ -2,9 +2,9 @@
 // (FPcs, where a face starts being split: Sec. 7, "a small rise in FPcs+LogP can be seen at
 // gamma = theta where a new face partition appears and is split"), and every hard direction
 // gives finite factors.
-#include "core/error.h"
-#include "param/plan.h"
-#include "scene/view_spec.h"
+#include "logpsm/core/error.h"
+#include "logpsm/param/plan.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 // the map of the partition it selects, casters between the light and a receiver stay in that
 // map's depth range, and the hard cases (one receiver, receivers on the near or far plane) give
 // finite plans.
-#include "param/plan.h"
+#include "logpsm/param/plan.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "param/warp.h"
+#include "logpsm/param/warp.h"
 
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
 // lib/plot: the canvas's SVG text, the rasterizer (lines, circles, rectangles, stb_easy_font
 // text with anchors and the quarter turn), the xy plot and the .svg + .png file pair.
-#include "plot/canvas.h"
-#include "plot/raster.h"
-#include "plot/xy_plot.h"
+#include "logpsm/plot/canvas.h"
+#include "logpsm/plot/raster.h"
+#include "logpsm/plot/xy_plot.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 
 #include <stb/stb_image.h>
 #include <unistd.h>

@@ -1,6 +1,6 @@
 // Partition culling (Sec. 6.3) must not change any map: the culled triangles cannot touch it.
-#include "render/frame.h"
-#include "scene/procedural.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/scene/procedural.h"
 
 #include <gtest/gtest.h>
 

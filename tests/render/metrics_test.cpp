@@ -1,5 +1,5 @@
-#include "render/metrics.h"
-#include "render/mismatch.h"
+#include "logpsm/render/metrics.h"
+#include "logpsm/render/mismatch.h"
 
 #include <gtest/gtest.h>
 

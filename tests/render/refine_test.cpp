@@ -2,10 +2,10 @@
 // refined pixel traces all of its image-space samples and all 26 texel probes on its own. The
 // refinement shares samples between neighbouring pixels and stops a pixel's probes at the first
 // that differs; its edge distances, texel flags and counts must be exactly the reference's.
-#include "render/refine.h"
-#include "render/frame.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
+#include "logpsm/render/refine.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <gtest/gtest.h>
 

@@ -2,10 +2,10 @@
 // its points must be where the map actually sampled, and its shadow rays must be cast as the
 // truth's are. Both went wrong in the hard cases of docs/robustness.md (findings F1, F2, F4).
 #include "common/ground_view.h"
-#include "render/frame.h"
-#include "render/metrics.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/render/metrics.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <gtest/gtest.h>
 

@@ -6,11 +6,11 @@
 // jumps there (0.13% to 1.09% for logp at 256 x 256: the truth calls the grazing walls lit, the map
 // shadowed); the shading-weighted mismatch (render/mismatch.h) must not, for every algorithm. The
 // statistics must hold no sentinel, and m_d's perspective part must not see the walls at all.
-#include "render/frame.h"
-#include "render/metrics.h"
-#include "render/mismatch.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/render/metrics.h"
+#include "logpsm/render/mismatch.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // Replays the fuzzing regression corpus (tests/fuzz_regressions/, README there): every input
 // that once crashed a fuzz target must now be refused with an InputError.
-#include "core/error.h"
-#include "scene/gltf_loader.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
+#include "logpsm/core/error.h"
+#include "logpsm/scene/gltf_loader.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 
 #include <gtest/gtest.h>
 

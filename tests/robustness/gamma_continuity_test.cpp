@@ -9,10 +9,10 @@
 //    (relative) or 0.01% of the pixels, whichever is larger, of the same plan with the exact
 //    unit, plus kKnifeEdgePixels (below).
 // docs/robustness.md, "Continuity in gamma", has the measured distribution behind the bounds.
-#include "render/frame.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 #include "robustness/robustness_util.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
 
 #include <gtest/gtest.h>
 

@@ -4,11 +4,11 @@
 // every algorithm (point-light cases with those that take point lights) and must give finite
 // outputs, no pixel outside the maps, and mismatches only within one texel of a true shadow edge.
 #include "common/ground_view.h"
-#include "core/error.h"
+#include "logpsm/core/error.h"
+#include "logpsm/scene/gltf_loader.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 #include "robustness/robustness_util.h"
-#include "scene/gltf_loader.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
 
 #include <gtest/gtest.h>
 

@@ -5,10 +5,10 @@
 // at 64 x 48 pixels with a 128 x 128 texel budget and checks that the plan and every per-pixel
 // channel and report field are finite, that no pixel is looked up outside every map, and that every
 // mismatch against Embree truth has a true shadow edge within one texel of it.
-#include "core/error.h"
+#include "logpsm/core/error.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
 #include "robustness/robustness_util.h"
-#include "scene/procedural.h"
-#include "scene/view_spec.h"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 #pragma once
 // Shared checks of the robustness tests: everything a plan and a rendered frame hand on to the
 // outputs must be finite (docs/design.md sec. 8; docs/robustness.md, "The hard-case matrix").
-#include "param/plan.h"
-#include "render/frame.h"
-#include "render/report.h"
+#include "logpsm/param/plan.h"
+#include "logpsm/render/frame.h"
+#include "logpsm/render/report.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

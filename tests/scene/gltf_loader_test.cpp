@@ -1,8 +1,8 @@
 // The glTF loader against real files (assimp-testmodels) and small files generated here, one
 // malformation each. Every refusal must be one InputError starting with the path as given.
-#include "scene/gltf_loader.h"
+#include "logpsm/scene/gltf_loader.h"
 
-#include "core/error.h"
+#include "logpsm/core/error.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

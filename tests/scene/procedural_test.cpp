@@ -1,8 +1,8 @@
 // Procedural scenes: determinism, size, well-formed closed shapes, and that the default views see
 // what the scenes were built for. The frustum checks are written out with the view's basis here,
 // independently of View::view_matrix and View::projection_matrix.
-#include "scene/procedural.h"
-#include "core/error.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/core/error.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // View and Light methods, and view/light specifications (JSON files, merge, resolve).
-#include "scene/view_spec.h"
-#include "core/error.h"
-#include "scene/procedural.h"
+#include "logpsm/scene/view_spec.h"
+#include "logpsm/core/error.h"
+#include "logpsm/scene/procedural.h"
 
 #include <gtest/gtest.h>
 #include <glm/gtc/matrix_transform.hpp>

@@ -1,12 +1,12 @@
 // lib/sweep: `logpsm explore` (explore.h) and the distributions over lights of the sweep's
 // summary (plots.h, run_stats.h), on runs.csv files written by hand with chosen numbers.
-#include "sweep/explore.h"
+#include "logpsm/sweep/explore.h"
 #include "common/test_files.h"
-#include "core/error.h"
-#include "sweep/csv.h"
-#include "sweep/html_report.h"
-#include "sweep/plots.h"
-#include "sweep/run_stats.h"
+#include "logpsm/core/error.h"
+#include "logpsm/sweep/csv.h"
+#include "logpsm/sweep/html_report.h"
+#include "logpsm/sweep/plots.h"
+#include "logpsm/sweep/run_stats.h"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,13 @@
 // lib/sweep shards and merge (shard.h), and the versioned formats the sweep's readers check
 // (core/schema.h).
-#include "sweep/shard.h"
+#include "logpsm/sweep/shard.h"
 #include "common/test_files.h"
-#include "core/error.h"
-#include "core/schema.h"
-#include "core/version.h"
-#include "scene/procedural.h"
-#include "sweep/csv.h"
-#include "sweep/sweep.h"
+#include "logpsm/core/error.h"
+#include "logpsm/core/schema.h"
+#include "logpsm/core/version.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/sweep/csv.h"
+#include "logpsm/sweep/sweep.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,11 +1,11 @@
 // lib/sweep: light sampling, resumable CSV, sweeps and the HTML report.
-#include "sweep/sweep.h"
+#include "logpsm/sweep/sweep.h"
 #include "common/test_files.h"
-#include "core/error.h"
-#include "scene/procedural.h"
-#include "sweep/csv.h"
-#include "sweep/html_report.h"
-#include "sweep/sampling.h"
+#include "logpsm/core/error.h"
+#include "logpsm/scene/procedural.h"
+#include "logpsm/sweep/csv.h"
+#include "logpsm/sweep/html_report.h"
+#include "logpsm/sweep/sampling.h"
 
 #include <gtest/gtest.h>
 
@@ -202,8 +202,8 @@ TEST(Sweep, WellFormedCsvAndResumeAfterAPartialLineGivesTheSameTotals) {
     EXPECT_GE(mis, 0.0);
     EXPECT_LE(mis, 1.0);
     EXPECT_GT(std::stod(r[t.require("atlas_bytes", "")]), 0.0);
-    // The timing model's columns (hwmodel/timing.h): every map has triangles, so its frame takes
-    // cycles, and the bottleneck names one of the model's units.
+    // The timing model's columns (include/logpsm/hw/timing.h): every map has triangles, so its
+    // frame takes cycles, and the bottleneck names one of the model's units.
     const double cycles = std::stod(r[t.require("cycles", "")]);
     EXPECT_GT(cycles, 0.0);
     EXPECT_GT(std::stod(r[t.require("maps_per_second", "")]), 0.0);

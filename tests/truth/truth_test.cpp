@@ -1,5 +1,5 @@
-#include "core/error.h"
-#include "truth/ray_caster.h"
+#include "logpsm/core/error.h"
+#include "logpsm/truth/ray_caster.h"
 
 #include <gtest/gtest.h>
 
