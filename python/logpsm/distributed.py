@@ -7,11 +7,32 @@ of its worker and returns the folder's files; the client writes them back and me
 merge_shards into the files one unsharded sweep writes. Nothing needs a shared file system.
 """
 
+import ctypes
 import json
 import os
 import tempfile
 
 from . import _logpsm
+
+# glibc's mallopt parameters (malloc.h).
+_M_TRIM_THRESHOLD = -1
+_M_MMAP_THRESHOLD = -3
+
+
+def _suit_the_allocator():
+    """Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which also turns off
+    glibc's dynamic mmap threshold: every buffer above 128 KiB (maps, frames, traces) is then
+    mapped and unmapped on each use and its pages faulted in again, which made a shard 1.5x
+    slower than the same shard in the client's process. The worker gets thresholds that keep
+    such buffers in the heap between runs (64 MiB each), as glibc's dynamic threshold would."""
+    if "MALLOC_TRIM_THRESHOLD_" not in os.environ:
+        return
+    try:
+        libc = ctypes.CDLL(None)
+        libc.mallopt(_M_MMAP_THRESHOLD, 64 << 20)
+        libc.mallopt(_M_TRIM_THRESHOLD, 64 << 20)
+    except (OSError, AttributeError):
+        pass  # not glibc: its defaults stand
 
 
 def _shard_files(folder):
@@ -27,6 +48,7 @@ def _shard_files(folder):
 def run_shard(request_json, k, n):
     """One task: shard k of n of the sweep `request_json` (logpsm.sweep's request), in a
     scratch folder; returns {relative path: bytes} of what it wrote."""
+    _suit_the_allocator()
     request = json.loads(request_json)
     with tempfile.TemporaryDirectory(prefix="logpsm-shard-") as folder:
         request["out"] = folder
