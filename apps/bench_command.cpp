@@ -175,8 +175,7 @@ uint64_t texels_covered(const hw::ShadowMapRasterizer& timed, const hw::RasterCo
 }
 
 hw::Warp log_warp_k999() {  // f/n = 1000 (Eq. 75 with k = 999), as in apps/bench/raster_bench.cpp
-  const double k = 999.0;
-  return hw::Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
+  return hw::Warp::from_k(999.0);
 }
 
 // ---- fill rate (Intel MaskedOcclusionCulling's FillrateTest, adapted to a depth map) ----

@@ -3,7 +3,7 @@
 // selection mask per texel; decoding evaluates the planes per texel. Two models:
 //
 //   plane_sy (warp-aware): z(i, j) = q(base(Y[j]) + (i - col_ref) dZi), Y[j] = P_j from
-//     the row table: the depth unit's own evaluation (setup.h, DepthPlane), so every tile
+//     the row table: the depth unit's own evaluation (depth_plane.h, DepthPlane), so every tile
 //     written by <= 2 triangles reproduces exactly, linear or log.
 //   plane_st (linear hardware): the plane must be planar in the tile's (i, j). In a log map
 //     depth is planar in (s, p) but p = W^-1(t) is curved in t, so the best a (s, t) plane can do
@@ -13,7 +13,7 @@
 //     2^53) and the mode equals plane_sy; in a log map it fails wherever the curvature of the
 //     warp across the tile moves the depth by half an LSB or more, which is the point of the
 //     warp-aware mode.
-// q is the depth unit's fixed-point quantizer (setup.h, DepthFormat). The encoder verifies
+// q is the depth unit's fixed-point quantizer (depth_plane.h, DepthFormat). The encoder verifies
 // every texel.
 #include "logpsm/hw/depth_compression.h"
 

@@ -1,5 +1,5 @@
 #pragma once
-// The depth unit's row bases (setup.h, DepthPlane::row_base) of eight rows at once in AVX-512
+// The depth unit's row bases (depth_plane.h, DepthPlane::row_base) of eight rows at once in AVX-512
 // lanes, for the traversal's AVX-512 copy (traversal_kernel.inc). The same integers as the
 // scalar: row_base(P) = floor((R + QP P) / 2^shift) modulo 2^64, whose 128-bit product the
 // lanes build from 32-bit halves (AVX-512 has no high half of a 64-bit product):

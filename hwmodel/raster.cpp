@@ -597,8 +597,9 @@ struct ShadowMapRasterizer::Impl {
 Warp Warp::from_k(double k) {
   if (!std::isfinite(k) || !(k > 0.0))
     throw InputError("warp: k = " + std::to_string(k) + " must be finite and positive");
-  // -k / (1 + k) without overflow for large k; c0 from log1p(k) = -log1p(c1) exactly as Eq. 75.
-  return {true, -1.0 / std::log1p(k), -1.0 / (1.0 + 1.0 / k)};
+  // The same doubles as the plans' LogWarp (lib/param/warp.cpp), so that a map made from k here
+  // is bit-identical to the map of a partition with that k.
+  return {true, -1.0 / std::log1p(k), -k / (1.0 + k)};
 }
 
 Warp Warp::from_c1(double c1) {

@@ -63,7 +63,7 @@ struct TraversalTarget {
   // The bins of this draw (binner.h): the model's tiles, or the functional traversal's.
   BinSize bin;
   RasterConfig::Kernel kernel = RasterConfig::Kernel::automatic;
-  // Slope-scaled bias (setup.h, DepthBias); row_spacing[j] = dY_j, used when bias.enabled().
+  // Slope-scaled bias (depth_plane.h, DepthBias); row_spacing[j] = dY_j, used when bias.enabled().
   DepthBias bias;
   const int64_t* row_spacing = nullptr;
   // Tracing (trace.h); all off when writer == nullptr.

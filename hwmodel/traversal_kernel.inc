@@ -739,7 +739,7 @@ class TriangleWalker {
         mask &= __builtin_convertvector(any >= 0, I32x8);
       }
     }
-    // Depth plane lanes: z = base + dZi (column - col_ref), modulo 2^64 (setup.h).
+    // Depth plane lanes: z = base + dZi (column - col_ref), modulo 2^64 (depth_plane.h).
     const DepthPlane& plane = tri.depth;
     const uint64_t z_start =
         uint64_t(row_z_[slot]) + uint64_t(int64_t(start) - plane.col_ref) * uint64_t(plane.dZi);

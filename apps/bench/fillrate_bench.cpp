@@ -34,8 +34,7 @@ using namespace logpsm::hw;
 constexpr int kMap = 2048;
 
 Warp log_warp_1000() {
-  const double k = 999.0;  // f/n = 1000 (Eq. 75: c1 = -k/(1+k), c0 = -1/log1p(k))
-  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
+  return Warp::from_k(999.0);  // f/n = 1000 (Eq. 75)
 }
 
 // Enough triangles for ~2e7 nominal texels per frame, at least 2000 and at most 400000.

@@ -19,9 +19,7 @@ constexpr int kMapSize = 2048;
 constexpr int kTriangles = 20000;
 
 Warp warp_for(bool logarithmic) {
-  if (!logarithmic) return Warp{};
-  const double k = 999.0;  // f/n = 1000: c1 = -k/(1+k), c0 = -1/log1p(k)
-  return Warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
+  return logarithmic ? Warp::from_k(999.0) : Warp::linear();  // f/n = 1000 (Eq. 75)
 }
 
 // Triangles of edge ~`size_texels` texels in (s, t), mapped to p through the inverse warp so the

@@ -113,7 +113,8 @@ TEST(Table4, UnacceptedNamesAreReportedNotFatal) {
   EXPECT_TRUE(t.rel_reference.empty() || t.rel_reference == "fpcs+logp");
 }
 
-// Hard directions (the list) and a large f/n: every S finite and positive.
+// Hard directions (gamma 0, the frustum's edge theta, 90 and 180 degrees, each approached) and a
+// large f/n: every S finite and positive.
 TEST(Table4, EverySampleIsFiniteIncludingTheDegenerateDirections) {
   const double theta = 30.0;
   const double gammas[] = {0, 1e-6, theta - 1e-3, theta + 1e-3, 90, 180 - 1e-6, 180};

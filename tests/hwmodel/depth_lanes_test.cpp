@@ -42,8 +42,7 @@ TEST(DepthLanes, RowBasesOfSetUpPlanesMatchTheScalar) {
   if (!runs_avx512()) GTEST_SKIP() << "this machine does not run AVX-512 F and DQ";
   std::mt19937_64 rng(17u);
   std::uniform_real_distribution<double> unit(0.0, 1.0), guard(-1.0, 2.0), depth(-2.0, 3.0);
-  const double k = 999.0;
-  const Warp log_warp{true, -1.0 / std::log1p(k), -k / (1.0 + k)};
+  const Warp log_warp = Warp::from_k(999.0);
   int checked = 0;
   for (const MapTarget& target : {MapTarget{2048, 2048, Warp{}}, MapTarget{2048, 2048, log_warp},
                                   MapTarget{3, 5, log_warp}}) {

@@ -1,5 +1,6 @@
-// HwConfig: defaults (the list), dotted overrides, JSON files (nested and dotted),
-// unknown keys and range errors naming the key and its unit, and boundaries at N-1 / N.
+// HwConfig: defaults (docs/hardware-model.md, "Configuration"), dotted overrides, JSON files
+// (nested and dotted), unknown keys and range errors naming the key and its unit, and boundaries at
+// N-1 / N.
 #include "logpsm/hw/hw_config.h"
 
 #include "logpsm/core/error.h"

@@ -176,7 +176,7 @@ TEST(WarpFactories, FromKAndFromC1AreTheLogPsmWarp) {
   for (const double k : {1e-6, 0.5, 1.0, 20.0, 1e3, 1e9}) {
     const Warp w = Warp::from_k(k);
     EXPECT_TRUE(w.logarithmic);
-    EXPECT_NEAR(w.c1, -k / (1 + k), 1e-15 * (1 + k / (1 + k)));
+    EXPECT_EQ(w.c1, -k / (1 + k));  // bit for bit the plans' LogWarp::c1
     EXPECT_DOUBLE_EQ(w.c0, -1.0 / std::log1p(k));
     // t(1) = c0 log1p(c1) = 1 up to the conditioning of log1p near c1 = -1: c1 carries half an
     // ulp of 1 (1.1e-16), which moves log1p(c1) by 1.1e-16 / (1 + c1) = 1.1e-16 (1 + k), i.e.

@@ -105,7 +105,8 @@ const char* const kAll[] = {"standard", "po",       "p",         "logp",  "zp5",
                             "zp5+p",    "zp5+logp", "fp+p",      "fpc+p", "fpcs+p",
                             "fp+logp",  "fpc+logp", "fpcs+logp", "bound"};
 
-// The hard directions at f/n up to 1e5: finite R, S and matrices for every algorithm.
+// The hard directions (light along the view and against it, at the frustum's edge) at f/n up
+// to 1e5: finite R, S and matrices for every algorithm.
 TEST(HardCases, HardDirectionsGiveFiniteFactors) {
   const double theta = 30;
   for (double fn : {10.0, 1000.0, 1e5}) {

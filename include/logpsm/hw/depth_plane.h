@@ -37,7 +37,7 @@ struct DepthFormat {
   }
 };
 
-// Depth plane in fixed point: the P*s + Q*Y[row] + R, evaluated from the row table.
+// Depth plane in fixed point: P*s + Q*Y[row] + R, evaluated from the row table.
 //   Z(S, P) = Z0 + round((QS (S - S0) + QP (P - P0)) / 2^shift),
 // with QS, QP = dZ/dS, dZ/dP scaled by 2^shift (a per-triangle normalisation, as a float's
 // exponent: the largest shift <= 62 with |QS|, |QP| < 2^61, so the products with |S - S0|,

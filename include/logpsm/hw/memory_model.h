@@ -51,7 +51,7 @@ struct DepthTrafficReport {
 
 // What the replay needs besides the trace to give every covered texel the depth the depth unit
 // stored: the traversal's quantize(base_j + (i - col_ref) dZi) with base_j = row_base(P_j) plus
-// the row's polygon offset depth_bias(plane, dY_j, bias) (setup.h; traversal_kernel.inc,
+// the row's polygon offset depth_bias(plane, dY_j, bias) (depth_plane.h; traversal_kernel.inc,
 // depth_base), from the same row table.
 struct DepthReplayInputs {
   int width = 0, height = 0;
