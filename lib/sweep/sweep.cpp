@@ -540,50 +540,43 @@ std::string reference_identity(const std::string& algorithm, uint64_t texels,
 
 }  // namespace
 
-SweepSummary run_sweep(const SweepConfig& c,
-                       const std::function<void(const SweepProgress&)>& progress) {
-  validate_config(c);
-  const auto start = std::chrono::steady_clock::now();
-  fs::create_directories(c.out);
-  const FolderLock folder_lock(c.out);
-  // Files of a format this logpsm does not read are refused before sweep.json is rewritten.
-  check_csv_format(c.out / "runs.csv", kRunsSchema);
-  check_csv_format(c.out / "histograms.csv", kHistogramsSchema);
-  check_manifest(c);
-  const std::vector<Variant> points = variants(c);
-  const std::vector<std::string> config_keys = config::run_config_keys();
-  const std::vector<std::string> columns = run_columns();
-
-  CsvAppender runs, hists;
-  const CsvTable done_rows = runs.open(c.out / "runs.csv", kRunsSchema, columns);
-  hists.open(c.out / "histograms.csv", kHistogramsSchema, histogram_columns());
-  std::map<std::string, std::string> finished;  // identity -> status
-  {
-    std::vector<size_t> config_columns;
-    for (const std::string& key : config_keys)
-      config_columns.push_back(done_rows.require(key, "runs.csv"));
-    for (const auto& r : done_rows.rows) {
-      std::vector<std::string> values;
-      for (size_t col : config_columns) values.push_back(r[col]);
-      finished[run_identity(row_key(r[0], r[1], r[2], r[3], r[4]), values)] = r[5];
-    }
+// The runs a sweep's runs.csv already holds: run identity (row key and run keys) -> status.
+std::map<std::string, std::string> finished_runs(const CsvTable& done_rows,
+                                                 const std::vector<std::string>& config_keys) {
+  std::map<std::string, std::string> finished;
+  std::vector<size_t> config_columns;
+  for (const std::string& key : config_keys)
+    config_columns.push_back(done_rows.require(key, "runs.csv"));
+  for (const auto& r : done_rows.rows) {
+    std::vector<std::string> values;
+    for (size_t col : config_columns) values.push_back(r[col]);
+    finished[run_identity(row_key(r[0], r[1], r[2], r[3], r[4]), values)] = r[5];
   }
-  const uint64_t max_texels = *std::max_element(c.texels.begin(), c.texels.end());
-  const size_t max_texels_index = size_t(
-      std::distance(c.texels.begin(), std::find(c.texels.begin(), c.texels.end(), max_texels)));
+  return finished;
+}
 
-  SweepSummary summary;
-  // Keys that only matter to logarithmic maps, varied next to linear algorithms: said once.
+// Keys that only matter to logarithmic maps, varied next to linear algorithms: said once.
+std::vector<std::string> log_only_key_notes(const SweepConfig& c) {
+  std::vector<std::string> notes;
   for (const VariedKey& v : c.vary) {
     if (v.values.size() < 2 || !config::find_config_key(v.key)->log_maps_only) continue;
     std::string linear;
     for (const std::string& a : c.algorithms)
       if (!logarithmic_algorithm(a)) linear += (linear.empty() ? "" : ", ") + a;
     if (!linear.empty())
-      summary.notes.push_back(v.key + " cannot affect " + linear +
-                              " (linear maps): their rows differ only in the key's column");
+      notes.push_back(v.key + " cannot affect " + linear +
+                      " (linear maps): their rows differ only in the key's column");
   }
+  return notes;
+}
 
+// The lights to render, each with the runs it still lacks (in this shard): every row of the
+// sweep is counted in `summary` (rows, skipped, failed_in_all), the finished ones are skipped
+// unless light 0's images must be made again.
+std::vector<LightJob> plan_light_jobs(const SweepConfig& c, const std::vector<Variant>& points,
+                                      const std::map<std::string, std::string>& finished,
+                                      size_t max_texels_index, SweepSummary& summary) {
+  const uint64_t max_texels = c.texels[max_texels_index];
   const std::vector<Vec3> sampled_lights = stratified_lights(c.seed, c.lights, c.light_sphere);
   std::vector<LightJob> jobs;
   for (size_t ci = 0; ci < c.cases.size(); ++ci) {
@@ -635,6 +628,37 @@ SweepSummary run_sweep(const SweepConfig& c,
       if (!job.runs.empty()) jobs.push_back(std::move(job));
     }
   }
+
+  return jobs;
+}
+
+SweepSummary run_sweep(const SweepConfig& c,
+                       const std::function<void(const SweepProgress&)>& progress) {
+  validate_config(c);
+  const auto start = std::chrono::steady_clock::now();
+  fs::create_directories(c.out);
+  const FolderLock folder_lock(c.out);
+  // Files of a format this logpsm does not read are refused before sweep.json is rewritten.
+  check_csv_format(c.out / "runs.csv", kRunsSchema);
+  check_csv_format(c.out / "histograms.csv", kHistogramsSchema);
+  check_manifest(c);
+  const std::vector<Variant> points = variants(c);
+  const std::vector<std::string> config_keys = config::run_config_keys();
+  const std::vector<std::string> columns = run_columns();
+
+  CsvAppender runs, hists;
+  const CsvTable done_rows = runs.open(c.out / "runs.csv", kRunsSchema, columns);
+  hists.open(c.out / "histograms.csv", kHistogramsSchema, histogram_columns());
+  const std::map<std::string, std::string> finished = finished_runs(done_rows, config_keys);
+  const uint64_t max_texels = *std::max_element(c.texels.begin(), c.texels.end());
+  const size_t max_texels_index = size_t(
+      std::distance(c.texels.begin(), std::find(c.texels.begin(), c.texels.end(), max_texels)));
+
+  SweepSummary summary;
+  summary.notes = log_only_key_notes(c);
+
+  const std::vector<LightJob> jobs =
+      plan_light_jobs(c, points, finished, max_texels_index, summary);
 
   // One ray caster per distinct scene: its BVH is the expensive part, and it is thread-safe.
   std::map<const Scene*, std::unique_ptr<RayCaster>> casters;
