@@ -326,43 +326,35 @@ hw::MapTarget linear_target(const Partition& part) {
   return t;
 }
 
-}  // namespace
-
-int run_hw(const HwOptions& o) {
-  const PlanRun pr = prepare(o);
+// The lookup pass: the eye's nearest-texel fetches in pixel order through the texture cache, of
+// the linear and the log maps.
+void model_texture_cache(const HwOptions& o, const PlanRun& pr, Side& side_linear, Side& side_log) {
   const ShadowPlan& plan = pr.plan;
-  std::vector<MapRun> linear, log;
-  Side side_linear, side_log;
-  for (size_t k = 0; k < plan.partitions.size(); ++k) {
-    const Partition& part = plan.partitions[k];
-    linear.push_back(run_map(o.config, pr.triangles[k], linear_target(part), true));
-    log.push_back(run_map(o.config, pr.triangles[k], map_target(part), true));
-    side_linear.add(linear.back());
-    side_log.add(log.back());
+  std::vector<int> widths;
+  for (const Partition& part : plan.partitions) widths.push_back(part.res_s);
+  hw::TextureCacheModel cache_linear(o.config.memory, widths), cache_log(o.config.memory, widths);
+  const RayCaster caster(pr.rs.scene, o.config.raster.threads);
+  const EyeHits hits = caster.trace_primary(pr.rs.view);
+  for (size_t i = 0; i < hits.pixel_count(); ++i) {
+    if (!hits.hit[i]) continue;
+    const int pi = plan.select_partition(hits.position[i], hits.depth[i]);
+    const Partition& part = plan.partitions[size_t(pi)];
+    const MapPoint m = part.map(hits.position[i]);
+    if (!m.in_front) continue;
+    const auto texel = [](double u, int n) {
+      return int32_t(std::clamp(std::floor(u * double(n)), 0.0, double(n - 1)));
+    };
+    const int32_t ti = texel(m.s, part.res_s);
+    cache_linear.fetch({uint32_t(pi), ti, texel(m.p, part.res_t)});
+    cache_log.fetch({uint32_t(pi), ti, texel(part.logarithmic() ? m.t : m.p, part.res_t)});
   }
-  // Lookup pass: nearest-texel fetches in pixel order through the texture cache, per column.
-  if (o.lookup) {
-    std::vector<int> widths;
-    for (const Partition& part : plan.partitions) widths.push_back(part.res_s);
-    hw::TextureCacheModel cache_linear(o.config.memory, widths), cache_log(o.config.memory, widths);
-    const RayCaster caster(pr.rs.scene, o.config.raster.threads);
-    const EyeHits hits = caster.trace_primary(pr.rs.view);
-    for (size_t i = 0; i < hits.pixel_count(); ++i) {
-      if (!hits.hit[i]) continue;
-      const int pi = plan.select_partition(hits.position[i], hits.depth[i]);
-      const Partition& part = plan.partitions[size_t(pi)];
-      const MapPoint m = part.map(hits.position[i]);
-      if (!m.in_front) continue;
-      const auto texel = [](double u, int n) {
-        return int32_t(std::clamp(std::floor(u * double(n)), 0.0, double(n - 1)));
-      };
-      const int32_t ti = texel(m.s, part.res_s);
-      cache_linear.fetch({uint32_t(pi), ti, texel(m.p, part.res_t)});
-      cache_log.fetch({uint32_t(pi), ti, texel(part.logarithmic() ? m.t : m.p, part.res_t)});
-    }
-    side_linear.texture = cache_linear.report();
-    side_log.texture = cache_log.report();
-  }
+  side_linear.texture = cache_linear.report();
+  side_log.texture = cache_log.report();
+}
+
+// The EXR dumps of the first partition's log map (--dump-coverage, --dump-overdraw,
+// --dump-tile-visits).
+void write_dumps(const HwOptions& o, const ShadowPlan& plan, const std::vector<MapRun>& log) {
   if (o.dump_coverage && !log.empty()) {
     const Partition& part = plan.partitions.front();
     ExrChannel channel{"coverage", {}};
@@ -388,7 +380,13 @@ int run_hw(const HwOptions& o) {
     channel.data.assign(run.tile_visits.begin(), run.tile_visits.end());
     write_exr(*o.dump_tile_visits, run.tiles_x, run.tiles_y, std::span(&channel, 1));
   }
+}
 
+// The JSON report (`hw --json`, --out): per partition and in total, linear and log.
+Json hw_report(const HwOptions& o, const PlanRun& pr, const std::vector<MapRun>& linear,
+               const std::vector<MapRun>& log, const Side& side_linear, const Side& side_log,
+               const std::vector<std::string>& warnings) {
+  const ShadowPlan& plan = pr.plan;
   Json doc;
   doc["format"] = format_json<Json>(kHwSchema);
   doc["scene"] = pr.rs.label;
@@ -433,17 +431,15 @@ int run_hw(const HwOptions& o) {
                   {"bytes", plan.atlas_texels() * 4}};
   doc["texels_total"] = allocated_texels(plan);
   doc["texel_budget"] = plan.texels_total;
-  std::vector<std::string> warnings;
-  for (const std::string& w : summarize_warnings(pr.rs.scene.warnings))
-    warnings.push_back("scene " + pr.rs.label + ": " + w);
-  for (std::string& w : plan_warnings(o.algorithm, plan)) warnings.push_back(std::move(w));
   doc["warnings"] = warnings;
-  for (const std::string& w : warnings) std::fprintf(stderr, "logpsm: warning: %s\n", w.c_str());
-  if (o.out) write_text_atomically(*o.out, doc.dump(2) + "\n");
-  if (o.json) {
-    std::printf("%s\n", doc.dump(2).c_str());
-    return 0;
-  }
+  return doc;
+}
+
+// The text report.
+void print_hw_report(const HwOptions& o, const PlanRun& pr, const std::vector<MapRun>& linear,
+                     const std::vector<MapRun>& log, const Side& side_linear,
+                     const Side& side_log) {
+  const ShadowPlan& plan = pr.plan;
   std::printf("hw: %s, %s, %zu partition(s); linear = the same plan with the warp disabled\n",
               pr.rs.label.c_str(), o.algorithm.c_str(), plan.partitions.size());
   for (size_t k = 0; k < plan.partitions.size(); ++k) {
@@ -472,6 +468,36 @@ int run_hw(const HwOptions& o) {
   }
   std::printf("atlas %dx%d: %llu bytes at 4 bytes per texel\n", plan.atlas_width, plan.atlas_height,
               (unsigned long long)(plan.atlas_texels() * 4));
+}
+
+}  // namespace
+
+int run_hw(const HwOptions& o) {
+  const PlanRun pr = prepare(o);
+  const ShadowPlan& plan = pr.plan;
+  std::vector<MapRun> linear, log;
+  Side side_linear, side_log;
+  for (size_t k = 0; k < plan.partitions.size(); ++k) {
+    const Partition& part = plan.partitions[k];
+    linear.push_back(run_map(o.config, pr.triangles[k], linear_target(part), true));
+    log.push_back(run_map(o.config, pr.triangles[k], map_target(part), true));
+    side_linear.add(linear.back());
+    side_log.add(log.back());
+  }
+  if (o.lookup) model_texture_cache(o, pr, side_linear, side_log);
+  write_dumps(o, plan, log);
+  std::vector<std::string> warnings;
+  for (const std::string& w : summarize_warnings(pr.rs.scene.warnings))
+    warnings.push_back("scene " + pr.rs.label + ": " + w);
+  for (std::string& w : plan_warnings(o.algorithm, plan)) warnings.push_back(std::move(w));
+  const Json doc = hw_report(o, pr, linear, log, side_linear, side_log, warnings);
+  for (const std::string& w : warnings) std::fprintf(stderr, "logpsm: warning: %s\n", w.c_str());
+  if (o.out) write_text_atomically(*o.out, doc.dump(2) + "\n");
+  if (o.json) {
+    std::printf("%s\n", doc.dump(2).c_str());
+    return 0;
+  }
+  print_hw_report(o, pr, linear, log, side_linear, side_log);
   return 0;
 }
 
