@@ -160,183 +160,203 @@ std::vector<std::string> plan_warnings(const std::string& algorithm, const Shado
   return lines;
 }
 
+namespace {
+
+// report.json's "inputs": the scene, view, light and the settings of the run.
+json inputs_json(const RunDescription& run, const View& v, const Light& light) {
+  const double deg = 180.0 / std::numbers::pi;
+  return {{"scene", run.scene},
+          {"seed", run.seed},
+          {"triangles", run.triangles},
+          {"view",
+           {{"eye", vec_json(v.eye)},
+            {"forward", vec_json(v.forward)},
+            {"up", vec_json(v.up)},
+            {"fov_deg", finite(v.fov_y * deg)},
+            {"near", finite(v.near)},
+            {"far", finite(v.far)},
+            {"fn", finite(v.far / v.near)},
+            {"image", {v.width, v.height}}}},
+          {"light",
+           {{"kind", light.kind == LightKind::directional ? "directional" : "point"},
+            {"direction", vec_json(light.direction)},
+            {"position", vec_json(light.position)}}},
+          {"texel_budget", run.settings.texels},
+          {"alpha", run.settings.alpha},
+          {"clip_to_scene", run.settings.clip_to_scene},
+          {"pseudo_near", run.settings.pseudo_near},
+          {"fit", to_string(run.settings.fit)},
+          {"bias",
+           {{"constant_lsb", run.settings.bias_constant},
+            {"slope", run.settings.bias_slope},
+            {"slope_max", run.settings.bias_slope_max}}},
+          {"edge_radius_px", run.settings.edge_radius},
+          {"raster",
+           {{"tile_size", run.settings.raster.tile_size},
+            {"subtexel_bits", run.settings.raster.subtexel_bits},
+            {"depth_bits", run.settings.raster.depth_bits},
+            {"exp_entries", run.settings.raster.exp.entries},
+            {"exp_output_bits", run.settings.raster.exp.output_bits},
+            {"exp_mode", run.settings.raster.exp.mode == hw::ExpMode::exact   ? "exact"
+                         : run.settings.raster.exp.mode == hw::ExpMode::table ? "table"
+                                                                              : "table_lerp"}}}};
+}
+
+// One partition of an algorithm's plan, with its rasterization's counters and cycles.
+json partition_json(const AlgorithmFrame& f, size_t i, const hw::TimingReport& timing,
+                    const RunDescription& run) {
+  const Partition& p = f.plan.partitions[i];
+  return {
+      {"label", p.label},
+      {"parameterization", to_string(p.kind)},
+      {"matrix", matrix_json(p.light_matrix)},
+      {"warp",
+       {{"logarithmic", p.logarithmic()},
+        {"k", finite(p.k)},
+        {"c0", p.logarithmic() ? finite(p.warp.c0()) : 0.0},
+        {"c1", finite(p.warp.c1())},
+        {"eta", finite(p.eta)}}},
+      {"rasterized_logarithmically", f.raster_logarithmic[i] != 0},
+      {"resolution", {p.res_s, p.res_t}},
+      {"resolution_capped", {p.res_s_capped, p.res_t_capped}},
+      {"atlas_offset", {p.atlas_x, p.atlas_y}},
+      {"R_s", finite(p.R_s)},
+      {"R_t", finite(p.R_t)},
+      {"S", finite(p.S)},
+      {"eye_depth_range", {finite(p.eye_depth_near), finite(p.eye_depth_far)}},
+      {"partition_culling",
+       {{"triangles_culled", f.triangles_culled[i]},
+        {"triangles_rasterized", f.triangles_sent[i]}}},
+      {"counters", to_json(f.partition_counters[i])},
+      {"timing", json::parse(hw::timing_json(timing, run.timing))},
+  };
+}
+
+// The memory model's counts of a frame (include/logpsm/hw/memory_model.h).
+json frame_memory_json(const AlgorithmFrame& f) {
+  const hw::DepthTrafficReport& d = f.depth_traffic;
+  return {{"replay", hw::to_string(d.order)},
+          {"depth_dram_bytes", f.depth_dram_bytes},
+          {"lookup_dram_bytes", f.lookup_dram_bytes},
+          {"depth_read_bytes", d.read_bytes},
+          {"depth_write_bytes", d.write_bytes},
+          {"depth_clear_bytes", d.clear_bytes},
+          {"tile_cache",
+           {{"accesses", d.tile_accesses},
+            {"hits", d.hits},
+            {"misses", d.misses},
+            {"write_backs", d.write_backs}}},
+          {"overdraw",
+           {{"covered_texels", d.covered_texels},
+            {"texels_covered", d.texels_covered},
+            {"per_texel", finite(d.overdraw())},
+            {"depth_tests", d.depth_tests},
+            {"depth_passes", d.depth_passes}}},
+          {"hiz",
+           {{"culled_accesses", d.hiz_culled_accesses},
+            {"culled_tests", d.hiz_culled_tests},
+            {"accepted_accesses", d.hiz_accepted_accesses},
+            {"saved_bytes", d.hiz_saved_bytes}}}};
+}
+
+// One algorithm's entry: its plan, mismatch against truth, error statistics and counters.
+json algorithm_json(const std::string& algorithm, const AlgorithmFrame& f,
+                    const RunDescription& run) {
+  const double deg = 180.0 / std::numbers::pi;
+  const ShadowPlan& plan = f.plan;
+  const std::vector<hw::TimingReport> timing = partition_timing(f, run.timing);
+  json parts = json::array();
+  for (size_t i = 0; i < plan.partitions.size(); ++i)
+    parts.push_back(partition_json(f, i, timing[i], run));
+  const MismatchStats& m = f.mismatch;
+  const uint64_t allocated = allocated_texels(plan);
+  json capped = json::array();
+  for (const Partition& p : plan.partitions)
+    if (p.res_s_capped || p.res_t_capped) capped.push_back(p.label);
+  json entry = {
+      {"algorithm", algorithm},
+      {"texels_total", allocated},
+      {"texels_selected", f.texels_selected},
+      {"texel_budget", plan.texels_total},
+      {"fit", to_string(plan.fit)},
+      {"texel_cap", {{"side", 16384}, {"cut", !capped.empty()}, {"partitions", capped}}},
+      {"storage_factor", finite(plan.storage_factor)},
+      {"storage_factor_includes_cos_theta", plan.includes_cos_theta},
+      {"gamma_deg", finite(plan.gamma * deg)},
+      {"theta_deg", finite(plan.theta * deg)},
+      {"body",
+       {{"frustum_volume", finite(plan.frustum_volume)},
+        {"body_volume", finite(plan.body_volume)},
+        {"fraction_of_frustum",
+         plan.frustum_volume > 0 ? finite(plan.body_volume / plan.frustum_volume) : 0.0}}},
+      {"atlas",
+       {{"width", plan.atlas_width},
+        {"height", plan.atlas_height},
+        {"texels", plan.atlas_texels()},
+        {"storage_bytes", plan.atlas_texels() * uint64_t((run.settings.raster.depth_bits + 7) / 8)},
+        {"utilization",
+         plan.atlas_texels() ? double(allocated) / double(plan.atlas_texels()) : 0.0}}},
+      {"partitions", parts},
+      {"mismatch",
+       {{"fraction", finite(m.fraction())},
+        {"pixels", m.pixels},
+        {"false_lit", m.false_lit},
+        {"false_shadow", m.false_shadow},
+        {"near_edge", m.near_edge},
+        {"away_from_edge", m.away_from_edge},
+        {"false_lit_away", m.false_lit_away},
+        {"false_shadow_away", m.false_shadow_away},
+        {"beyond_one_texel", m.beyond_one_texel},
+        {"edge_refinement",
+         {{"pixels", f.refined_pixels},
+          {"rays", f.refinement_rays},
+          {"complete", f.refinement_complete}}}}},
+      {"weighted_mismatch",
+       {{"fraction", finite(f.weighted.fraction)},
+        {"terminator_band_cosine", kTerminatorBand},
+        {"terminator_pixels", f.weighted.terminator_pixels},
+        {"terminator_mismatches", f.weighted.terminator_mismatches}}},
+      {"error",
+       {{"m_a", stats_json(f.m_a_stats)},
+        {"m_d", stats_json(f.m_d_stats)},
+        {"m_d_perspective", stats_json(f.persp_d_stats)},
+        {"projection", stats_json(f.projection_stats)},
+        {"excluded_pixels",
+         {{"edge_on", f.excluded.edge_on},
+          {"facing_away", f.excluded.facing_away},
+          {"outside_map", f.excluded.outside_map},
+          {"undefined", f.excluded.undefined}}},
+        {"degenerate_pixels", f.degenerate_pixels},
+        {"outside_map_pixels", f.outside_map_pixels}}},
+      {"timings_s",
+       {{"plan", f.seconds.plan},
+        {"transform", f.seconds.transform},
+        {"raster", f.seconds.raster},
+        {"lookup", f.seconds.lookup},
+        {"metrics", f.seconds.metrics}}},
+      {"counters", to_json(f.counters)},
+      {"timing", json::parse(hw::timing_json(hw::frame_timing(timing, run.timing), run.timing))},
+  };
+  if (f.memory_modelled) entry["memory"] = frame_memory_json(f);
+  return entry;
+}
+
+}  // namespace
+
 std::string report_json(const RunDescription& run, const EyeFrame& eye,
                         const std::vector<std::string>& algorithms,
                         const std::vector<AlgorithmFrame>& frames) {
-  const double deg = 180.0 / std::numbers::pi;
-  const View& v = eye.view;
   json j;
   j["format"] = format_json<json>(kReportSchema);
   j["tool"] = "logpsm";
-  j["inputs"] = {
-      {"scene", run.scene},
-      {"seed", run.seed},
-      {"triangles", run.triangles},
-      {"view",
-       {{"eye", vec_json(v.eye)},
-        {"forward", vec_json(v.forward)},
-        {"up", vec_json(v.up)},
-        {"fov_deg", finite(v.fov_y * deg)},
-        {"near", finite(v.near)},
-        {"far", finite(v.far)},
-        {"fn", finite(v.far / v.near)},
-        {"image", {v.width, v.height}}}},
-      {"light",
-       {{"kind", eye.light.kind == LightKind::directional ? "directional" : "point"},
-        {"direction", vec_json(eye.light.direction)},
-        {"position", vec_json(eye.light.position)}}},
-      {"texel_budget", run.settings.texels},
-      {"alpha", run.settings.alpha},
-      {"clip_to_scene", run.settings.clip_to_scene},
-      {"pseudo_near", run.settings.pseudo_near},
-      {"fit", to_string(run.settings.fit)},
-      {"bias",
-       {{"constant_lsb", run.settings.bias_constant},
-        {"slope", run.settings.bias_slope},
-        {"slope_max", run.settings.bias_slope_max}}},
-      {"edge_radius_px", run.settings.edge_radius},
-      {"raster",
-       {{"tile_size", run.settings.raster.tile_size},
-        {"subtexel_bits", run.settings.raster.subtexel_bits},
-        {"depth_bits", run.settings.raster.depth_bits},
-        {"exp_entries", run.settings.raster.exp.entries},
-        {"exp_output_bits", run.settings.raster.exp.output_bits},
-        {"exp_mode", run.settings.raster.exp.mode == hw::ExpMode::exact   ? "exact"
-                     : run.settings.raster.exp.mode == hw::ExpMode::table ? "table"
-                                                                          : "table_lerp"}}}};
+  j["inputs"] = inputs_json(run, eye.view, eye.light);
   if (!run.configuration_json.empty()) j["configuration"] = json::parse(run.configuration_json);
   j["eye"] = {{"visible_pixels", eye.visible_pixels},
               {"visible_depth", {finite(eye.visible_depth_min), finite(eye.visible_depth_max)}},
               {"timings_s", {{"eye", eye.seconds.eye}, {"truth", eye.seconds.truth}}}};
   json algos = json::array();
-  for (size_t a = 0; a < frames.size(); ++a) {
-    const AlgorithmFrame& f = frames[a];
-    const ShadowPlan& plan = f.plan;
-    const std::vector<hw::TimingReport> timing = partition_timing(f, run.timing);
-    json parts = json::array();
-    for (size_t i = 0; i < plan.partitions.size(); ++i) {
-      const Partition& p = plan.partitions[i];
-      parts.push_back({
-          {"label", p.label},
-          {"parameterization", to_string(p.kind)},
-          {"matrix", matrix_json(p.light_matrix)},
-          {"warp",
-           {{"logarithmic", p.logarithmic()},
-            {"k", finite(p.k)},
-            {"c0", p.logarithmic() ? finite(p.warp.c0()) : 0.0},
-            {"c1", finite(p.warp.c1())},
-            {"eta", finite(p.eta)}}},
-          {"rasterized_logarithmically", f.raster_logarithmic[i] != 0},
-          {"resolution", {p.res_s, p.res_t}},
-          {"resolution_capped", {p.res_s_capped, p.res_t_capped}},
-          {"atlas_offset", {p.atlas_x, p.atlas_y}},
-          {"R_s", finite(p.R_s)},
-          {"R_t", finite(p.R_t)},
-          {"S", finite(p.S)},
-          {"eye_depth_range", {finite(p.eye_depth_near), finite(p.eye_depth_far)}},
-          {"partition_culling",
-           {{"triangles_culled", f.triangles_culled[i]},
-            {"triangles_rasterized", f.triangles_sent[i]}}},
-          {"counters", to_json(f.partition_counters[i])},
-          {"timing", json::parse(hw::timing_json(timing[i], run.timing))},
-      });
-    }
-    const MismatchStats& m = f.mismatch;
-    const uint64_t allocated = allocated_texels(plan);
-    json capped = json::array();
-    for (const Partition& p : plan.partitions)
-      if (p.res_s_capped || p.res_t_capped) capped.push_back(p.label);
-    algos.push_back({
-        {"algorithm", algorithms[a]},
-        {"texels_total", allocated},
-        {"texels_selected", f.texels_selected},
-        {"texel_budget", plan.texels_total},
-        {"fit", to_string(plan.fit)},
-        {"texel_cap", {{"side", 16384}, {"cut", !capped.empty()}, {"partitions", capped}}},
-        {"storage_factor", finite(plan.storage_factor)},
-        {"storage_factor_includes_cos_theta", plan.includes_cos_theta},
-        {"gamma_deg", finite(plan.gamma * deg)},
-        {"theta_deg", finite(plan.theta * deg)},
-        {"body",
-         {{"frustum_volume", finite(plan.frustum_volume)},
-          {"body_volume", finite(plan.body_volume)},
-          {"fraction_of_frustum",
-           plan.frustum_volume > 0 ? finite(plan.body_volume / plan.frustum_volume) : 0.0}}},
-        {"atlas",
-         {{"width", plan.atlas_width},
-          {"height", plan.atlas_height},
-          {"texels", plan.atlas_texels()},
-          {"storage_bytes",
-           plan.atlas_texels() * uint64_t((run.settings.raster.depth_bits + 7) / 8)},
-          {"utilization",
-           plan.atlas_texels() ? double(allocated) / double(plan.atlas_texels()) : 0.0}}},
-        {"partitions", parts},
-        {"mismatch",
-         {{"fraction", finite(m.fraction())},
-          {"pixels", m.pixels},
-          {"false_lit", m.false_lit},
-          {"false_shadow", m.false_shadow},
-          {"near_edge", m.near_edge},
-          {"away_from_edge", m.away_from_edge},
-          {"false_lit_away", m.false_lit_away},
-          {"false_shadow_away", m.false_shadow_away},
-          {"beyond_one_texel", m.beyond_one_texel},
-          {"edge_refinement",
-           {{"pixels", f.refined_pixels},
-            {"rays", f.refinement_rays},
-            {"complete", f.refinement_complete}}}}},
-        {"weighted_mismatch",
-         {{"fraction", finite(f.weighted.fraction)},
-          {"terminator_band_cosine", kTerminatorBand},
-          {"terminator_pixels", f.weighted.terminator_pixels},
-          {"terminator_mismatches", f.weighted.terminator_mismatches}}},
-        {"error",
-         {{"m_a", stats_json(f.m_a_stats)},
-          {"m_d", stats_json(f.m_d_stats)},
-          {"m_d_perspective", stats_json(f.persp_d_stats)},
-          {"projection", stats_json(f.projection_stats)},
-          {"excluded_pixels",
-           {{"edge_on", f.excluded.edge_on},
-            {"facing_away", f.excluded.facing_away},
-            {"outside_map", f.excluded.outside_map},
-            {"undefined", f.excluded.undefined}}},
-          {"degenerate_pixels", f.degenerate_pixels},
-          {"outside_map_pixels", f.outside_map_pixels}}},
-        {"timings_s",
-         {{"plan", f.seconds.plan},
-          {"transform", f.seconds.transform},
-          {"raster", f.seconds.raster},
-          {"lookup", f.seconds.lookup},
-          {"metrics", f.seconds.metrics}}},
-        {"counters", to_json(f.counters)},
-        {"timing", json::parse(hw::timing_json(hw::frame_timing(timing, run.timing), run.timing))},
-    });
-    if (f.memory_modelled) {  // the memory model's counts (include/logpsm/hw/memory_model.h)
-      const hw::DepthTrafficReport& d = f.depth_traffic;
-      algos.back()["memory"] = {{"replay", hw::to_string(d.order)},
-                                {"depth_dram_bytes", f.depth_dram_bytes},
-                                {"lookup_dram_bytes", f.lookup_dram_bytes},
-                                {"depth_read_bytes", d.read_bytes},
-                                {"depth_write_bytes", d.write_bytes},
-                                {"depth_clear_bytes", d.clear_bytes},
-                                {"tile_cache",
-                                 {{"accesses", d.tile_accesses},
-                                  {"hits", d.hits},
-                                  {"misses", d.misses},
-                                  {"write_backs", d.write_backs}}},
-                                {"overdraw",
-                                 {{"covered_texels", d.covered_texels},
-                                  {"texels_covered", d.texels_covered},
-                                  {"per_texel", finite(d.overdraw())},
-                                  {"depth_tests", d.depth_tests},
-                                  {"depth_passes", d.depth_passes}}},
-                                {"hiz",
-                                 {{"culled_accesses", d.hiz_culled_accesses},
-                                  {"culled_tests", d.hiz_culled_tests},
-                                  {"accepted_accesses", d.hiz_accepted_accesses},
-                                  {"saved_bytes", d.hiz_saved_bytes}}}};
-    }
-  }
+  for (size_t a = 0; a < frames.size(); ++a)
+    algos.push_back(algorithm_json(algorithms[a], frames[a], run));
   j["algorithms"] = algos;
   j["warnings"] = run.warnings;
   return j.dump(2) + "\n";
