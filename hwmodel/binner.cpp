@@ -273,4 +273,32 @@ void count_nonempty_model_bins(const MapLayout& layout, std::span<const TexelBox
     }
 }
 
+bool bin_in_marked_page(const MapLayout& layout, const PageTable& pages, const TileBins& bins,
+                        int t) {
+  const int tx = t % bins.tiles_x, ty = t / bins.tiles_x;
+  return pages.page_marked(tx * layout.tile_size / pages.page_size,
+                           ty * layout.tile_size / pages.page_size);
+}
+
+void count_bins_in_pages(const MapLayout& layout, const PageTable& pages,
+                         std::span<const TexelBox> boxes, const TileBins& bins,
+                         BinnerCounts& counts) {
+  const int tile = layout.tile_size;
+  std::vector<uint8_t> binned(boxes.size(), 0);
+  for (int t = 0; t < bins.tiles_x * bins.tiles_y; ++t) {
+    const uint32_t begin = bins.offsets[size_t(t)], end = bins.offsets[size_t(t) + 1];
+    if (begin == end || !bin_in_marked_page(layout, pages, bins, t)) continue;
+    const int row0 = (t / bins.tiles_x) * tile, row1 = std::min(row0 + tile, layout.height) - 1;
+    ++counts.nonempty_bins;
+    counts.nonempty_bin_rows += uint64_t(row1 - row0 + 1);
+    counts.tile_entries += end - begin;
+    for (uint32_t e = begin; e < end; ++e) {
+      const TexelBox& box = boxes[bins.entries[e]];
+      binned[bins.entries[e]] = 1;
+      counts.entry_rows += uint64_t(std::min(box.row1, row1) - std::max(box.row0, row0) + 1);
+    }
+  }
+  counts.triangles_binned += uint64_t(std::count(binned.begin(), binned.end(), uint8_t{1}));
+}
+
 }  // namespace logpsm::hw

@@ -2,6 +2,7 @@
 // The binner: texel boxes of set-up triangles and per-tile triangle lists (llvmpipe-style: setup
 // bins, traversal only reads the bins).
 #include "hwmodel/setup.h"
+#include "logpsm/hw/page_table.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -83,6 +84,16 @@ void bin_triangles(const MapLayout& layout, BinSize bin, std::span<const TexelBo
 // model's tiles, for a draw binned at the functional bins whose counters describe the model's.
 void count_nonempty_model_bins(const MapLayout& layout, std::span<const TexelBox> boxes,
                                BinnerCounts& counts);
+
+// Whether model bin t (row-major over bins.tiles_x) lies in a marked page of `pages`.
+bool bin_in_marked_page(const MapLayout& layout, const PageTable& pages, const TileBins& bins,
+                        int t);
+// The binner's counts of a sparse map: bins (the model's, from bin_triangles) whose page is
+// unmarked get no entries, so tile_entries, entry_rows, triangles_binned and the non-empty bins
+// count only the bins of marked pages. Added to `counts`.
+void count_bins_in_pages(const MapLayout& layout, const PageTable& pages,
+                         std::span<const TexelBox> boxes, const TileBins& bins,
+                         BinnerCounts& counts);
 
 // (triangle, tile) pairs of one texel box with tiles of 2^tile_shift texels (0 for an empty box).
 inline uint64_t tile_entries(const TexelBox& box, int tile_shift) {

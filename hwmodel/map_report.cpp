@@ -87,6 +87,12 @@ std::string map_report_json(const MapReport& report, const TimingConfig& timing)
     j["depth_traffic"] = traffic_tree(report.traffic);
     j["storage"] = Json::parse(storage_json(report.storage));
   }
+  if (report.pages > 0) {
+    j["pages"] = {{"total", report.pages},
+                  {"marked", report.pages_marked},
+                  {"table_bytes", report.page_table_bytes},
+                  {"marked_raw_bytes", report.marked_raw_bytes}};
+  }
   j["timing"] = Json::parse(timing_json(report.timing, timing));
   j["cost"] = Json::parse(design_cost_json(report.cost));
   return j.dump();
@@ -102,9 +108,12 @@ MapReport report_map(const HwConfig& config, std::span<const ClipTriangle> trian
   }
   MapReport r;
   const bool traced = options.memory_model;
-  ShadowMapRasterizer raster(
-      config.raster, target,
-      RasterOptions{traced, config.compression.tile_size, options.coverage_counts});
+  RasterOptions raster_options;
+  raster_options.tracing = traced;
+  raster_options.access_tile_size = config.compression.tile_size;
+  raster_options.coverage_counts = options.coverage_counts;
+  raster_options.pages = options.pages;
+  ShadowMapRasterizer raster(config.raster, target, raster_options);
   raster.draw(triangles);
   r.rasterized_log = raster.rasterizes_logarithmically();
   r.counters = raster.counters();
@@ -130,6 +139,12 @@ MapReport report_map(const HwConfig& config, std::span<const ClipTriangle> trian
     r.tile_visits.assign(size_t(trace.tiles_x) * size_t(trace.tiles_y), 0);
     for (const uint32_t tile : trace.tile_accesses) ++r.tile_visits[tile];
     r.storage = map_storage(target.width, target.height, own, r.tile_bytes);
+  }
+  if (options.pages.sparse()) {
+    r.pages = options.pages.pages();
+    r.pages_marked = options.pages.marked_pages();
+    r.page_table_bytes = options.pages.table_bytes();
+    r.marked_raw_bytes = 4 * options.pages.marked_texels(target.width, target.height);
   }
   r.timing_input = timing_input(r.counters);
   if (traced) {

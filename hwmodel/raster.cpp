@@ -117,6 +117,7 @@ struct ShadowMapRasterizer::Impl {
   bool tracing = false;
   int access_tile_size = 8;
   bool drawn = false;                               // draw() since the last clear()
+  PageTable pages;                                  // sparse maps: the marked pages
   std::unique_ptr<RasterTrace> trace;               // when tracing
   std::vector<std::vector<uint32_t>> bin_accesses;  // scratch per bin, per pass
   std::unique_ptr<tbb::task_arena> arena;           // config.threads > 0
@@ -285,9 +286,19 @@ struct ShadowMapRasterizer::Impl {
     // from its corner tests (traversal_events.h).
     const bool walks_hierarchy =
         config.count_events && config.counter_source == RasterConfig::CounterSource::walk;
-    const bool functional = !walks_hierarchy && !count_coverage && !trace;
+    // A sparse map bins at the model's tiles, so that bins nest in pages (both powers of two,
+    // pages at least a bin), and its binner and traversal skip the bins of unmarked pages.
+    const bool sparse = pages.sparse();
+    const bool functional = !walks_hierarchy && !count_coverage && !trace && !sparse;
     const BinSize bin = functional ? functional_bins : model_bins(layout);
-    bin_triangles(layout, bin, std::span(pass_boxes.data(), triangles.size()), bins, bin_counts);
+    const std::span<const TexelBox> boxes(pass_boxes.data(), triangles.size());
+    if (sparse) {
+      BinnerCounts dense;  // what a dense binner would count; the sparse one counts its own
+      bin_triangles(layout, bin, boxes, bins, dense);
+      count_bins_in_pages(layout, pages, boxes, bins, bin_counts);
+    } else {
+      bin_triangles(layout, bin, boxes, bins, bin_counts);
+    }
     const auto traverse_start = Clock::now();
     stage_seconds.binning += seconds_between(bin_start, traverse_start);
     TraversalTarget traversal_target;
@@ -324,7 +335,8 @@ struct ShadowMapRasterizer::Impl {
           // traversed (traversal.h, prefetch_bin).
           auto next_bin = [&](int from) {
             while (from != r.end() &&
-                   bins.offsets[size_t(from)] == bins.offsets[size_t(from) + 1]) {
+                   (bins.offsets[size_t(from)] == bins.offsets[size_t(from) + 1] ||
+                    (sparse && !bin_in_marked_page(layout, pages, bins, from)))) {
               ++from;
             }
             return from;
@@ -615,6 +627,20 @@ ShadowMapRasterizer::ShadowMapRasterizer(const RasterConfig& config, const MapTa
   impl_->tracing = options.tracing;
   impl_->access_tile_size = options.access_tile_size;
   impl_->count_coverage = options.coverage_counts;
+  if (options.pages.sparse()) {
+    const PageTable& p = options.pages;
+    const PageTable expected = PageTable::for_map(target.width, target.height, p.page_size);
+    if (p.pages_x != expected.pages_x || p.pages_y != expected.pages_y ||
+        p.marked.size() != expected.marked.size())
+      throw InputError("raster: the page table is not one of this " + std::to_string(target.width) +
+                       " x " + std::to_string(target.height) + " map with pages of " +
+                       std::to_string(p.page_size) + " texels");
+    if (p.page_size < config.tile_size)
+      throw InputError("raster: pages of " + std::to_string(p.page_size) +
+                       " texels must be at least the bin size, " +
+                       std::to_string(config.tile_size) + " texels");
+    impl_->pages = p;
+  }
   impl_->config = config;
   impl_->target = target;
   impl_->layout = make_map_layout(config, target);

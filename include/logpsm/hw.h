@@ -8,6 +8,7 @@
 #include "logpsm/hw/hw_config.h"
 #include "logpsm/hw/map_report.h"
 #include "logpsm/hw/memory_model.h"
+#include "logpsm/hw/page_table.h"
 #include "logpsm/hw/raster.h"
 #include "logpsm/hw/timing.h"
 #include "logpsm/hw/trace.h"

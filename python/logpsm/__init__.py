@@ -227,12 +227,16 @@ class HwMap:
 
 
 def rasterize(triangles, width, height, *, k=None, c1=None, config=None, memory_model=True,
-              coverage_counts=False):
+              coverage_counts=False, page_size=0, pages=None):
     """Rasterizes triangles with the simulated hardware into a map of width x height texels:
     `triangles` a float64 array (N, 3, 4) of (sh, ph, zh, w) per vertex after the light matrix,
     or (N, 3, 3) of (s, p, z). Linear unless k (the LogPSM warp of Eq. 75 with k = (f - n)/n')
     or c1 (in (-1, 0)) is given. The configuration's hardware keys (raster.*, exp.*, depth.*,
-    compression.*, memory.*, timing.*) set the design."""
+    compression.*, memory.*, timing.*) set the design.
+
+    page_size > 0 makes the map sparse (docs/hardware-model.md, "Sparse maps"): `pages` is a
+    (pages_y, pages_x) array of marks, nonzero for the pages to rasterize (default: all); the
+    report then has `pages` (total, marked, table and marked raw bytes)."""
     import numpy as np
 
     if k is not None and c1 is not None:
@@ -240,9 +244,10 @@ def rasterize(triangles, width, height, *, k=None, c1=None, config=None, memory_
     warp, value = ("k", float(k)) if k is not None else (
         ("c1", float(c1)) if c1 is not None else ("linear", 0.0))
     array = np.ascontiguousarray(triangles, dtype=np.float64)
+    marks = None if pages is None else np.ascontiguousarray(pages, dtype=np.uint8)
     return HwMap(_logpsm.rasterize(array, int(width), int(height), warp, value,
                                    _config_text(config), bool(memory_model),
-                                   bool(coverage_counts)))
+                                   bool(coverage_counts), int(page_size), marks))
 
 
 def read_runs(folder):

@@ -212,10 +212,29 @@ std::vector<hw::ClipTriangle> clip_triangles(const TriangleArray& a) {
   return out;
 }
 
+using PageArray = nb::ndarray<const uint8_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+
+// A sparse map's page table from a (pages_y, pages_x) array of marks (nonzero = marked).
+hw::PageTable page_table(int width, int height, int page_size,
+                         const std::optional<PageArray>& marked) {
+  hw::PageTable pages = hw::PageTable::for_map(width, height, page_size);
+  if (!marked) {
+    pages.mark_all();
+    return pages;
+  }
+  if (marked->shape(0) != size_t(pages.pages_y) || marked->shape(1) != size_t(pages.pages_x))
+    throw InputError("rasterize: pages must be a uint8 array of shape (" +
+                     std::to_string(pages.pages_y) + ", " + std::to_string(pages.pages_x) +
+                     "): the pages of this map");
+  for (size_t k = 0; k < pages.marked.size(); ++k) pages.marked[k] = marked->data()[k] != 0;
+  return pages;
+}
+
 std::unique_ptr<PyHwMap> rasterize(const TriangleArray& triangles, int width, int height,
                                    const std::string& warp, double warp_value,
                                    const std::string& config_json_text, bool memory_model,
-                                   bool coverage_counts) {
+                                   bool coverage_counts, int page_size,
+                                   const std::optional<PageArray>& pages) {
   const config::ExperimentConfig config = parse_config(config_json_text);
   hw::MapTarget target;
   target.width = width;
@@ -232,6 +251,7 @@ std::unique_ptr<PyHwMap> rasterize(const TriangleArray& triangles, int width, in
   hw::MapReportOptions options;
   options.memory_model = memory_model;
   options.coverage_counts = coverage_counts;
+  if (page_size > 0) options.pages = page_table(width, height, page_size, pages);
   auto out = std::make_unique<PyHwMap>();
   nb::gil_scoped_release release;
   out->report = hw::report_map(config.hw(), tris, target, options);
@@ -402,7 +422,8 @@ NB_MODULE(_logpsm, m) {
       .def_prop_ro("row_p", [](const PyHwMap& h) { return h.report.row_p; })
       .def_prop_ro("max_depth", [](const PyHwMap& h) { return h.report.depth.max_value(); });
   m.def("rasterize", &rasterize, "triangles"_a, "width"_a, "height"_a, "warp"_a, "warp_value"_a,
-        "config_json"_a, "memory_model"_a, "coverage_counts"_a);
+        "config_json"_a, "memory_model"_a, "coverage_counts"_a, "page_size"_a,
+        "pages"_a.none());
 
   m.def("run_sweep", &run_sweep_request, "request_json"_a);
   m.def("merge_shards", &merge_sweep_shards, "shards"_a, "out"_a);

@@ -61,6 +61,32 @@ def test_the_design_comes_from_the_configuration():
     assert coarse.report["cost"] != fine.report["cost"]
 
 
+def test_a_sparse_map_rasterizes_only_its_marked_pages():
+    rng = np.random.default_rng(4)
+    centres = rng.uniform(0, 1, size=(300, 1, 3))
+    tris = np.clip(centres + rng.uniform(-0.1, 0.1, size=(300, 3, 3)), -0.2, 1.2)
+    tris[:, :, 2] = rng.uniform(0, 1, size=(300, 3))
+    dense = logpsm.rasterize(tris, 256, 128, k=30)
+    marks = np.zeros((2, 4), dtype=np.uint8)  # pages of 64 texels: 2 rows of 4
+    marks[0, 1] = marks[1, 3] = 1
+    sparse = logpsm.rasterize(tris, 256, 128, k=30, page_size=64, pages=marks)
+    marked = np.kron(marks, np.ones((64, 64), dtype=np.uint8)).astype(bool)
+    # Marked pages hold the dense texels, the rest the clear value (docs/hardware-model.md).
+    assert np.array_equal(sparse.depth[marked], dense.depth[marked])
+    assert np.all(sparse.depth[~marked] == sparse.max_depth)
+    assert np.count_nonzero(dense.depth[marked] != dense.max_depth) > 0
+    pages = sparse.report["pages"]
+    assert (pages["total"], pages["marked"], pages["table_bytes"]) == (8, 2, 1)
+    assert pages["marked_raw_bytes"] == 2 * 64 * 64 * 4
+    assert sparse.report["depth_traffic"]["total_bytes"] < dense.report["depth_traffic"]["total_bytes"]
+    # Every page marked: the dense map and counters.
+    every = logpsm.rasterize(tris, 256, 128, k=30, page_size=64)
+    assert np.array_equal(every.depth, dense.depth)
+    assert every.counters == dense.counters
+    with pytest.raises(logpsm.InputError, match="shape"):
+        logpsm.rasterize(tris, 256, 128, page_size=64, pages=np.ones((4, 2)))
+
+
 @pytest.mark.parametrize("triangles", [np.zeros((2, 3)), np.zeros((1, 3, 5)), np.zeros((1, 2, 4))])
 def test_bad_triangle_arrays_raise(triangles):
     with pytest.raises(logpsm.InputError, match="shape"):

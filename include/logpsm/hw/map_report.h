@@ -27,6 +27,7 @@ struct MapReportOptions {
   // model's own tile size (compression.tile_size) is always compressed for the traffic.
   std::vector<int> compression_tile_sizes{4, 8, 16};
   bool coverage_counts = false;  // per texel: how many triangles covered it (overdraw)
+  PageTable pages;               // a sparse map (RasterOptions::pages); default dense
 };
 
 struct MapReport {
@@ -42,6 +43,9 @@ struct MapReport {
   StorageReport storage;
   int tiles_x = 0, tiles_y = 0;       // depth tiles of compression.tile_size
   std::vector<uint32_t> tile_visits;  // (triangle, tile) accesses per depth tile, row-major
+  // Sparse maps only: the table's pages, the marked ones, the table's own bytes, and the raw
+  // bytes of the marked pages (4 per texel, the layout of StorageReport::raw_bytes).
+  uint64_t pages = 0, pages_marked = 0, page_table_bytes = 0, marked_raw_bytes = 0;
   // Always:
   TimingInput timing_input;
   TimingReport timing;

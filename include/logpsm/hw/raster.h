@@ -8,6 +8,7 @@
 // The model's design (clipping, fixed point and bit budgets, top-left rule, traversal, depth)
 // is written down in docs/hardware-model.md.
 #include "logpsm/hw/counters.h"
+#include "logpsm/hw/page_table.h"
 
 #include <cstdint>
 #include <memory>
@@ -146,6 +147,10 @@ struct RasterOptions {
   bool tracing = false;
   int access_tile_size = 8;
   bool coverage_counts = false;  // set_coverage_counting
+  // A sparse map (page_table.h): only the bins of marked pages are binned and traversed. The
+  // table must be made for this map (PageTable::for_map(width, height, ...)) with pages of at
+  // least the bin size (raster.bin_size). Default: dense.
+  PageTable pages;
 };
 
 // Configure once, draw any number of triangle batches, read the map and the counters.
