@@ -122,6 +122,10 @@ const std::vector<Field>& fields() {
     f.push_back(int_field("raster.sub_block_size", "texels", "power of two in [2, 128]",
                           "second traversal level; min(sub_block_size, block) is used",
                           &HwConfig::raster, &R::sub_block_size));
+    f.push_back(int_field("raster.page_size", "texels",
+                          "0 = dense, else a power of two in [8, 16384], at least bin_size",
+                          "sparse maps: pages the lookups mark, the rest is not rasterized",
+                          &HwConfig::raster, &R::page_size));
     f.push_back(int_field("raster.threads", "threads", "[0, 1024]",
                           "worker threads, 0 = all cores (results do not depend on it)",
                           &HwConfig::raster, &R::threads));
@@ -442,6 +446,9 @@ void validate(const HwConfig& c) {
         "must be a power of two in [2, 128] (above bin_size it is bin_size)");
   check(power_of_two_in(r.sub_block_size, 2, 128), "raster.sub_block_size", s(r.sub_block_size),
         "texels", "must be a power of two in [2, 128] (above block_size it is block_size)");
+  check(r.page_size == 0 || (power_of_two_in(r.page_size, 8, 16384) && r.page_size >= r.tile_size),
+        "raster.page_size", s(r.page_size), "texels",
+        "must be 0 (dense) or a power of two in [8, 16384] and at least raster.bin_size");
   check(r.threads >= 0 && r.threads <= 1024, "raster.threads", s(r.threads), "threads",
         "must be in [0, 1024]");
   check(r.subtexel_bits >= 1 && r.subtexel_bits <= 16, "setup.subtexel_bits", s(r.subtexel_bits),

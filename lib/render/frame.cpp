@@ -185,19 +185,24 @@ ShadowPlan plan_frame(const std::string& algorithm, const Scene& scene, const Ey
 
 ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,
                           const hw::RasterConfig& raster_config, const MemoryModelConfig* memory,
-                          bool defer_depth_replay) {
+                          bool defer_depth_replay, const std::vector<hw::PageTable>* pages) {
   ShadowMaps out;
   Stopwatch clock;
-  for (const Partition& part : plan.partitions) {
+  for (size_t pi = 0; pi < plan.partitions.size(); ++pi) {
+    const Partition& part = plan.partitions[pi];
     uint64_t culled = 0;
     const std::vector<hw::ClipTriangle> tris = transform_to_light(scene, part, &culled);
     out.triangles_culled.push_back(culled);
     out.triangles_sent.push_back(tris.size());
     out.seconds_transform += clock.lap();
-    hw::ShadowMapRasterizer raster(raster_config, map_target(part));
     // The memory model reads the one rasterization's trace: nothing is drawn twice.
-    if (memory) raster.set_tracing(true, memory->compression.tile_size);
-    raster.clear();
+    hw::RasterOptions options;
+    if (memory) {
+      options.tracing = true;
+      options.access_tile_size = memory->compression.tile_size;
+    }
+    if (pages) options.pages = (*pages)[pi];
+    hw::ShadowMapRasterizer raster(raster_config, map_target(part), options);
     raster.draw(tris);
     out.maps.push_back(raster.depth());
     out.row_p.push_back(raster.row_p());
@@ -291,13 +296,16 @@ namespace {
 
 // The texel a point falls in, or false outside the map. Visible points lie inside the body, so
 // s and t are in [0,1] up to rounding; that is clamped.
-bool lookup_texel(const MapPoint& mp, const hw::DepthMap& map, long& ti, long& tj) {
+bool lookup_texel(const MapPoint& mp, int width, int height, long& ti, long& tj) {
   constexpr double kEdgeSlack = 1e-9;
   const double s = mp.s < 0 && mp.s > -kEdgeSlack ? 0.0 : std::min(mp.s, 1.0 - 1e-16);
   const double t = mp.t < 0 && mp.t > -kEdgeSlack ? 0.0 : std::min(mp.t, 1.0 - 1e-16);
-  ti = mp.s > 1 + kEdgeSlack ? map.width : long(std::floor(s * map.width));
-  tj = mp.t > 1 + kEdgeSlack ? map.height : long(std::floor(t * map.height));
-  return mp.in_front && ti >= 0 && tj >= 0 && ti < map.width && tj < map.height;
+  ti = mp.s > 1 + kEdgeSlack ? width : long(std::floor(s * width));
+  tj = mp.t > 1 + kEdgeSlack ? height : long(std::floor(t * height));
+  return mp.in_front && ti >= 0 && tj >= 0 && ti < width && tj < height;
+}
+bool lookup_texel(const MapPoint& mp, const hw::DepthMap& map, long& ti, long& tj) {
+  return lookup_texel(mp, map.width, map.height, ti, tj);
 }
 
 // The lookup's depth test of a point against texel (ti, tj): the receiver's plane evaluated at
@@ -324,6 +332,25 @@ bool lit_at_texel(const Partition& part, const hw::DepthMap& map, const std::vec
 }
 
 }  // namespace
+
+std::vector<hw::PageTable> mark_pages(const EyeFrame& eye, const AlgorithmFrame& frame,
+                                      const std::vector<PixelGeometry>& geometry, int page_size) {
+  std::vector<hw::PageTable> pages;
+  for (const Partition& part : frame.plan.partitions)
+    pages.push_back(hw::PageTable::for_map(part.res_s, part.res_t, page_size));
+  for (size_t i = 0; i < eye.hits.pixel_count(); ++i) {
+    // The pixels shadow_lookup reads a texel for, and that texel.
+    const PixelClass c = frame.pixel_class[i];
+    if (c == PixelClass::no_hit || c == PixelClass::facing_away || c == PixelClass::edge_on)
+      continue;
+    const size_t pi = size_t(frame.partition[i]);
+    const Partition& part = frame.plan.partitions[pi];
+    long ti = 0, tj = 0;
+    if (lookup_texel(geometry[i].map, part.res_s, part.res_t, ti, tj))
+      pages[pi].mark_texel(int(ti), int(tj));
+  }
+  return pages;
+}
 
 std::vector<uint8_t> shadow_lookup(const EyeFrame& eye, const ShadowSettings& settings,
                                    const AlgorithmFrame& frame, const ShadowMaps& maps,
@@ -410,6 +437,8 @@ hw::RasterConfig reference_raster_config(const hw::RasterConfig& run) {
   r.p_fraction_bits = 0;  // derived from the 16 sub-texel bits and the row spacing
   // Only its maps are read: the functional traversal gives the same maps, bit for bit, faster.
   r.count_events = false;
+  // Dense: the comparison reads only the run's looked-up texels, which a sparse map holds.
+  r.page_size = 0;
   return r;
 }
 
@@ -489,7 +518,22 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
   out.plan = plan_frame(algorithm, scene, eye, settings);
   out.seconds.plan = clock.lap();
 
-  ShadowMaps maps = rasterize_maps(scene, out.plan, settings.raster, memory, true);
+  // A sparse map is marked first: the per-pixel metrics come from the plan alone, and they give
+  // each visible pixel the texel its lookup will read.
+  const bool sparse = settings.raster.page_size > 0;
+  std::vector<PixelGeometry> geometry;
+  std::vector<hw::PageTable> pages;
+  if (sparse) {
+    pixel_metrics(eye, out, &geometry);
+    pages = mark_pages(eye, out, geometry, settings.raster.page_size);
+    for (const hw::PageTable& p : pages) {
+      out.partition_pages.push_back(p.pages());
+      out.partition_pages_marked.push_back(p.marked_pages());
+    }
+    clock.lap();
+  }
+  ShadowMaps maps =
+      rasterize_maps(scene, out.plan, settings.raster, memory, true, sparse ? &pages : nullptr);
   clock.lap();
   // The depth-traffic replay is serial and reads only the traces: it runs beside the lookup,
   // the texture-cache model and the comparison with truth, and its results go in at the end.
@@ -510,8 +554,7 @@ AlgorithmFrame render_algorithm(const std::string& algorithm, const Scene& scene
     out.counters.accumulate(out.partition_counters[i]);
   out.memory_modelled = maps.memory_modelled;
 
-  std::vector<PixelGeometry> geometry;
-  pixel_metrics(eye, out, &geometry);
+  if (!sparse) pixel_metrics(eye, out, &geometry);
   std::vector<uint8_t> outside;
   out.lit = shadow_lookup(eye, settings, out, maps, &outside, &geometry);
   for (size_t i = 0; i < outside.size(); ++i)

@@ -206,7 +206,7 @@ json inputs_json(const RunDescription& run, const View& v, const Light& light) {
 json partition_json(const AlgorithmFrame& f, size_t i, const hw::TimingReport& timing,
                     const RunDescription& run) {
   const Partition& p = f.plan.partitions[i];
-  return {
+  json part = {
       {"label", p.label},
       {"parameterization", to_string(p.kind)},
       {"matrix", matrix_json(p.light_matrix)},
@@ -230,6 +230,15 @@ json partition_json(const AlgorithmFrame& f, size_t i, const hw::TimingReport& t
       {"counters", to_json(f.partition_counters[i])},
       {"timing", json::parse(hw::timing_json(timing, run.timing))},
   };
+  if (i < f.partition_pages.size()) {
+    const int page = run.settings.raster.page_size;
+    hw::PageTable table = hw::PageTable::for_map(p.res_s, p.res_t, page);
+    part["pages"] = {{"page_size", page},
+                     {"total", f.partition_pages[i]},
+                     {"marked", f.partition_pages_marked[i]},
+                     {"table_bytes", table.table_bytes()}};
+  }
+  return part;
 }
 
 // The memory model's counts of a frame (include/logpsm/hw/memory_model.h).

@@ -108,6 +108,9 @@ struct RasterConfig {
   // map). slope_bias in [0, 64] is used in 1/256 steps; constant_bias in [0, 2^20] LSBs.
   double slope_bias = 0.0;
   int constant_bias = 0;
+  // Sparse maps (page_table.h): the page size of the frame's marking pass, 0 = dense. The
+  // rasterizer itself takes the marked pages as RasterOptions::pages.
+  int page_size = 0;
 };
 
 // The traversal kernel copy `requested` runs on this machine ("avx512", "avx2" or "baseline"):

@@ -8,6 +8,7 @@
 #pragma GCC diagnostic ignored "-Wpedantic"
 #include "logpsm/hw/hw_config.h"
 #include "logpsm/hw/memory_model.h"
+#include "logpsm/hw/page_table.h"
 #include "logpsm/hw/raster.h"
 #pragma GCC diagnostic pop
 #include "logpsm/param/plan.h"
@@ -143,6 +144,9 @@ struct AlgorithmFrame {
   // Per partition, when the memory model ran: (triangle, depth tile) accesses of the tile cache
   // and depth DRAM bytes, the timing model's memory inputs (include/logpsm/hw/timing.h).
   std::vector<uint64_t> partition_tile_accesses, partition_depth_dram_bytes;
+  // Per partition, for sparse maps (raster.page_size > 0): the page table's pages and those the
+  // marking pass marked (empty for dense maps).
+  std::vector<uint64_t> partition_pages, partition_pages_marked;
   // Per pixel, when render_algorithm was asked to keep it: map position and receiver plane.
   std::vector<PixelGeometry> geometry;
   Timings seconds;
@@ -181,7 +185,10 @@ struct ShadowMaps {
   bool memory_modelled = false;
   uint64_t depth_dram_bytes = 0;
   hw::DepthTrafficReport depth_traffic;  // summed over partitions (memory_model.h)
-  std::vector<uint64_t> partition_tile_accesses, partition_depth_dram_bytes;  // memory model
+  std::vector<uint64_t> partition_tile_accesses, partition_depth_dram_bytes;
+  // Per partition, for sparse maps (raster.page_size > 0): the page table's pages and those the
+  // marking pass marked (empty for dense maps).
+  std::vector<uint64_t> partition_pages, partition_pages_marked;  // memory model
   double seconds_transform = 0, seconds_raster = 0, seconds_memory = 0;
   // With the memory model and defer_depth_replay: each partition's trace and replay inputs,
   // which replay_depth_traffic turns into the traffic fields above.
@@ -195,9 +202,15 @@ struct ShadowMaps {
 // traffic replayed (memory_model.h), at once or, with defer_depth_replay, when
 // replay_depth_traffic is called: the replay is serial and needs only the trace, so a caller can
 // run it beside other work on the maps.
+// `pages`: a sparse map's page table per partition (mark_pages); null for dense maps.
 ShadowMaps rasterize_maps(const Scene& scene, const ShadowPlan& plan,
                           const hw::RasterConfig& raster, const MemoryModelConfig* memory = nullptr,
-                          bool defer_depth_replay = false);
+                          bool defer_depth_replay = false,
+                          const std::vector<hw::PageTable>* pages = nullptr);
+// The marking pass of sparse maps (raster.page_size): per partition, the pages of the texels the
+// lookup will read, from pixel_metrics' map positions (docs/hardware-model.md, "Sparse maps").
+std::vector<hw::PageTable> mark_pages(const EyeFrame& eye, const AlgorithmFrame& frame,
+                                      const std::vector<PixelGeometry>& geometry, int page_size);
 // Replays maps.depth_replays (in partition order) and fills the traffic fields.
 void replay_depth_traffic(ShadowMaps& maps, const MemoryModelConfig& memory);
 
