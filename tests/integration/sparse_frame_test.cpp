@@ -33,6 +33,7 @@ TEST(SparseFrame, LookupsEqualTheDenseFrameWithFewerTexelsRasterized) {
   const RayCaster caster(town.scene);
   const EyeFrame eye = trace_eye_frame(caster, town.view, town.light);
   ASSERT_GT(eye.visible_pixels, 1000u);
+  int unselected = 0;  // partitions no pixel reads, over the algorithms
   for (const std::string algorithm : {"logp", "zp8+logp", "fpcs+logp"}) {
     ShadowSettings dense;
     dense.texels = 1u << 18;
@@ -62,6 +63,7 @@ TEST(SparseFrame, LookupsEqualTheDenseFrameWithFewerTexelsRasterized) {
       for (const float p : s.partition)
         if (p == float(i)) selected = true;
       if (!selected) {
+        ++unselected;
         EXPECT_EQ(s.partition_pages_marked[i], 0u) << algorithm << " partition " << i;
         EXPECT_EQ(s.partition_counters[i].value("traversal.texels_covered"), 0u);
       }
@@ -73,6 +75,7 @@ TEST(SparseFrame, LookupsEqualTheDenseFrameWithFewerTexelsRasterized) {
         << algorithm;
     EXPECT_LE(s.depth_dram_bytes, d.depth_dram_bytes) << algorithm;
   }
+  EXPECT_GT(unselected, 0);  // the case of a partition the view does not read is reached
 }
 
 }  // namespace
