@@ -1,7 +1,7 @@
 // Whole frames with sparse maps (raster.page_size; docs/hardware-model.md, "Sparse maps"): the
 // marking pass marks the pages the lookups read, so every pixel's answer is the dense frame's,
 // bit for bit, while the rasterizer covers fewer texels; a partition no pixel reads has no page
-// marked and nothing rasterized.
+// marked and nothing rasterized; a view of one pixel marks one page.
 #include "logpsm/render/frame.h"
 #include "logpsm/scene/procedural.h"
 #include "logpsm/scene/view_spec.h"
@@ -76,6 +76,35 @@ TEST(SparseFrame, LookupsEqualTheDenseFrameWithFewerTexelsRasterized) {
     EXPECT_LE(s.depth_dram_bytes, d.depth_dram_bytes) << algorithm;
   }
   EXPECT_GT(unselected, 0);  // the case of a partition the view does not read is reached
+}
+
+// A view of one pixel: one page of the partition it selects is marked, nothing else, and the
+// pixel's answer is the dense frame's.
+TEST(SparseFrame, AOnePixelViewMarksOnePage) {
+  Town town;
+  town.view.width = town.view.height = 1;
+  const RayCaster caster(town.scene);
+  const EyeFrame eye = trace_eye_frame(caster, town.view, town.light);
+  ASSERT_EQ(eye.visible_pixels, 1u);
+  ShadowSettings dense;
+  dense.texels = 1u << 16;
+  ShadowSettings sparse = dense;
+  sparse.raster.page_size = 64;  // the least: the bin size
+  for (const std::string algorithm : {"logp", "zp8+logp"}) {
+    const AlgorithmFrame d = render_algorithm(algorithm, town.scene, eye, dense);
+    const AlgorithmFrame s = render_algorithm(algorithm, town.scene, eye, sparse);
+    EXPECT_EQ(s.lit, d.lit) << algorithm;
+    uint64_t marked = 0;
+    for (const uint64_t m : s.partition_pages_marked) marked += m;
+    EXPECT_EQ(marked, 1u) << algorithm;
+    // Only the marked page is written: at most its 64 x 64 texels hold a depth (texels_covered
+    // counts each triangle's coverage, overdraw included, so it may exceed that).
+    uint64_t written = 0;
+    for (const hw::DepthMap& map : s.maps)
+      for (const uint32_t z : map.texels) written += z != map.max_value();
+    EXPECT_GT(written, 0u) << algorithm;
+    EXPECT_LE(written, uint64_t(64 * 64)) << algorithm;
+  }
 }
 
 }  // namespace
